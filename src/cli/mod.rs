@@ -1,0 +1,39 @@
+//! Command-line parsing and dispatch. Errors are printed with their full cause chain and give
+//! exit code 1; warnings go to stderr.
+
+mod inspect;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Semantic object modeling and automatic grasp planning for multi-fingered robot hands.
+#[derive(Debug, Parser)]
+#[command(name = "semgrasp", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Load an object and report its physical properties (mass properties, hull, stable
+    /// planes, bounding box, middle planes).
+    Inspect(inspect::InspectArgs),
+}
+
+/// Parses the command line and runs it.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Inspect(args)) => inspect::run(&args),
+        None => inspect::run(&inspect::InspectArgs::default_object()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+

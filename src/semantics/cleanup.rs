@@ -1,0 +1,162 @@
+//! The clean-up a scan needs before any topology work.
+//!
+//! In: a [`Mesh`] in metres. Out: the same mesh with vertices that share a position welded
+//! (OBJ seams split positions only by UV or normal, STL repeats every corner), degenerate
+//! (repeated-corner or zero-area) and duplicate (same three corners, either winding)
+//! triangles dropped, unreferenced vertices removed; per-corner attributes follow their
+//! triangles. A [`CleanupReport`] says what changed.
+
+use super::Mesh;
+use serde::Serialize;
+use std::collections::HashMap;
+
+/// What the clean-up changed.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+pub struct CleanupReport {
+    /// Vertices merged into another with the same position.
+    pub welded_vertices: usize,
+    /// Triangles with a repeated corner or zero area, dropped.
+    pub degenerate_triangles: usize,
+    /// Triangles with the same corners as an earlier one, dropped.
+    pub duplicate_triangles: usize,
+    /// Vertices no triangle used, dropped (not for point clouds).
+    pub unreferenced_vertices: usize,
+}
+
+impl CleanupReport {
+    /// True when nothing was changed.
+    pub fn is_empty(&self) -> bool {
+        *self == CleanupReport::default()
+    }
+}
+
+fn key(p: &nalgebra::Point3<f64>) -> [u64; 3] {
+    // +0.0 folds -0.0 so that both weld.
+    [(p.x + 0.0).to_bits(), (p.y + 0.0).to_bits(), (p.z + 0.0).to_bits()]
+}
+
+/// Cleans `mesh` in place and reports what changed.
+pub fn clean(mesh: &mut Mesh) -> CleanupReport {
+    let mut report = CleanupReport::default();
+    // Weld exact duplicates.
+    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut remap = Vec::with_capacity(mesh.positions.len());
+    let mut welded = Vec::with_capacity(mesh.positions.len());
+    for p in &mesh.positions {
+        let next = welded.len() as u32;
+        let id = *map.entry(key(p)).or_insert(next);
+        if id == next {
+            welded.push(*p);
+        }
+        remap.push(id);
+    }
+    report.welded_vertices = mesh.positions.len() - welded.len();
+    mesh.positions = welded;
+    for t in &mut mesh.triangles {
+        for v in t.iter_mut() {
+            *v = remap[*v as usize];
+        }
+    }
+    // Degenerate and duplicate triangles.
+    let scale = mesh.diagonal();
+    let min_area2 = (1e-12 * scale * scale).powi(2);
+    let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(mesh.triangles.len());
+    let mut keep = vec![true; mesh.triangles.len()];
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let [a, b, c] = *t;
+        let degenerate = a == b || b == c || a == c || {
+            let [p, q, r] = [a, b, c].map(|v| mesh.positions[v as usize]);
+            (q - p).cross(&(r - p)).norm_squared() <= min_area2
+        };
+        if degenerate {
+            keep[i] = false;
+            report.degenerate_triangles += 1;
+            continue;
+        }
+        let mut s = *t;
+        s.sort_unstable();
+        if seen.insert(s, ()).is_some() {
+            keep[i] = false;
+            report.duplicate_triangles += 1;
+        }
+    }
+    if keep.iter().any(|k| !k) {
+        retain_triangles(mesh, &keep);
+    }
+    // Unreferenced vertices (a point cloud keeps its points).
+    if !mesh.triangles.is_empty() {
+        let mut used = vec![u32::MAX; mesh.positions.len()];
+        let mut compact = Vec::with_capacity(mesh.positions.len());
+        for t in &mut mesh.triangles {
+            for v in t.iter_mut() {
+                if used[*v as usize] == u32::MAX {
+                    used[*v as usize] = compact.len() as u32;
+                    compact.push(mesh.positions[*v as usize]);
+                }
+                *v = used[*v as usize];
+            }
+        }
+        report.unreferenced_vertices = mesh.positions.len() - compact.len();
+        mesh.positions = compact;
+    }
+    report
+}
+
+/// Keeps the triangles whose flag is set, with their per-corner attributes and materials.
+pub fn retain_triangles(mesh: &mut Mesh, keep: &[bool]) {
+    let mut it = keep.iter();
+    mesh.triangles.retain(|_| *it.next().unwrap_or(&true));
+    let corner_keep = |i: usize| keep[i / 3];
+    if !mesh.uvs.is_empty() {
+        let mut i = 0;
+        mesh.uvs.retain(|_| {
+            i += 1;
+            corner_keep(i - 1)
+        });
+    }
+    if !mesh.normals.is_empty() {
+        let mut i = 0;
+        mesh.normals.retain(|_| {
+            i += 1;
+            corner_keep(i - 1)
+        });
+    }
+    if !mesh.triangle_materials.is_empty() {
+        let mut i = 0;
+        mesh.triangle_materials.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+    }
+    // Group starts move down by the number of dropped triangles before them.
+    let mut dropped_before = vec![0u32; keep.len() + 1];
+    for (i, k) in keep.iter().enumerate() {
+        dropped_before[i + 1] = dropped_before[i] + u32::from(!k);
+    }
+    for g in &mut mesh.groups {
+        let f = (g.first_triangle as usize).min(keep.len());
+        g.first_triangle -= dropped_before[f];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Point3;
+
+    #[test]
+    fn stl_style_corners_weld_and_duplicates_drop() {
+        let p = [Point3::new(0., 0., 0.), Point3::new(1., 0., 0.), Point3::new(0., 1., 0.)];
+        let mut m = Mesh {
+            positions: vec![p[0], p[1], p[2], p[0], p[2], p[1], p[0], p[0], p[1]],
+            triangles: vec![[0, 1, 2], [3, 4, 5], [6, 7, 8]],
+            ..Default::default()
+        };
+        let r = clean(&mut m);
+        assert_eq!(r.welded_vertices, 6);
+        assert_eq!(r.degenerate_triangles, 1);
+        assert_eq!(r.duplicate_triangles, 1);
+        assert_eq!(m.triangles.len(), 1);
+        assert_eq!(m.positions.len(), 3);
+    }
+}

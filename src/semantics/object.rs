@@ -1,0 +1,171 @@
+//! The object model: a loaded, cleaned, measured object.
+//!
+//! In: a mesh file path (or the embedded default object) and [`LoadOptions`]. Out: an
+//! [`ObjectModel`]: the mesh in metres, what the import and clean-up did, the texture, and the
+//! physical properties, with the time geometry and properties took apart from texture decoding.
+
+use super::cleanup::{CleanupReport, clean};
+use super::properties::{PhysicalProperties, PropertyOptions, compute};
+use super::{Mesh, MeshError, UnitSource, Units, io};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to load an object.
+#[derive(Debug, Clone, Copy)]
+pub struct LoadOptions {
+    /// Override the file's unit (else the format's or the detected one).
+    pub units: Option<Units>,
+    /// The object's mass in kg (else the file's, else density × volume).
+    pub mass: Option<f64>,
+    /// Density in kg/m³ when no mass is known.
+    pub density: f64,
+    /// Decode the texture image.
+    pub decode_texture: bool,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            units: None,
+            mass: None,
+            density: super::properties::DEFAULT_DENSITY,
+            decode_texture: true,
+        }
+    }
+}
+
+/// A decoded texture.
+#[derive(Debug, Clone)]
+pub struct Texture {
+    /// Where it came from (`None` for a generated one).
+    pub path: Option<PathBuf>,
+    /// Its pixels, sRGB, rows top to bottom.
+    pub image: image::RgbaImage,
+}
+
+/// A loaded object and everything derived from it.
+#[derive(Debug, Clone)]
+pub struct ObjectModel {
+    /// The source file, or `builtin:mug` for the default object.
+    pub source: String,
+    /// The unit the file was read in.
+    pub units: Units,
+    /// How that unit was chosen.
+    pub unit_source: UnitSource,
+    /// Vertices as read.
+    pub input_vertices: usize,
+    /// Triangles as read (after n-gon triangulation).
+    pub input_triangles: usize,
+    /// The cleaned mesh in metres.
+    pub mesh: Mesh,
+    /// What the clean-up changed.
+    pub cleanup: CleanupReport,
+    /// The decoded texture, if any.
+    pub texture: Option<Texture>,
+    /// A material the file names (GraspIt! XML).
+    pub material: Option<String>,
+    /// The physical properties.
+    pub properties: PhysicalProperties,
+    /// Warnings met on the way (also printed by the CLI).
+    pub warnings: Vec<String>,
+    /// Seconds for geometry import and all properties (texture decoding excluded).
+    pub seconds: f64,
+    /// Seconds for texture decoding, `None` when none was decoded.
+    pub texture_seconds: Option<f64>,
+}
+
+impl ObjectModel {
+    /// Loads a mesh file.
+    pub fn load(path: &Path, opts: &LoadOptions) -> Result<ObjectModel, MeshError> {
+        let t0 = Instant::now();
+        let loaded = io::read(path)?;
+        let mut model = Self::from_mesh(
+            path.display().to_string(),
+            loaded.mesh,
+            path,
+            opts,
+            loaded.format_units,
+            loaded.mass,
+            loaded.warnings,
+            t0,
+        )?;
+        model.material = loaded.material;
+        if opts.decode_texture {
+            if let Some(tex) = model.mesh.texture_path().cloned() {
+                let t1 = Instant::now();
+                match image::open(&tex) {
+                    Ok(img) => {
+                        model.texture = Some(Texture { path: Some(tex), image: img.to_rgba8() });
+                        model.texture_seconds = Some(t1.elapsed().as_secs_f64());
+                    }
+                    Err(e) => model.warnings.push(format!(
+                        "{}: texture cannot be decoded ({e}); geometry loaded without it",
+                        tex.display()
+                    )),
+                }
+            }
+        }
+        Ok(model)
+    }
+
+    /// Builds a model from a mesh in file units (the readers' output).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_mesh(
+        source: String,
+        mut mesh: Mesh,
+        file: &Path,
+        opts: &LoadOptions,
+        format_units: Option<Units>,
+        file_mass: Option<f64>,
+        mut warnings: Vec<String>,
+        t0: Instant,
+    ) -> Result<ObjectModel, MeshError> {
+        let (input_vertices, input_triangles) = (mesh.positions.len(), mesh.triangles.len());
+        if input_vertices == 0 {
+            return Err(MeshError::invalid(file, "the file holds no vertices"));
+        }
+        let (units, unit_source) = match (opts.units, format_units) {
+            (Some(u), _) => (u, UnitSource::Given),
+            (None, Some(u)) => (u, UnitSource::Format),
+            (None, None) => {
+                let d = mesh.diagonal();
+                let u = Units::detect(d);
+                if u != Units::M {
+                    warnings.push(format!(
+                        "{}: bounding-box diagonal is {d:.4} file units, too large for metres: read as {}; pass --units to override",
+                        file.display(),
+                        u.name()
+                    ));
+                }
+                (u, UnitSource::Detected)
+            }
+        };
+        mesh.scale(units.scale());
+        let cleanup = clean(&mut mesh);
+        if input_triangles > 0 && mesh.triangles.is_empty() {
+            return Err(MeshError::invalid(file, format!("all {input_triangles} triangles are degenerate (zero area)")));
+        }
+        if let Some(m) = opts.mass.or(file_mass) {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(MeshError::invalid(file, format!("mass {m} kg must be a positive number")));
+            }
+        }
+        let popts = PropertyOptions { mass: opts.mass.or(file_mass), density: opts.density, ..Default::default() };
+        let properties = compute(&mesh, &popts).map_err(|e| MeshError::invalid(file, e.to_string()))?;
+        Ok(ObjectModel {
+            source,
+            units,
+            unit_source,
+            input_vertices,
+            input_triangles,
+            mesh,
+            cleanup,
+            texture: None,
+            material: None,
+            properties,
+            warnings,
+            seconds: t0.elapsed().as_secs_f64(),
+            texture_seconds: None,
+        })
+    }
+}
