@@ -136,7 +136,7 @@ pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties
                     fill.holes, fill.boundary_edges
                 ),
             ),
-            _ => match nearly_closed(mesh) {
+            _ => match nearly_closed(mesh).filter(|(mp, _)| mp.volume <= hull_mp.volume * (1.0 + 1e-6)) {
                 Some((mp, change)) => (
                     mp,
                     format!(
