@@ -1,6 +1,6 @@
 //! Bad input: every broken file gives an error naming the file and the line or byte, and a
 //! non-zero exit; a missing texture is a warning and the geometry still loads.
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -47,7 +47,11 @@ fn missing_file_and_unknown_format() {
 
 #[test]
 fn obj_bad_index_nan_and_short_face() {
-    fails(&write("bad_index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"), "bad_index.obj:4:", "out of range");
+    fails(
+        &write("bad_index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"),
+        "bad_index.obj:4:",
+        "out of range",
+    );
     fails(&write("zero_index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), ":4:", "index 0");
     fails(&write("nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "nan.obj:2:", "not finite");
     fails(&write("inf.obj", b"v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n"), "inf.obj:2:", "not finite");
@@ -63,7 +67,11 @@ fn empty_and_degenerate_meshes() {
         "degenerate.obj",
         "all 2 triangles are degenerate",
     );
-    fails(&write("flat.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"), "flat.obj", "no volume");
+    fails(
+        &write("flat.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"),
+        "flat.obj",
+        "no volume",
+    );
 }
 
 #[test]
@@ -73,7 +81,11 @@ fn stl_wrong_count_and_truncation() {
     stl.extend(vec![0u8; 50 * 2]);
     fails(&write("count.stl", &stl), "at byte 80", "5 triangles");
     fails(&write("tiny.stl", b"xx"), "at byte 2", "too short");
-    fails(&write("ascii.stl", b"solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"), "ascii.stl:5:", "truncated");
+    fails(
+        &write("ascii.stl", b"solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"),
+        "ascii.stl:5:",
+        "truncated",
+    );
     // A NaN coordinate in a binary STL: named by its byte offset.
     let mut nan = vec![0u8; 80];
     nan.extend(1u32.to_le_bytes());
@@ -91,13 +103,21 @@ fn ply_truncated_bad_index_and_header() {
     fails(&write("trunc.ply", &b), &format!("at byte {}", header.len() + 20), "truncated");
     let ascii = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n";
     fails(&write("index.ply", ascii.as_bytes()), "index.ply:13:", "out of range");
-    fails(&write("header.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nend_header\n"), "header.ply:4:", "unknown property type");
+    fails(
+        &write("header.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nend_header\n"),
+        "header.ply:4:",
+        "unknown property type",
+    );
     fails(&write("notply.ply", b"solid x\n"), "notply.ply:1:", "not a PLY");
 }
 
 #[test]
 fn inventor_and_graspit_xml() {
-    fails(&write("open.iv", b"#Inventor V2.1 ascii\nSeparator {\n  Coordinate3 { point [ 0 0 0, 1 0 0 ]\n"), "open.iv:", "file ends");
+    fails(
+        &write("open.iv", b"#Inventor V2.1 ascii\nSeparator {\n  Coordinate3 { point [ 0 0 0, 1 0 0 ]\n"),
+        "open.iv:",
+        "file ends",
+    );
     fails(&write("notiv.iv", b"hello\n"), "notiv.iv:1:", "not an Inventor");
     fails(
         &write("index.iv", b"#Inventor V2.1 ascii\nSeparator {\n Coordinate3 { point [0 0 0, 1 0 0, 0 1 0] }\n IndexedFaceSet { coordIndex [0, 1, 5, -1] }\n}\n"),
@@ -134,7 +154,8 @@ fn missing_texture_is_a_warning_and_geometry_loads() {
 fn bad_mass_and_density_arguments() {
     let obj = write("cube.obj", CUBE_OBJ.as_bytes());
     for (arg, name) in [("--mass=-1", "--mass"), ("--mass=nan", "--mass"), ("--density=0", "--density")] {
-        let out = Command::new(env!("CARGO_BIN_EXE_semgrasp")).arg("inspect").arg(&obj).arg(arg).output().unwrap();
+        let out =
+            Command::new(env!("CARGO_BIN_EXE_semgrasp")).arg("inspect").arg(&obj).arg(arg).output().unwrap();
         assert_eq!(out.status.code(), Some(1), "{arg}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(name), "{err}");

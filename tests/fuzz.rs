@@ -1,13 +1,14 @@
 //! Property tests: random and mutated files never panic a parser or the property pipeline;
 //! every failure is an error that names the file.
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use proptest::prelude::*;
 use semgrasp::semantics::io::{iv, obj, ply, stl};
 use semgrasp::semantics::{LoadOptions, Mesh, MeshError, ObjectModel, shapes};
 use std::path::Path;
 
-const OBJ: &[u8] = b"mtllib a.mtl\no cube\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+const OBJ: &[u8] =
+    b"mtllib a.mtl\no cube\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
 vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\nusemtl m\nf 1/1/1 4/2/1 3/3/1 2/1/1\nf 5/1 6/2 7/3 8/1\nf -8 -7 -3 -4\n\
 f 2//1 3//1 7//1 6//1\nf 3 4 8 7\nf 4 1 5 8\n";
 const IV: &[u8] = b"#Inventor V2.1 ascii\nSeparator {\n Translation { translation 1 2 3 }\n RotationXYZ { axis Z angle 0.5 }\n\

@@ -1,5 +1,5 @@
 //! Mass properties against formulas, and the embedded default mug against its dimensions.
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Point3, Vector3};
 use semgrasp::semantics::default_object::{self as mug, default_model};
@@ -60,7 +60,9 @@ fn default_mug_is_watertight_with_its_designed_volume() {
     // Body: a revolved wall and bottom, exact up to the polygon's area factor.
     let n = mug::SEGMENTS as f64;
     let factor = n * (2.0 * PI / n).sin() / (2.0 * PI);
-    let body = PI * (mug::RADIUS.powi(2) * mug::HEIGHT - (mug::RADIUS - mug::WALL).powi(2) * (mug::HEIGHT - mug::BOTTOM));
+    let body = PI
+        * (mug::RADIUS.powi(2) * mug::HEIGHT
+            - (mug::RADIUS - mug::WALL).powi(2) * (mug::HEIGHT - mug::BOTTOM));
     // Handle: a half torus (Pappus) plus two stubs, 24-gon tube; its ends overlap the wall by
     // a sliver the divergence theorem counts twice.
     let tube = 24.0 * (2.0 * PI / 24.0).sin() / (2.0 * PI);

@@ -1,5 +1,5 @@
 //! Every object in the shared data loads with sane properties; published figures agree.
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::Vector3;
 use semgrasp::data::require;
@@ -31,7 +31,11 @@ fn assert_sane(m: &ObjectModel) {
     for i in 0..3 {
         assert!(c[i] > lo[i] && c[i] < hi[i], "{}: centre of mass outside the bounds", m.source);
     }
-    assert!(p.mass > 0.0 && p.mass_volume > 0.0 && p.mass_volume <= p.hull_volume * (1.0 + 1e-9), "{}", m.source);
+    assert!(
+        p.mass > 0.0 && p.mass_volume > 0.0 && p.mass_volume <= p.hull_volume * (1.0 + 1e-9),
+        "{}",
+        m.source
+    );
     let i = p.inertia;
     assert!((i - i.transpose()).norm() <= 1e-12 * i.norm());
     let eig = i.symmetric_eigenvalues();
@@ -146,8 +150,16 @@ fn soup_can_rolls_about_its_axis_and_stands_on_its_ends() {
 #[test]
 fn graspit_objects_match_their_published_inertia() {
     for (file, grams, per_mass_mm2) in [
-        ("objects/graspit_flask/flask.xml", 300.0, [[4853.0, -1.1196, -6.5156], [-1.1196, 4853.0, 47.542], [-6.5156, 0.0, 2357.6]]),
-        ("objects/graspit_mug/mug.xml", 200.0, [[1584.3, -17.107, 0.0], [-17.107, 1910.6, 0.0], [0.0, 0.0, 1746.5]]),
+        (
+            "objects/graspit_flask/flask.xml",
+            300.0,
+            [[4853.0, -1.1196, -6.5156], [-1.1196, 4853.0, 47.542], [-6.5156, 0.0, 2357.6]],
+        ),
+        (
+            "objects/graspit_mug/mug.xml",
+            200.0,
+            [[1584.3, -17.107, 0.0], [-17.107, 1910.6, 0.0], [0.0, 0.0, 1746.5]],
+        ),
     ] {
         let m = ObjectModel::load(&require(file), &LoadOptions::default()).unwrap();
         assert_eq!(m.units, Units::Mm);
@@ -175,7 +187,8 @@ fn inventor_files_are_detected_as_millimetres_and_units_override() {
     let m = ObjectModel::load(&path, &LoadOptions::default()).unwrap();
     assert_eq!((m.units, m.unit_source), (Units::Mm, UnitSource::Detected));
     assert!(m.warnings.iter().any(|w| w.contains("millimetres") || w.contains("mm")), "{:?}", m.warnings);
-    let as_m = ObjectModel::load(&path, &LoadOptions { units: Some(Units::M), ..Default::default() }).unwrap();
+    let as_m =
+        ObjectModel::load(&path, &LoadOptions { units: Some(Units::M), ..Default::default() }).unwrap();
     assert_eq!(as_m.unit_source, UnitSource::Given);
     let (v_mm, v_m) = (m.properties.volume.unwrap(), as_m.properties.volume.unwrap());
     assert!((v_m / v_mm - 1e9).abs() < 1e-3 * 1e9);
@@ -184,7 +197,11 @@ fn inventor_files_are_detected_as_millimetres_and_units_override() {
 #[test]
 fn vhacd_stl_and_every_graspit_file_load() {
     for name in YCB {
-        let m = ObjectModel::load(&require(&format!("objects/{name}/textured_vhacd.stl")), &LoadOptions::default()).unwrap();
+        let m = ObjectModel::load(
+            &require(&format!("objects/{name}/textured_vhacd.stl")),
+            &LoadOptions::default(),
+        )
+        .unwrap();
         assert!(m.cleanup.welded_vertices > 0, "{name}: STL corners weld");
         assert!(!m.properties.watertight, "{name}: several overlapping hulls in one STL");
         assert_sane(&m);

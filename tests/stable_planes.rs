@@ -1,12 +1,12 @@
 //! Stable planes against analytic solid angles and an independent Monte-Carlo simulation.
-#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Point3, Vector3};
+use semgrasp::semantics::Mesh;
 use semgrasp::semantics::hull::ConvexHull;
 use semgrasp::semantics::mass::mass_properties;
 use semgrasp::semantics::shapes;
 use semgrasp::semantics::stable::{PlaneKind, StableOptions, StablePlane, stable_planes};
-use semgrasp::semantics::Mesh;
 use std::f64::consts::PI;
 
 fn planes_of(mesh: &Mesh) -> Vec<StablePlane> {
@@ -25,7 +25,7 @@ fn disk_solid_angle(r: f64, h: f64) -> f64 {
     2.0 * PI * (1.0 - h / (h * h + r * r).sqrt())
 }
 
-fn find<'a>(planes: &'a [StablePlane], n: Vector3<f64>, deg: f64) -> &'a StablePlane {
+fn find(planes: &[StablePlane], n: Vector3<f64>, deg: f64) -> &StablePlane {
     planes
         .iter()
         .find(|p| p.normal.dot(&n) > deg.to_radians().cos())
@@ -122,13 +122,20 @@ fn twelve_sided_prism_keeps_twelve_sides() {
 fn facets_two_degrees_apart_stay_apart_and_closer_ones_merge() {
     // A box whose +z face is a shallow roof: two halves tilted by ±t about the y axis.
     for (t_deg, want_top_planes) in [(0.5, 1usize), (1.5, 2)] {
-        let t = (t_deg as f64).to_radians();
+        let t = f64::to_radians(t_deg);
         let (a, b, c) = (0.05, 0.03, 0.02);
         let ridge = c + a * t.tan();
         let pts = [
-            Point3::new(-a, -b, -c), Point3::new(a, -b, -c), Point3::new(a, b, -c), Point3::new(-a, b, -c),
-            Point3::new(-a, -b, c), Point3::new(a, -b, c), Point3::new(a, b, c), Point3::new(-a, b, c),
-            Point3::new(0.0, -b, ridge), Point3::new(0.0, b, ridge),
+            Point3::new(-a, -b, -c),
+            Point3::new(a, -b, -c),
+            Point3::new(a, b, -c),
+            Point3::new(-a, b, -c),
+            Point3::new(-a, -b, c),
+            Point3::new(a, -b, c),
+            Point3::new(a, b, c),
+            Point3::new(-a, b, c),
+            Point3::new(0.0, -b, ridge),
+            Point3::new(0.0, b, ridge),
         ];
         let hull = ConvexHull::new(&pts).unwrap();
         let fs = hull.facets(2f64.to_radians());

@@ -151,7 +151,11 @@ pub fn report(m: &ObjectModel) -> InspectJson {
             axes: p.obb.axes.map(|a| v3(&a)),
             half_extents: p.obb.half_extents,
         },
-        middle_planes: p.middle_planes.iter().map(|pl| PlaneJson { point: p3(&pl.point), normal: v3(&pl.normal) }).collect(),
+        middle_planes: p
+            .middle_planes
+            .iter()
+            .map(|pl| PlaneJson { point: p3(&pl.point), normal: v3(&pl.normal) })
+            .collect(),
         stable_planes: p
             .stable_planes
             .iter()
@@ -165,7 +169,10 @@ pub fn report(m: &ObjectModel) -> InspectJson {
                 members: (s.kind == PlaneKind::Rolling).then_some(s.members),
             })
             .collect(),
-        texture: m.texture.as_ref().map(|t| t.path.as_ref().map_or("generated".into(), |p| p.display().to_string())),
+        texture: m
+            .texture
+            .as_ref()
+            .map(|t| t.path.as_ref().map_or("generated".into(), |p| p.display().to_string())),
         texture_size: m.texture.as_ref().map(|t| [t.image.width(), t.image.height()]),
         warnings: m.warnings.clone(),
         seconds: m.seconds,
@@ -207,7 +214,12 @@ fn summary(m: &ObjectModel) -> String {
             let _ = writeln!(s, "  volume       {:.2} cm³ (hull {:.2} cm³)", v * 1e6, p.hull_volume * 1e6);
         }
         None => {
-            let _ = writeln!(s, "  volume       open scan: {:.2} cm³ by the fallback (hull {:.2} cm³)", p.mass_volume * 1e6, p.hull_volume * 1e6);
+            let _ = writeln!(
+                s,
+                "  volume       open scan: {:.2} cm³ by the fallback (hull {:.2} cm³)",
+                p.mass_volume * 1e6,
+                p.hull_volume * 1e6
+            );
         }
     }
     let _ = writeln!(s, "  mass         {:.4} kg ({:?}); {}", p.mass, p.mass_source, p.mass_method);
@@ -221,7 +233,9 @@ fn summary(m: &ObjectModel) -> String {
     for (k, sp) in p.stable_planes.iter().take(12).enumerate() {
         let n = sp.normal;
         let extra = match (sp.kind, sp.axis) {
-            (PlaneKind::Rolling, Some(a)) => format!(" rolling about ({:.3}, {:.3}, {:.3}), {} facets", a.x, a.y, a.z, sp.members),
+            (PlaneKind::Rolling, Some(a)) => {
+                format!(" rolling about ({:.3}, {:.3}, {:.3}), {} facets", a.x, a.y, a.z, sp.members)
+            }
             (PlaneKind::Rolling, None) => format!(" rolling in all directions, {} facets", sp.members),
             _ => String::new(),
         };
@@ -238,19 +252,27 @@ fn summary(m: &ObjectModel) -> String {
     if p.stable_planes.len() > 12 {
         let _ = writeln!(s, "    ... {} more", p.stable_planes.len() - 12);
     }
-    let _ = writeln!(s, "  time         {:.1} ms geometry and properties{}", m.seconds * 1e3, m.texture_seconds.map_or(String::new(), |t| format!(", {:.1} ms texture", t * 1e3)));
+    let _ = writeln!(
+        s,
+        "  time         {:.1} ms geometry and properties{}",
+        m.seconds * 1e3,
+        m.texture_seconds.map_or(String::new(), |t| format!(", {:.1} ms texture", t * 1e3))
+    );
     s
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let opts = LoadOptions { units: args.units, mass: args.mass, density: args.density, decode_texture: !args.no_texture };
+    let opts = LoadOptions {
+        units: args.units,
+        mass: args.mass,
+        density: args.density,
+        decode_texture: !args.no_texture,
+    };
     if !(args.density.is_finite() && args.density > 0.0) {
         anyhow::bail!("--density {} must be a positive number of kg/m³", args.density);
     }
-    if let Some(m) = args.mass {
-        if !(m.is_finite() && m > 0.0) {
-            anyhow::bail!("--mass {m} must be a positive number of kg");
-        }
+    if let Some(m) = args.mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
+        anyhow::bail!("--mass {m} must be a positive number of kg");
     }
     let model = match &args.file {
         Some(f) => ObjectModel::load(f, &opts)?,

@@ -6,8 +6,8 @@
 //! below, so tests can check its properties against formulas.
 
 use super::Mesh;
-use super::object::{LoadOptions, ObjectModel, Texture};
 use super::MeshError;
+use super::object::{LoadOptions, ObjectModel, Texture};
 use nalgebra::{Point3, Vector3};
 use std::f64::consts::PI;
 use std::path::Path;

@@ -63,14 +63,16 @@ impl ConvexHull {
         let vertices: Vec<Point3<f64>> = verts
             .iter()
             .map(|v| {
-                exact.get(&[v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]).copied().unwrap_or_else(|| {
-                    Point3::new(v.x as f64, v.y as f64, v.z as f64) + center.coords
-                })
+                exact
+                    .get(&[v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+                    .copied()
+                    .unwrap_or_else(|| Point3::new(v.x as f64, v.y as f64, v.z as f64) + center.coords)
             })
             .collect();
         let mut hull = ConvexHull { vertices, triangles: tris, neighbors: Vec::new() };
-        hull.neighbors = hull.adjacency().ok_or_else(|| HullError::Failed("the hull is not a closed manifold".into()))?;
-        if !(hull.volume() > 0.0) {
+        hull.neighbors =
+            hull.adjacency().ok_or_else(|| HullError::Failed("the hull is not a closed manifold".into()))?;
+        if hull.volume().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return Err(HullError::Degenerate);
         }
         Ok(hull)
@@ -119,7 +121,11 @@ impl ConvexHull {
 
     /// The hull as a plain mesh.
     pub fn to_mesh(&self) -> super::Mesh {
-        super::Mesh { positions: self.vertices.clone(), triangles: self.triangles.clone(), ..Default::default() }
+        super::Mesh {
+            positions: self.vertices.clone(),
+            triangles: self.triangles.clone(),
+            ..Default::default()
+        }
     }
 
     /// Merges triangles into facets (see the module docs).

@@ -61,12 +61,23 @@ pub fn mass_properties_about(mesh: &Mesh, r: Vector3<f64>) -> Option<MassPropert
         s[8] += d1 * (p0.z * g0y + p1.z * g1y + p2.z * g2y);
         s[9] += d2 * (p0.x * g0z + p1.x * g1z + p2.x * g2z);
     }
-    let mult = [1. / 6., 1. / 24., 1. / 24., 1. / 24., 1. / 60., 1. / 60., 1. / 60., 1. / 120., 1. / 120., 1. / 120.];
+    let mult = [
+        1. / 6.,
+        1. / 24.,
+        1. / 24.,
+        1. / 24.,
+        1. / 60.,
+        1. / 60.,
+        1. / 60.,
+        1. / 120.,
+        1. / 120.,
+        1. / 120.,
+    ];
     for (v, m) in s.iter_mut().zip(mult) {
         *v *= m;
     }
     let vol = s[0];
-    if !(vol.abs() > 0.0) || !vol.is_finite() {
+    if vol == 0.0 || !vol.is_finite() {
         return None;
     }
     let c = Vector3::new(s[1], s[2], s[3]) / vol;
@@ -94,7 +105,8 @@ mod tests {
         assert!((mp.volume - a * b * c).abs() < 1e-15);
         assert!((mp.center_of_mass - Point3::new(1.0, -2.0, 3.0)).norm() < 1e-12);
         let v = a * b * c;
-        let want = Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b)) * v / 12.0;
+        let want =
+            Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b)) * v / 12.0;
         assert!((mp.unit_inertia - want).norm() < 1e-12 * want.norm(), "{} vs {}", mp.unit_inertia, want);
     }
 }

@@ -63,7 +63,8 @@ fn volume(points: &[Point3<f64>], r: &Matrix3<f64>) -> f64 {
 /// The best box with one axis along `n`: minimum-area rectangle of the footprint.
 fn box_for_normal(points: &[Point3<f64>], n: &Vector3<f64>) -> Matrix3<f64> {
     let (u, v) = plane_basis(n);
-    let p2: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p.coords.dot(&u), p.coords.dot(&v))).collect();
+    let p2: Vec<Point2<f64>> =
+        points.iter().map(|p| Point2::new(p.coords.dot(&u), p.coords.dot(&v))).collect();
     let hull: Vec<Point2<f64>> = convex_hull_2d(&p2).into_iter().map(|i| p2[i]).collect();
     let mut best = (f64::INFINITY, u);
     for i in 0..hull.len() {
@@ -73,7 +74,8 @@ fn box_for_normal(points: &[Point3<f64>], n: &Vector3<f64>) -> Matrix3<f64> {
         }
         let e = e.normalize();
         let f = nalgebra::Vector2::new(-e.y, e.x);
-        let (mut a0, mut a1, mut b0, mut b1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut a0, mut a1, mut b0, mut b1) =
+            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for q in &hull {
             let (x, y) = (q.coords.dot(&e), q.coords.dot(&f));
             a0 = a0.min(x);
@@ -132,7 +134,8 @@ pub fn oriented_bounding_box(points: &[Point3<f64>], candidates: &[Vector3<f64>]
     let (lo, hi) = extents(points, &r);
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| (hi[b] - lo[b]).total_cmp(&(hi[a] - lo[a])).then(a.cmp(&b)));
-    let center = Point3::from((0..3).fold(Vector3::zeros(), |c, i| c + r.column(i) * (0.5 * (lo[i] + hi[i]))));
+    let center =
+        Point3::from((0..3).fold(Vector3::zeros(), |c, i| c + r.column(i) * (0.5 * (lo[i] + hi[i]))));
     let mut axes = order.map(|i| r.column(i).normalize());
     for a in axes.iter_mut().take(2) {
         let (k, _) = a.iamax_full();
@@ -156,7 +159,9 @@ mod tests {
         for sx in [-1.0, 1.0] {
             for sy in [-1.0, 1.0] {
                 for sz in [-1.0, 1.0] {
-                    pts.push(Point3::from(rot * Vector3::new(sx * h.x, sy * h.y, sz * h.z) + Vector3::new(1.0, 2.0, 3.0)));
+                    pts.push(Point3::from(
+                        rot * Vector3::new(sx * h.x, sy * h.y, sz * h.z) + Vector3::new(1.0, 2.0, 3.0),
+                    ));
                 }
             }
         }

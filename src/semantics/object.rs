@@ -90,19 +90,17 @@ impl ObjectModel {
             t0,
         )?;
         model.material = loaded.material;
-        if opts.decode_texture {
-            if let Some(tex) = model.mesh.texture_path().cloned() {
-                let t1 = Instant::now();
-                match image::open(&tex) {
-                    Ok(img) => {
-                        model.texture = Some(Texture { path: Some(tex), image: img.to_rgba8() });
-                        model.texture_seconds = Some(t1.elapsed().as_secs_f64());
-                    }
-                    Err(e) => model.warnings.push(format!(
-                        "{}: texture cannot be decoded ({e}); geometry loaded without it",
-                        tex.display()
-                    )),
+        if let Some(tex) = model.mesh.texture_path().cloned().filter(|_| opts.decode_texture) {
+            let t1 = Instant::now();
+            match image::open(&tex) {
+                Ok(img) => {
+                    model.texture = Some(Texture { path: Some(tex), image: img.to_rgba8() });
+                    model.texture_seconds = Some(t1.elapsed().as_secs_f64());
                 }
+                Err(e) => model.warnings.push(format!(
+                    "{}: texture cannot be decoded ({e}); geometry loaded without it",
+                    tex.display()
+                )),
             }
         }
         Ok(model)
@@ -143,14 +141,16 @@ impl ObjectModel {
         mesh.scale(units.scale());
         let cleanup = clean(&mut mesh);
         if input_triangles > 0 && mesh.triangles.is_empty() {
-            return Err(MeshError::invalid(file, format!("all {input_triangles} triangles are degenerate (zero area)")));
+            return Err(MeshError::invalid(
+                file,
+                format!("all {input_triangles} triangles are degenerate (zero area)"),
+            ));
         }
-        if let Some(m) = opts.mass.or(file_mass) {
-            if !(m.is_finite() && m > 0.0) {
-                return Err(MeshError::invalid(file, format!("mass {m} kg must be a positive number")));
-            }
+        if let Some(m) = opts.mass.or(file_mass).filter(|m| !(m.is_finite() && *m > 0.0)) {
+            return Err(MeshError::invalid(file, format!("mass {m} kg must be a positive number")));
         }
-        let popts = PropertyOptions { mass: opts.mass.or(file_mass), density: opts.density, ..Default::default() };
+        let popts =
+            PropertyOptions { mass: opts.mass.or(file_mass), density: opts.density, ..Default::default() };
         let properties = compute(&mesh, &popts).map_err(|e| MeshError::invalid(file, e.to_string()))?;
         Ok(ObjectModel {
             source,

@@ -42,7 +42,7 @@ pub fn triangulate(points: &[Point3<f64>]) -> Vec<[usize; 3]> {
     }
     let normal = newell_normal(points);
     let len = normal.norm();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return fan(n);
     }
     let (u, v) = plane_basis(&(normal / len));
@@ -94,9 +94,7 @@ fn fan(n: usize) -> Vec<[usize; 3]> {
 /// points. Returns indices into `points`.
 pub fn convex_hull_2d(points: &[Point2<f64>]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_by(|&a, &b| {
-        points[a].x.total_cmp(&points[b].x).then(points[a].y.total_cmp(&points[b].y))
-    });
+    order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(points[a].y.total_cmp(&points[b].y)));
     order.dedup_by(|a, b| points[*a] == points[*b]);
     if order.len() < 3 {
         return order;
@@ -108,8 +106,7 @@ pub fn convex_hull_2d(points: &[Point2<f64>]) -> Vec<usize> {
             if pass == 0 { Box::new(order.iter()) } else { Box::new(order.iter().rev()) };
         for &i in iter {
             while hull.len() >= start + 2
-                && cross2(points[hull[hull.len() - 2]], points[hull[hull.len() - 1]], points[i])
-                    <= 0.0
+                && cross2(points[hull[hull.len() - 2]], points[hull[hull.len() - 1]], points[i]) <= 0.0
             {
                 hull.pop();
             }
@@ -159,10 +156,8 @@ mod tests {
             .collect();
         let tris = triangulate(&pts);
         assert_eq!(tris.len(), 4);
-        let area: f64 = tris
-            .iter()
-            .map(|t| 0.5 * (pts[t[1]] - pts[t[0]]).cross(&(pts[t[2]] - pts[t[0]])).z)
-            .sum();
+        let area: f64 =
+            tris.iter().map(|t| 0.5 * (pts[t[1]] - pts[t[0]]).cross(&(pts[t[2]] - pts[t[0]])).z).sum();
         assert!((area - 3.0).abs() < 1e-12, "area {area}");
     }
 

@@ -6,12 +6,12 @@
 //! theorem; when that fails (non-manifold or tangled boundaries) the convex hull stands in.
 //! `mass_properties` names the method that gave the numbers.
 
+use super::Mesh;
 use super::hull::{ConvexHull, HullError};
 use super::mass::{MassProperties, mass_properties, mass_properties_about};
 use super::obb::{Obb, Plane, oriented_bounding_box};
 use super::stable::{StableOptions, StablePlane, stable_planes_of};
 use super::topology::{EdgeReport, close_holes, edge_report};
-use super::Mesh;
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Serialize;
 
@@ -147,7 +147,7 @@ pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties
                     ),
                 ),
                 None => from_hull(format!(
-                "the mesh is open and its holes could not be closed: {} boundary, {} non-manifold, {} mis-oriented edges",
+                    "the mesh is open and its holes could not be closed: {} boundary, {} non-manifold, {} mis-oriented edges",
                     edges.boundary_edges, edges.non_manifold_edges, edges.misoriented_edges
                 )),
             },

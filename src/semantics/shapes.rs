@@ -83,18 +83,43 @@ pub fn cone(r: f64, h: f64, segments: usize) -> Mesh {
 pub fn icosphere(r: f64, levels: usize) -> Mesh {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut pts: Vec<Vector3<f64>> = [
-        (-1., t, 0.), (1., t, 0.), (-1., -t, 0.), (1., -t, 0.),
-        (0., -1., t), (0., 1., t), (0., -1., -t), (0., 1., -t),
-        (t, 0., -1.), (t, 0., 1.), (-t, 0., -1.), (-t, 0., 1.),
+        (-1., t, 0.),
+        (1., t, 0.),
+        (-1., -t, 0.),
+        (1., -t, 0.),
+        (0., -1., t),
+        (0., 1., t),
+        (0., -1., -t),
+        (0., 1., -t),
+        (t, 0., -1.),
+        (t, 0., 1.),
+        (-t, 0., -1.),
+        (-t, 0., 1.),
     ]
     .iter()
     .map(|&(x, y, z)| Vector3::new(x, y, z).normalize())
     .collect();
     let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..levels {
         let mut mid = std::collections::HashMap::new();
@@ -113,7 +138,11 @@ pub fn icosphere(r: f64, levels: usize) -> Mesh {
         }
         tris = next;
     }
-    Mesh { positions: pts.iter().map(|p| Point3::from(p * r)).collect(), triangles: tris, ..Default::default() }
+    Mesh {
+        positions: pts.iter().map(|p| Point3::from(p * r)).collect(),
+        triangles: tris,
+        ..Default::default()
+    }
 }
 
 /// Appends `other` to `mesh` (positions and triangles; attributes are dropped).

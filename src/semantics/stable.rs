@@ -62,7 +62,11 @@ pub struct StableOptions {
 
 impl Default for StableOptions {
     fn default() -> Self {
-        StableOptions { merge_angle: 2f64.to_radians(), family_angle: 10f64.to_radians(), circle_tolerance: 0.05 }
+        StableOptions {
+            merge_angle: 2f64.to_radians(),
+            family_angle: 10f64.to_radians(),
+            circle_tolerance: 0.05,
+        }
     }
 }
 
@@ -88,7 +92,12 @@ pub fn stable_planes(hull: &ConvexHull, com: Point3<f64>, opts: &StableOptions) 
 }
 
 /// [`stable_planes`] for facets already merged with `opts.merge_angle`.
-pub fn stable_planes_of(hull: &ConvexHull, fs: &Facets, com: Point3<f64>, opts: &StableOptions) -> Vec<StablePlane> {
+pub fn stable_planes_of(
+    hull: &ConvexHull,
+    fs: &Facets,
+    com: Point3<f64>,
+    opts: &StableOptions,
+) -> Vec<StablePlane> {
     let nv = hull.vertices.len();
     let mut vadj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for t in &hull.triangles {
@@ -138,7 +147,10 @@ pub fn stable_planes_of(hull: &ConvexHull, fs: &Facets, com: Point3<f64>, opts: 
                     if g == fi {
                         continue;
                     }
-                    let (a, b) = (to2(&hull.vertices[tri[k] as usize]), to2(&hull.vertices[tri[(k + 1) % 3] as usize]));
+                    let (a, b) = (
+                        to2(&hull.vertices[tri[k] as usize]),
+                        to2(&hull.vertices[tri[(k + 1) % 3] as usize]),
+                    );
                     let (d, _) = signed_border_distance(&[a, b], Point2::origin());
                     let ab = b - a;
                     let beyond = -(ab.x * (-a.y) - ab.y * (-a.x)) / ab.norm().max(1e-300);
@@ -275,7 +287,11 @@ fn families(
             let rep = *f
                 .members
                 .iter()
-                .max_by(|&&a, &&b| prob[a].total_cmp(&prob[b]).then(fs.facets[b].first_triangle.cmp(&fs.facets[a].first_triangle)))
+                .max_by(|&&a, &&b| {
+                    prob[a]
+                        .total_cmp(&prob[b])
+                        .then(fs.facets[b].first_triangle.cmp(&fs.facets[a].first_triangle))
+                })
                 .unwrap_or(&f.members[0]);
             let total: f64 = f.members.iter().map(|&m| prob[m]).sum();
             let (kind, axis) = match f.kind {
@@ -318,7 +334,12 @@ fn angle_about(n: &Vector3<f64>, axis: &Vector3<f64>) -> f64 {
 /// the family angle, about the axis, of a basin facet of a member. Scanned cylinders break
 /// into arcs where rim facets interrupt the neighbourhood; this rejoins them, while a
 /// 12-sided prism's sides (single facets 30° apart) stay apart.
-fn extend_along_circles(fams: &mut [Family], geom: &[FacetGeom], basins: &[Vec<usize>], opts: &StableOptions) {
+fn extend_along_circles(
+    fams: &mut [Family],
+    geom: &[FacetGeom],
+    basins: &[Vec<usize>],
+    opts: &StableOptions,
+) {
     let two_pi = 2.0 * std::f64::consts::PI;
     let circle_angles = |members: &[usize], axis: &Vector3<f64>, k: f64| -> Vec<f64> {
         members
@@ -338,7 +359,10 @@ fn extend_along_circles(fams: &mut [Family], geom: &[FacetGeom], basins: &[Vec<u
                 if i == j || fams[j].members.is_empty() {
                     continue;
                 }
-                let on_circle = fams[j].members.iter().all(|&m| (geom[m].normal.dot(&axis) - k).abs() < 2.0 * opts.circle_tolerance);
+                let on_circle = fams[j]
+                    .members
+                    .iter()
+                    .all(|&m| (geom[m].normal.dot(&axis) - k).abs() < 2.0 * opts.circle_tolerance);
                 if !on_circle {
                     continue;
                 }

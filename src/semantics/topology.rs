@@ -26,7 +26,10 @@ pub struct EdgeReport {
 impl EdgeReport {
     /// Closed, manifold and consistently wound.
     pub fn watertight(&self) -> bool {
-        self.edges > 0 && self.boundary_edges == 0 && self.non_manifold_edges == 0 && self.misoriented_edges == 0
+        self.edges > 0
+            && self.boundary_edges == 0
+            && self.non_manifold_edges == 0
+            && self.misoriented_edges == 0
     }
 }
 
@@ -111,11 +114,13 @@ pub struct HoleFill {
 /// yields a watertight mesh.
 pub fn close_holes(mesh: &Mesh) -> Option<(Mesh, HoleFill)> {
     let loops = boundary_loops(mesh)?;
-    let mut out = Mesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), ..Default::default() };
+    let mut out =
+        Mesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), ..Default::default() };
     let mut edges = 0;
     for lp in &loops {
         edges += lp.len();
-        let c = lp.iter().fold(Point3::origin(), |acc, &v| acc + mesh.positions[v as usize].coords) / lp.len() as f64;
+        let c = lp.iter().fold(Point3::origin(), |acc, &v| acc + mesh.positions[v as usize].coords)
+            / lp.len() as f64;
         out.positions.push(c);
         let ci = (out.positions.len() - 1) as u32;
         for k in 0..lp.len() {

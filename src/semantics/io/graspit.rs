@@ -12,10 +12,12 @@ use std::path::Path;
 pub fn read(path: &Path) -> Result<Loaded, MeshError> {
     let bytes = read_bytes(path)?;
     let text = String::from_utf8_lossy(&bytes);
-    let doc = roxmltree::Document::parse(&text).map_err(|e| MeshError::parse(path, e.pos().row as usize, format!("not well-formed XML: {e}")))?;
+    let doc = roxmltree::Document::parse(&text)
+        .map_err(|e| MeshError::parse(path, e.pos().row as usize, format!("not well-formed XML: {e}")))?;
     let find = |tag: &str| doc.descendants().find(|n| n.has_tag_name(tag));
     let line_of = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row as usize;
-    let geom = find("geometryFile").ok_or_else(|| MeshError::parse(path, 1, "no <geometryFile> element: not a GraspIt! object"))?;
+    let geom = find("geometryFile")
+        .ok_or_else(|| MeshError::parse(path, 1, "no <geometryFile> element: not a GraspIt! object"))?;
     let geom_name = geom.text().unwrap_or("").trim();
     if geom_name.is_empty() {
         return Err(MeshError::parse(path, line_of(geom), "<geometryFile> is empty"));
@@ -24,7 +26,9 @@ pub fn read(path: &Path) -> Result<Loaded, MeshError> {
     let mut loaded = super::read(&geom_path)?;
     if let Some(m) = find("mass") {
         let t = m.text().unwrap_or("").trim();
-        let grams: f64 = t.parse().map_err(|_| MeshError::parse(path, line_of(m), format!("<mass> {t:?} is not a number")))?;
+        let grams: f64 = t
+            .parse()
+            .map_err(|_| MeshError::parse(path, line_of(m), format!("<mass> {t:?} is not a number")))?;
         if !(grams.is_finite() && grams > 0.0) {
             return Err(MeshError::parse(path, line_of(m), format!("<mass> {t} must be positive grams")));
         }

@@ -69,7 +69,10 @@ fn lex(text: &str) -> Vec<(&str, usize)> {
             out.push((&text[start..i], l0));
         } else {
             let start = i;
-            while i < b.len() && !b[i].is_ascii_whitespace() && !matches!(b[i], b',' | b'{' | b'}' | b'[' | b']' | b'#') {
+            while i < b.len()
+                && !b[i].is_ascii_whitespace()
+                && !matches!(b[i], b',' | b'{' | b'}' | b'[' | b']' | b'#')
+            {
                 i += 1;
             }
             out.push((&text[start..i], line));
@@ -90,7 +93,10 @@ impl<'a> Lexer<'a> {
         self.toks.get(self.pos).or(self.toks.last()).map_or(1, |t| t.1)
     }
     fn next(&mut self, file: &Path) -> Result<(&'a str, usize), MeshError> {
-        let t = self.toks.get(self.pos).copied().ok_or_else(|| MeshError::parse(file, self.line(), "file ends inside a node (missing `}`)"))?;
+        let t =
+            self.toks.get(self.pos).copied().ok_or_else(|| {
+                MeshError::parse(file, self.line(), "file ends inside a node (missing `}`)")
+            })?;
         self.pos += 1;
         Ok(t)
     }
@@ -101,7 +107,12 @@ impl<'a> Lexer<'a> {
             _ => false,
         }
     }
-    fn node(&mut self, file: &Path, defs: &mut HashMap<String, Node>, depth: usize) -> Result<Node, MeshError> {
+    fn node(
+        &mut self,
+        file: &Path,
+        defs: &mut HashMap<String, Node>,
+        depth: usize,
+    ) -> Result<Node, MeshError> {
         if depth > 256 {
             return Err(MeshError::parse(file, self.line(), "nodes nested more than 256 deep"));
         }
@@ -109,7 +120,10 @@ impl<'a> Lexer<'a> {
         let mut def = None;
         if tok == "USE" {
             let (name, l) = self.next(file)?;
-            return defs.get(name).cloned().ok_or_else(|| MeshError::parse(file, l, format!("USE of undefined name {name:?}")));
+            return defs
+                .get(name)
+                .cloned()
+                .ok_or_else(|| MeshError::parse(file, l, format!("USE of undefined name {name:?}")));
         }
         if tok == "DEF" {
             def = Some(self.next(file)?.0.to_string());
@@ -122,7 +136,13 @@ impl<'a> Lexer<'a> {
         let mut node = Node { kind: tok.to_string(), line, fields: Vec::new(), children: Vec::new() };
         loop {
             match self.peek(0) {
-                None => return Err(MeshError::parse(file, self.line(), format!("file ends inside {} (opened at line {line})", node.kind))),
+                None => {
+                    return Err(MeshError::parse(
+                        file,
+                        self.line(),
+                        format!("file ends inside {} (opened at line {line})", node.kind),
+                    ));
+                }
                 Some("}") => {
                     self.pos += 1;
                     break;
@@ -176,8 +196,14 @@ fn numbers(v: Option<&Value>, file: &Path, what: &str) -> Result<Vec<f64>, MeshE
         Some(Value::Words(w)) => w
             .iter()
             .map(|(t, l)| {
-                let x: f64 = t.parse().map_err(|_| MeshError::parse(file, *l, format!("{what}: {t:?} is not a number")))?;
-                if x.is_finite() { Ok(x) } else { Err(MeshError::parse(file, *l, format!("{what}: {t:?} is not finite"))) }
+                let x: f64 = t
+                    .parse()
+                    .map_err(|_| MeshError::parse(file, *l, format!("{what}: {t:?} is not a number")))?;
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(MeshError::parse(file, *l, format!("{what}: {t:?} is not finite")))
+                }
             })
             .collect(),
     }
@@ -189,7 +215,8 @@ fn vec3(v: &[f64], default: Vector3<f64>) -> Vector3<f64> {
 
 fn rotation(v: &[f64]) -> Matrix4<f64> {
     if v.len() >= 4 && Vector3::new(v[0], v[1], v[2]).norm() > 0.0 {
-        Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(v[0], v[1], v[2])), v[3]).to_homogeneous()
+        Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::new(v[0], v[1], v[2])), v[3])
+            .to_homogeneous()
     } else {
         Matrix4::identity()
     }
@@ -216,13 +243,20 @@ impl Walker<'_> {
         for poly in polys {
             let corners: Vec<Point3<f64>> = poly.iter().map(|&i| pts[i]).collect();
             for t in triangulate(&corners) {
-                let (a, b, c) = (poly[t[0]] as u32 + base, poly[t[1]] as u32 + base, poly[t[2]] as u32 + base);
+                let (a, b, c) =
+                    (poly[t[0]] as u32 + base, poly[t[1]] as u32 + base, poly[t[2]] as u32 + base);
                 self.mesh.triangles.push(if flip { [a, c, b] } else { [a, b, c] });
             }
         }
     }
 
-    fn indices(&self, node: &Node, st: &State, coords: &[Point3<f64>], name: &str) -> Result<Vec<Vec<usize>>, MeshError> {
+    fn indices(
+        &self,
+        node: &Node,
+        st: &State,
+        coords: &[Point3<f64>],
+        name: &str,
+    ) -> Result<Vec<Vec<usize>>, MeshError> {
         let _ = st;
         let idx = numbers(node.field(name), self.file, name)?;
         let mut out = vec![Vec::new()];
@@ -230,7 +264,11 @@ impl Walker<'_> {
             if v < 0.0 {
                 out.push(Vec::new());
             } else if v.fract() != 0.0 || v as usize >= coords.len() {
-                return Err(MeshError::parse(self.file, node.line, format!("{} {name} {v} is out of range ({} points)", node.kind, coords.len())));
+                return Err(MeshError::parse(
+                    self.file,
+                    node.line,
+                    format!("{} {name} {v} is out of range ({} points)", node.kind, coords.len()),
+                ));
             } else if let Some(last) = out.last_mut() {
                 last.push(v as usize);
             }
@@ -243,14 +281,20 @@ impl Walker<'_> {
         let mut tris = Vec::new();
         for s in strips {
             for i in 2..s.len() {
-                tris.push(if i % 2 == 0 { vec![s[i - 2], s[i - 1], s[i]] } else { vec![s[i - 1], s[i - 2], s[i]] });
+                tris.push(if i % 2 == 0 {
+                    vec![s[i - 2], s[i - 1], s[i]]
+                } else {
+                    vec![s[i - 1], s[i - 2], s[i]]
+                });
             }
         }
         tris
     }
 
     fn counted(&self, node: &Node, st: &State, coords: &[Point3<f64>]) -> Result<Vec<Vec<usize>>, MeshError> {
-        let start = numbers(node.field("startIndex"), self.file, "startIndex")?.first().copied().unwrap_or(0.0) as usize;
+        let start =
+            numbers(node.field("startIndex"), self.file, "startIndex")?.first().copied().unwrap_or(0.0)
+                as usize;
         let counts = numbers(node.field("numVertices"), self.file, "numVertices")?;
         let _ = st;
         let mut next = start;
@@ -258,7 +302,11 @@ impl Walker<'_> {
         for c in counts {
             let c = if c < 0.0 { coords.len().saturating_sub(next) } else { c as usize };
             if next + c > coords.len() {
-                return Err(MeshError::parse(self.file, node.line, format!("{} needs {} points, {} are defined", node.kind, next + c, coords.len())));
+                return Err(MeshError::parse(
+                    self.file,
+                    node.line,
+                    format!("{} needs {} points, {} are defined", node.kind, next + c, coords.len()),
+                ));
             }
             out.push((next..next + c).collect());
             next += c;
@@ -369,7 +417,11 @@ impl Walker<'_> {
                     Ok(numbers(node.field(name), f, name)?.first().copied().unwrap_or(d))
                 };
                 let mut m = match node.kind.as_str() {
-                    "Cube" => shapes::cuboid(Vector3::new(g("width", 2.0)? / 2.0, g("height", 2.0)? / 2.0, g("depth", 2.0)? / 2.0)),
+                    "Cube" => shapes::cuboid(Vector3::new(
+                        g("width", 2.0)? / 2.0,
+                        g("height", 2.0)? / 2.0,
+                        g("depth", 2.0)? / 2.0,
+                    )),
                     "Sphere" => shapes::icosphere(g("radius", 1.0)?, 2),
                     "Cylinder" => shapes::cylinder(g("radius", 1.0)?, g("height", 2.0)?, 32),
                     _ => {
@@ -384,7 +436,8 @@ impl Walker<'_> {
                     let r = Rotation3::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2);
                     m.positions.iter_mut().for_each(|p| *p = r * *p);
                 }
-                let polys: Vec<Vec<usize>> = m.triangles.iter().map(|t| t.iter().map(|&i| i as usize).collect()).collect();
+                let polys: Vec<Vec<usize>> =
+                    m.triangles.iter().map(|t| t.iter().map(|&i| i as usize).collect()).collect();
                 let saved = st.clockwise;
                 st.clockwise = false;
                 self.emit(st, &m.positions, &polys);
@@ -401,7 +454,11 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<(Mesh, Vec<String>), MeshError
     let text = String::from_utf8_lossy(bytes);
     let first = text.lines().next().unwrap_or("");
     if !first.starts_with("#Inventor V2") || !first.contains("ascii") {
-        return Err(MeshError::parse(file, 1, format!("not an Inventor V2 ASCII file (first line {first:?})")));
+        return Err(MeshError::parse(
+            file,
+            1,
+            format!("not an Inventor V2 ASCII file (first line {first:?})"),
+        ));
     }
     let mut lexer = Lexer { toks: lex(&text), pos: 0 };
     let mut defs = HashMap::new();

@@ -59,7 +59,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> (Vec<Material>, Vec<String>) {
                 let name = toks[i.min(toks.len())..].join(" ").replace('\\', "/");
                 match mats.last_mut() {
                     Some(m) if !name.is_empty() => m.texture = Some(dir.join(name)),
-                    _ => warnings.push(format!("{}:{}: map_Kd without a material or file", path.display(), ln + 1)),
+                    _ => warnings.push(format!(
+                        "{}:{}: map_Kd without a material or file",
+                        path.display(),
+                        ln + 1
+                    )),
                 }
             }
             _ => {}

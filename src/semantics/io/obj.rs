@@ -40,7 +40,11 @@ fn resolve(tok: &str, count: usize, file: &Path, line: usize, what: &str) -> Res
     } else if i < 0 {
         count as i64 + i
     } else {
-        return Err(MeshError::parse(file, line, format!("{what} index 0 is invalid (OBJ indices start at 1)")));
+        return Err(MeshError::parse(
+            file,
+            line,
+            format!("{what} index 0 is invalid (OBJ indices start at 1)"),
+        ));
     };
     if idx < 0 || idx >= count as i64 {
         return Err(MeshError::parse(
@@ -54,11 +58,16 @@ fn resolve(tok: &str, count: usize, file: &Path, line: usize, what: &str) -> Res
 
 /// A texture coordinate or normal component: a number is required, but a non-finite one (some
 /// scans write `nan` normals) only costs a warning, unlike a non-finite position.
-fn attribute(tok: Option<&str>, file: &Path, line: usize, what: &str, bad: &mut Vec<usize>) -> Result<f32, MeshError> {
+fn attribute(
+    tok: Option<&str>,
+    file: &Path,
+    line: usize,
+    what: &str,
+    bad: &mut Vec<usize>,
+) -> Result<f32, MeshError> {
     let tok = tok.ok_or_else(|| MeshError::parse(file, line, format!("missing {what}")))?;
-    let v: f64 = tok
-        .parse()
-        .map_err(|_| MeshError::parse(file, line, format!("{what} {tok:?} is not a number")))?;
+    let v: f64 =
+        tok.parse().map_err(|_| MeshError::parse(file, line, format!("{what} {tok:?} is not a number")))?;
     if v.is_finite() {
         Ok(v as f32)
     } else {
@@ -109,7 +118,8 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<ObjParse, MeshError> {
                 corners.clear();
                 for tok in it {
                     let mut parts = tok.split('/');
-                    let v = resolve(parts.next().unwrap_or(""), out.mesh.positions.len(), file, line, "vertex")?;
+                    let v =
+                        resolve(parts.next().unwrap_or(""), out.mesh.positions.len(), file, line, "vertex")?;
                     let t = match parts.next() {
                         Some(s) if !s.is_empty() => Some(resolve(s, vt.len(), file, line, "texture")?),
                         _ => None,
@@ -121,7 +131,11 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<ObjParse, MeshError> {
                     corners.push(Corner { v, vt: t, vn: n });
                 }
                 if corners.len() < 3 {
-                    return Err(MeshError::parse(file, line, format!("a face needs 3 corners, this one has {}", corners.len())));
+                    return Err(MeshError::parse(
+                        file,
+                        line,
+                        format!("a face needs 3 corners, this one has {}", corners.len()),
+                    ));
                 }
                 let tris = if corners.len() == 3 {
                     vec![[0, 1, 2]]
@@ -210,7 +224,11 @@ pub fn read(path: &Path) -> Result<Loaded, MeshError> {
     for m in &mut mesh.materials {
         match library.get(&m.name) {
             Some(found) => *m = found.clone(),
-            None => warnings.push(format!("{}: material {:?} is not defined in any mtllib", path.display(), m.name)),
+            None => warnings.push(format!(
+                "{}: material {:?} is not defined in any mtllib",
+                path.display(),
+                m.name
+            )),
         }
     }
     Ok(Loaded { mesh, warnings, ..Default::default() })

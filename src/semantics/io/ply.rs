@@ -80,7 +80,11 @@ impl Source<'_> {
             Source::Ascii { tokens, pos } => {
                 let Some(&(tok, line)) = tokens.get(*pos) else {
                     let line = tokens.last().map_or(0, |t| t.1);
-                    return Err(MeshError::parse(file, line, format!("file ends while reading {what} (truncated?)")));
+                    return Err(MeshError::parse(
+                        file,
+                        line,
+                        format!("file ends while reading {what} (truncated?)"),
+                    ));
                 };
                 *pos += 1;
                 let v: f64 = tok
@@ -95,7 +99,11 @@ impl Source<'_> {
                 let n = ty.size();
                 let off = *pos;
                 let Some(b) = bytes.get(off..off + n) else {
-                    return Err(MeshError::binary(file, off as u64, format!("file ends while reading {what} (truncated?)")));
+                    return Err(MeshError::binary(
+                        file,
+                        off as u64,
+                        format!("file ends while reading {what} (truncated?)"),
+                    ));
                 };
                 *pos += n;
                 let mut a = [0u8; 8];
@@ -119,7 +127,9 @@ impl Source<'_> {
     }
     fn location(&self) -> (bool, u64) {
         match self {
-            Source::Ascii { tokens, pos } => (true, tokens.get(*pos).or(tokens.last()).map_or(0, |t| t.1 as u64)),
+            Source::Ascii { tokens, pos } => {
+                (true, tokens.get(*pos).or(tokens.last()).map_or(0, |t| t.1 as u64))
+            }
             Source::Binary { pos, .. } => (false, *pos as u64),
         }
     }
@@ -156,26 +166,32 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
                     "ascii" => Encoding::Ascii,
                     "binary_little_endian" => Encoding::Le,
                     "binary_big_endian" => Encoding::Be,
-                    other => return Err(MeshError::parse(file, line, format!("unknown PLY format {other:?}"))),
+                    other => {
+                        return Err(MeshError::parse(file, line, format!("unknown PLY format {other:?}")));
+                    }
                 })
             }
             ["element", name, count] => {
-                let count = count
-                    .parse()
-                    .map_err(|_| MeshError::parse(file, line, format!("element count {count:?} is not a number")))?;
+                let count = count.parse().map_err(|_| {
+                    MeshError::parse(file, line, format!("element count {count:?} is not a number"))
+                })?;
                 elements.push(Element { name: name.to_string(), count, props: Vec::new() });
             }
             ["property", "list", c, t, name] => {
                 let (Some(c), Some(t)) = (Scalar::parse(c), Scalar::parse(t)) else {
                     return Err(MeshError::parse(file, line, format!("unknown property type in {text:?}")));
                 };
-                let el = elements.last_mut().ok_or_else(|| MeshError::parse(file, line, "property before any element"))?;
+                let el = elements
+                    .last_mut()
+                    .ok_or_else(|| MeshError::parse(file, line, "property before any element"))?;
                 el.props.push(Property { name: name.to_string(), ty: t, list_count: Some(c) });
             }
             ["property", t, name] => {
                 let t = Scalar::parse(t)
                     .ok_or_else(|| MeshError::parse(file, line, format!("unknown property type {t:?}")))?;
-                let el = elements.last_mut().ok_or_else(|| MeshError::parse(file, line, "property before any element"))?;
+                let el = elements
+                    .last_mut()
+                    .ok_or_else(|| MeshError::parse(file, line, "property before any element"))?;
                 el.props.push(Property { name: name.to_string(), ty: t, list_count: None });
             }
             ["ply"] | ["comment", ..] | ["obj_info", ..] | [] => {}
@@ -186,15 +202,18 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
     let header_lines = line;
     let mut src = match encoding {
         Encoding::Ascii => {
-            let text = std::str::from_utf8(&bytes[data_start..])
-                .map_err(|e| MeshError::binary(file, (data_start + e.valid_up_to()) as u64, "ASCII PLY data is not UTF-8"))?;
+            let text = std::str::from_utf8(&bytes[data_start..]).map_err(|e| {
+                MeshError::binary(file, (data_start + e.valid_up_to()) as u64, "ASCII PLY data is not UTF-8")
+            })?;
             let mut tokens = Vec::new();
             for (i, l) in text.lines().enumerate() {
                 tokens.extend(l.split_ascii_whitespace().map(|t| (t, header_lines + i + 1)));
             }
             Source::Ascii { tokens, pos: 0 }
         }
-        Encoding::Le | Encoding::Be => Source::Binary { bytes, pos: data_start, big: encoding == Encoding::Be },
+        Encoding::Le | Encoding::Be => {
+            Source::Binary { bytes, pos: data_start, big: encoding == Encoding::Be }
+        }
     };
     let mut mesh = Mesh::default();
     let mut vertex_uv: Vec<[f32; 2]> = Vec::new();
@@ -218,17 +237,25 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
             for (k, p) in el.props.iter().enumerate() {
                 if let Some(ct) = p.list_count {
                     let n = src.read(ct, file, &format!("list length of {} {i}", el.name))?;
-                    if n < 0.0 || n > 1e6 {
-                        return Err(located(&src, file, format!("{} {i}: list length {n} is not plausible", el.name)));
+                    if !(0.0..=1e6).contains(&n) {
+                        return Err(located(
+                            &src,
+                            file,
+                            format!("{} {i}: list length {n} is not plausible", el.name),
+                        ));
                     }
                     for _ in 0..n as usize {
                         let v = src.read(p.ty, file, &format!("{} {i} {}", el.name, p.name))?;
                         if Some(k) == iidx {
                             if v < 0.0 || v >= mesh.positions.len() as f64 || v.fract() != 0.0 {
-                                return Err(located(&src, file, format!(
-                                    "face {i}: vertex index {v} is out of range ({} vertices)",
-                                    mesh.positions.len()
-                                )));
+                                return Err(located(
+                                    &src,
+                                    file,
+                                    format!(
+                                        "face {i}: vertex index {v} is out of range ({} vertices)",
+                                        mesh.positions.len()
+                                    ),
+                                ));
                             }
                             list.push(v as u32);
                         }

@@ -91,7 +91,11 @@ fn parse_ascii(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
             }
             Some("endfacet") => {
                 if pending != 3 {
-                    return Err(MeshError::parse(file, line, format!("facet has {pending} vertices, STL needs 3")));
+                    return Err(MeshError::parse(
+                        file,
+                        line,
+                        format!("facet has {pending} vertices, STL needs 3"),
+                    ));
                 }
                 let i = (mesh.positions.len() - 3) as u32;
                 mesh.triangles.push([i, i + 1, i + 2]);

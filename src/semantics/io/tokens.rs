@@ -5,9 +5,8 @@ use std::path::Path;
 
 pub(crate) fn f64_at(tok: Option<&str>, file: &Path, line: usize, what: &str) -> Result<f64, MeshError> {
     let tok = tok.ok_or_else(|| MeshError::parse(file, line, format!("missing {what}")))?;
-    let v: f64 = tok
-        .parse()
-        .map_err(|_| MeshError::parse(file, line, format!("{what} {tok:?} is not a number")))?;
+    let v: f64 =
+        tok.parse().map_err(|_| MeshError::parse(file, line, format!("{what} {tok:?} is not a number")))?;
     if !v.is_finite() {
         return Err(MeshError::parse(file, line, format!("{what} {tok:?} is not finite")));
     }

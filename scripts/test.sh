@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The project's test command (README, .ci/run): installs the system packages the tests need
+# when they are missing, checks formatting and lints, and runs every test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# System packages the tests need (Debian names). None yet: the object model is pure Rust.
+# The renderer and the app add mesa-vulkan-drivers and xvfb here.
+PACKAGES=()
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  if ! { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"; }; then
+    echo "error: could not install ${missing[*]}; install them and rerun" >&2
+    exit 1
+  fi
+fi
+
+# The shared real-world data must be there: tests fail loudly rather than skip without it.
+data="${SEMGRASP_DATA:-../shared/data}"
+if [ ! -f "$data/MANIFEST.md" ]; then
+  echo "error: shared test data not found at $data (set SEMGRASP_DATA)" >&2
+  exit 1
+fi
+
+cargo fmt --check
+cargo clippy --all-targets --locked -- -D warnings
+cargo test --locked
