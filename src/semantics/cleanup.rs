@@ -83,21 +83,31 @@ pub fn clean(mesh: &mut Mesh) -> CleanupReport {
     if keep.iter().any(|k| !k) {
         retain_triangles(mesh, &keep);
     }
-    // Unreferenced vertices (a point cloud keeps its points).
+    // Unreferenced vertices (a point cloud keeps its points); the rest keep their order.
     if !mesh.triangles.is_empty() {
-        let mut used = vec![u32::MAX; mesh.positions.len()];
+        let mut used = vec![false; mesh.positions.len()];
+        for t in &mesh.triangles {
+            for &v in t {
+                used[v as usize] = true;
+            }
+        }
+        let mut new_index = vec![u32::MAX; mesh.positions.len()];
         let mut compact = Vec::with_capacity(mesh.positions.len());
-        for t in &mut mesh.triangles {
-            for v in t.iter_mut() {
-                if used[*v as usize] == u32::MAX {
-                    used[*v as usize] = compact.len() as u32;
-                    compact.push(mesh.positions[*v as usize]);
-                }
-                *v = used[*v as usize];
+        for (i, p) in mesh.positions.iter().enumerate() {
+            if used[i] {
+                new_index[i] = compact.len() as u32;
+                compact.push(*p);
             }
         }
         report.unreferenced_vertices = mesh.positions.len() - compact.len();
-        mesh.positions = compact;
+        if report.unreferenced_vertices > 0 {
+            for t in &mut mesh.triangles {
+                for v in t.iter_mut() {
+                    *v = new_index[*v as usize];
+                }
+            }
+            mesh.positions = compact;
+        }
     }
     report
 }
