@@ -9,6 +9,7 @@
 pub mod cleanup;
 pub mod default_object;
 pub mod error;
+mod families;
 pub mod hull;
 pub mod io;
 pub mod mass;

@@ -6,6 +6,7 @@
 
 pub mod graspit;
 pub mod iv;
+mod iv_tree;
 pub mod mtl;
 pub mod obj;
 pub mod ply;
