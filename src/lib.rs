@@ -6,4 +6,5 @@
 //! [`data`] finds the shared real-world test data for tests and benches.
 
 pub mod data;
+pub mod grasp;
 pub mod semantics;

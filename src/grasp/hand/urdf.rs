@@ -1,0 +1,345 @@
+//! URDF hands (through urdf-rs): links, joints, limits, `<mimic>`, visual and collision geometry.
+//!
+//! In: a URDF path. Out: a [`Hand`] whose actuated DOFs are its movable joints without
+//! `<mimic>` (a sidecar may change that, [`super::sidecar`]); mimic joints become couplings
+//! (chains of mimics composed). Mesh paths resolve relative to the URDF, `package://NAME/...`
+//! against the nearest enclosing folder called NAME (or holding NAME's `package.xml`), or
+//! beside the URDF. The tree is checked: every joint names existing links, every link has at
+//! most one parent, one root, no loops.
+
+use super::HandError;
+use super::geometry::{MeshCache, convex_hull_points};
+use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Shape, Side};
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// What to load besides kinematics.
+#[derive(Debug, Clone, Copy)]
+pub struct UrdfOptions {
+    /// Load mesh files and build collision hulls.
+    pub meshes: bool,
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        UrdfOptions { meshes: true }
+    }
+}
+
+pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    )
+}
+
+/// Resolves a URDF mesh `filename` against the URDF's folder.
+pub fn resolve_mesh_path(filename: &str, urdf: &Path) -> PathBuf {
+    let dir = urdf.parent().unwrap_or(Path::new("."));
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut d = Some(dir);
+        while let Some(cur) = d {
+            if cur.file_name().and_then(|n| n.to_str()) == Some(pkg) {
+                return cur.join(rel);
+            }
+            if let Ok(text) = std::fs::read_to_string(cur.join("package.xml")) {
+                if text.contains(&format!("<name>{pkg}</name>")) {
+                    return cur.join(rel);
+                }
+            }
+            d = cur.parent();
+        }
+        return dir.join(rel);
+    }
+    if let Some(abs) = filename.strip_prefix("file://") {
+        return PathBuf::from(abs);
+    }
+    dir.join(filename)
+}
+
+fn shape(
+    g: &urdf_rs::Geometry,
+    urdf: &Path,
+    link: &str,
+    cache: Option<&mut MeshCache>,
+) -> Result<Option<Shape>, HandError> {
+    let positive = |v: f64, what: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(HandError::element(urdf, format!("link {link:?}"), format!("{what} {v} must be positive")))
+        }
+    };
+    Ok(Some(match g {
+        urdf_rs::Geometry::Box { size } => Shape::Box {
+            half_extents: Vector3::new(
+                positive(size[0], "box size")?,
+                positive(size[1], "box size")?,
+                positive(size[2], "box size")?,
+            ) / 2.0,
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius: positive(*radius, "cylinder radius")?,
+            half_height: positive(*length, "cylinder length")? / 2.0,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius: positive(*radius, "capsule radius")?,
+            half_height: positive(*length, "capsule length")? / 2.0,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: positive(*radius, "sphere radius")? },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let path = resolve_mesh_path(filename, urdf);
+            if !path.is_file() {
+                return Err(HandError::element(
+                    urdf,
+                    format!("link {link:?}"),
+                    format!("mesh file {} does not exist", path.display()),
+                ));
+            }
+            let s = scale.map_or(Vector3::repeat(1.0), |s| Vector3::new(s[0], s[1], s[2]));
+            if s.iter().any(|c| !c.is_finite() || *c == 0.0) {
+                return Err(HandError::element(
+                    urdf,
+                    format!("link {link:?}"),
+                    format!("mesh scale {s:?} must be finite and non-zero"),
+                ));
+            }
+            let Some(cache) = cache else { return Ok(None) };
+            let mesh = cache.load(&path, s).map_err(|e| HandError::Mesh {
+                file: urdf.to_path_buf(),
+                link: link.to_string(),
+                source: Box::new(e),
+            })?;
+            Shape::Mesh { file: path, scale: s, mesh }
+        }
+    }))
+}
+
+/// Reads a URDF hand.
+pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
+    if let Err(e) = roxmltree::Document::parse(&text) {
+        return Err(HandError::format(path, format!("line {}: not well-formed XML: {e}", e.pos().row)));
+    }
+    let robot = urdf_rs::read_from_string(&text)
+        .map_err(|e| HandError::format(path, format!("not a URDF robot: {e}")))?;
+    from_robot(&robot, path, opts)
+}
+
+fn kind(j: &urdf_rs::Joint, path: &Path) -> Result<JointKind, HandError> {
+    Ok(match j.joint_type {
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        ref other => {
+            return Err(HandError::element(
+                path,
+                format!("joint {:?}", j.name),
+                format!("joint type {other:?} is not supported in a hand"),
+            ));
+        }
+    })
+}
+
+/// Builds a hand from a parsed URDF robot.
+pub fn from_robot(robot: &urdf_rs::Robot, path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    let mut link_ix: HashMap<&str, usize> = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_ix.insert(l.name.as_str(), i).is_some() {
+            return Err(HandError::element(path, format!("link {:?}", l.name), "defined twice"));
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(HandError::format(path, "the robot has no links"));
+    }
+    let mut parent_of: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_names: HashMap<&str, usize> = HashMap::new();
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let el = format!("joint {:?}", j.name);
+        if joint_names.insert(j.name.as_str(), ji).is_some() {
+            return Err(HandError::element(path, el, "defined twice"));
+        }
+        let p = *link_ix.get(j.parent.link.as_str()).ok_or_else(|| {
+            HandError::element(path, &el, format!("parent link {:?} does not exist", j.parent.link))
+        })?;
+        let c = *link_ix.get(j.child.link.as_str()).ok_or_else(|| {
+            HandError::element(path, &el, format!("child link {:?} does not exist", j.child.link))
+        })?;
+        if let Some(other) = parent_of[c] {
+            return Err(HandError::element(
+                path,
+                el,
+                format!("link {:?} already has parent joint {:?}", j.child.link, robot.joints[other].name),
+            ));
+        }
+        parent_of[c] = Some(ji);
+        children[p].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_of[l].is_none()).collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => return Err(HandError::format(path, "the joints form a loop: every link has a parent")),
+        many => {
+            let names: Vec<&str> = many.iter().map(|&l| robot.links[l].name.as_str()).collect();
+            return Err(HandError::format(
+                path,
+                format!("the links are not one tree: {} have no parent ({})", many.len(), names.join(", ")),
+            ));
+        }
+    };
+    // Joints in tree order, breadth first from the root.
+    let mut order: Vec<usize> = Vec::with_capacity(robot.joints.len());
+    let mut queue = vec![root];
+    while let Some(l) = queue.pop() {
+        for &ji in &children[l] {
+            order.push(ji);
+            queue.push(link_ix[robot.joints[ji].child.link.as_str()]);
+        }
+    }
+    if order.len() != robot.joints.len() {
+        let stray = robot
+            .joints
+            .iter()
+            .enumerate()
+            .find(|(i, _)| !order.contains(i))
+            .map(|(_, j)| j.name.clone())
+            .unwrap_or_default();
+        return Err(HandError::element(
+            path,
+            format!("joint {stray:?}"),
+            "is part of a loop, unreachable from the root link",
+        ));
+    }
+    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
+    // DOFs: movable joints without mimic, in file order.
+    let mut dofs: Vec<Dof> = Vec::new();
+    let mut dof_of_joint: HashMap<usize, usize> = HashMap::new();
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let k = kind(j, path)?;
+        if k != JointKind::Fixed && j.mimic.is_none() {
+            let (lo, hi) = if k == JointKind::Continuous {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            } else {
+                (j.limit.lower, j.limit.upper)
+            };
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(HandError::element(
+                    path,
+                    format!("joint {:?}", j.name),
+                    format!("limits {lo}..{hi} are not a finite range"),
+                ));
+            }
+            dof_of_joint.insert(ji, dofs.len());
+            dofs.push(Dof {
+                name: j.name.clone(),
+                lower: lo,
+                upper: hi,
+                closing_velocity: 0.0,
+                stiffness: 0.0,
+            });
+        }
+    }
+    // Couplings, composing mimic chains.
+    let coupling_of = |start: usize| -> Result<Coupling, HandError> {
+        let (mut mult, mut off, mut cur) = (1.0, 0.0, start);
+        for _ in 0..=robot.joints.len() {
+            if let Some(&d) = dof_of_joint.get(&cur) {
+                return Ok(Coupling { terms: vec![(d, mult)], offset: off });
+            }
+            let j = &robot.joints[cur];
+            let Some(m) = &j.mimic else { return Ok(Coupling::default()) };
+            let target = *joint_names.get(m.joint.as_str()).ok_or_else(|| {
+                HandError::element(
+                    path,
+                    format!("joint {:?}", j.name),
+                    format!("mimic refers to unknown joint {:?}", m.joint),
+                )
+            })?;
+            let (a, b) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+            off += mult * b;
+            mult *= a;
+            cur = target;
+        }
+        Err(HandError::element(
+            path,
+            format!("joint {:?}", robot.joints[start].name),
+            "mimic joints form a cycle",
+        ))
+    };
+    let mut cache = MeshCache::default();
+    let mut links: Vec<Link> = Vec::with_capacity(robot.links.len());
+    for (li, l) in robot.links.iter().enumerate() {
+        let mut visuals = Vec::new();
+        let mut collisions = Vec::new();
+        for v in &l.visual {
+            if let Some(s) = shape(&v.geometry, path, &l.name, opts.meshes.then_some(&mut cache))? {
+                visuals.push(Geometry { origin: pose(&v.origin), shape: s });
+            }
+        }
+        for c in &l.collision {
+            if let Some(s) = shape(&c.geometry, path, &l.name, opts.meshes.then_some(&mut cache))? {
+                collisions.push(Geometry { origin: pose(&c.origin), shape: s });
+            }
+        }
+        let convex = if opts.meshes {
+            collisions.iter().map(|g| convex_hull_points(g, path, &l.name)).collect::<Result<Vec<_>, _>>()?
+        } else {
+            Vec::new()
+        };
+        links.push(Link {
+            name: l.name.clone(),
+            parent_joint: parent_of[li].map(|j| new_index[&j]),
+            visuals,
+            collisions,
+            convex,
+        });
+    }
+    let mut joints = Vec::with_capacity(order.len());
+    for &ji in &order {
+        let j = &robot.joints[ji];
+        let k = kind(j, path)?;
+        let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+        if k != JointKind::Fixed && !(axis.norm() > 1e-12) {
+            return Err(HandError::element(path, format!("joint {:?}", j.name), "axis has zero length"));
+        }
+        let axis = if axis.norm() > 1e-12 { Unit::new_normalize(axis) } else { Vector3::x_axis() };
+        let (lower, upper) = match k {
+            JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            JointKind::Fixed => (0.0, 0.0),
+            _ => (j.limit.lower, j.limit.upper),
+        };
+        let coupling = if k == JointKind::Fixed { Coupling::default() } else { coupling_of(ji)? };
+        joints.push(Joint {
+            name: j.name.clone(),
+            kind: k,
+            parent: link_ix[j.parent.link.as_str()],
+            child: link_ix[j.child.link.as_str()],
+            origin: pose(&j.origin),
+            axis,
+            lower,
+            upper,
+            coupling,
+        });
+    }
+    Ok(Hand {
+        name: robot.name.clone(),
+        side: Side::None,
+        source: path.to_path_buf(),
+        links,
+        joints,
+        root,
+        dofs,
+        fingers: Vec::new(),
+        palm: Isometry3::identity(),
+        palm_link: root,
+        approach: Vector3::z(),
+        palm_center: [0.0; 3],
+        preshapes: Vec::new(),
+        material: "rubber".into(),
+    })
+}
