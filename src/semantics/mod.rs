@@ -8,6 +8,7 @@
 
 pub mod cleanup;
 pub mod default_object;
+pub mod distance;
 pub mod error;
 mod families;
 pub mod hull;

@@ -8,6 +8,7 @@
 
 pub mod error;
 pub mod geometry;
+pub mod graspit;
 pub mod kinematics;
 pub mod model;
 pub mod sidecar;

@@ -1,1 +1,268 @@
-//! The sidecar: what a grasp planner needs that URDF does not say (`docs/hands.md`).
+//! The sidecar: what a grasp planner needs that the hand description does not say
+//! (format: `docs/hands.md`).
+//!
+//! In: a sidecar JSON file naming its description (`urdf` or GraspIt! `graspit`, a path relative
+//! to the sidecar, or `data:PATH` inside the shared data folder). Out: the [`Hand`] with its
+//! actuated DOFs, extra couplings, fingers, palm frame, approach direction, closing velocities,
+//! stiffness, preshapes, material and side. Every name it uses must exist in the description.
+
+use super::HandError;
+use super::model::{Finger, Hand, Preshape, Side};
+use super::urdf::{KinematicSpec, UrdfOptions};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A pose as in `docs/conventions.md`: translation and a w-first unit quaternion.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseJson {
+    /// Translation (m).
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// Rotation `[w, x, y, z]`.
+    #[serde(default = "identity_q")]
+    pub rotation: [f64; 4],
+}
+
+fn identity_q() -> [f64; 4] {
+    [1.0, 0.0, 0.0, 0.0]
+}
+
+impl PoseJson {
+    fn isometry(&self, file: &Path, what: &str) -> Result<Isometry3<f64>, HandError> {
+        let [w, x, y, z] = self.rotation;
+        let q = Quaternion::new(w, x, y, z);
+        if !(q.norm() - 1.0).abs().lt(&1e-6) {
+            return Err(HandError::element(
+                file,
+                what,
+                format!("rotation {:?} is not a unit quaternion [w, x, y, z]", self.rotation),
+            ));
+        }
+        let t = self.translation;
+        Ok(Isometry3::from_parts(Translation3::new(t[0], t[1], t[2]), UnitQuaternion::from_quaternion(q)))
+    }
+}
+
+/// `joint = multiplier · follows + offset`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingJson {
+    /// The coupled joint.
+    pub joint: String,
+    /// The joint it follows (a DOF, or a joint coupled to one).
+    pub follows: String,
+    /// Multiplier.
+    #[serde(default = "one")]
+    pub multiplier: f64,
+    /// Offset (rad or m).
+    #[serde(default)]
+    pub offset: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A finger chain.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FingerJson {
+    /// Its name.
+    pub name: String,
+    /// Its links, base to tip.
+    pub links: Vec<String>,
+    /// The tip point in the last link's frame (m).
+    #[serde(default)]
+    pub tip: [f64; 3],
+}
+
+/// The palm.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PalmJson {
+    /// The link the palm frame is attached to.
+    pub link: String,
+    /// The palm frame in that link's frame.
+    #[serde(default = "identity_pose")]
+    pub pose: PoseJson,
+    /// Approach direction in the palm frame.
+    pub approach: [f64; 3],
+    /// Palm centre in the palm frame (m).
+    #[serde(default)]
+    pub center: [f64; 3],
+}
+
+fn identity_pose() -> PoseJson {
+    PoseJson { translation: [0.0; 3], rotation: identity_q() }
+}
+
+/// The sidecar file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sidecar {
+    /// The hand's name (`sah_right`, ...).
+    pub name: String,
+    /// Left or right.
+    pub side: Side,
+    /// Where the description came from, for people (URL, paper, datasheet).
+    #[serde(default)]
+    pub source: String,
+    /// A URDF description.
+    #[serde(default)]
+    pub urdf: Option<String>,
+    /// A GraspIt! robot XML description.
+    #[serde(default)]
+    pub graspit: Option<String>,
+    /// Actuated DOFs by joint name (default: movable joints without mimic).
+    #[serde(default)]
+    pub dofs: Option<Vec<String>>,
+    /// Couplings the description leaves out.
+    #[serde(default)]
+    pub couplings: Vec<CouplingJson>,
+    /// Finger chains.
+    pub fingers: Vec<FingerJson>,
+    /// The palm.
+    pub palm: PalmJson,
+    /// Closing velocity per DOF (sign: closing direction; rad/s or m/s).
+    pub closing: BTreeMap<String, f64>,
+    /// Stiffness per DOF; `default` applies to the rest.
+    pub stiffness: BTreeMap<String, f64>,
+    /// Named preshapes: DOF values; unnamed DOFs take 0 clamped into their limits.
+    pub preshapes: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Finger surface material.
+    #[serde(default = "rubber")]
+    pub material: String,
+}
+
+fn rubber() -> String {
+    "rubber".into()
+}
+
+/// Resolves a description path: `data:REL` in the shared data, else relative to the sidecar.
+pub fn resolve(spec: &str, sidecar: &Path) -> Result<PathBuf, HandError> {
+    if let Some(rel) = spec.strip_prefix("data:") {
+        let dir = crate::data::shared_data_dir().map_err(|e| HandError::format(sidecar, e.to_string()))?;
+        return Ok(dir.join(rel));
+    }
+    Ok(sidecar.parent().unwrap_or(Path::new(".")).join(spec))
+}
+
+/// Loads a hand from its sidecar.
+pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
+    let sc: Sidecar = serde_json::from_str(&text)
+        .map_err(|e| HandError::format(path, format!("line {}: not a valid sidecar: {e}", e.line())))?;
+    let spec = KinematicSpec {
+        dofs: sc.dofs.clone(),
+        couplings: sc
+            .couplings
+            .iter()
+            .map(|c| (c.joint.clone(), c.follows.clone(), c.multiplier, c.offset))
+            .collect(),
+    };
+    let mut hand = match (&sc.urdf, &sc.graspit) {
+        (Some(u), None) => super::urdf::load_with(&resolve(u, path)?, opts, &spec)?,
+        (None, Some(g)) => {
+            if sc.dofs.is_some() || !sc.couplings.is_empty() {
+                return Err(HandError::format(
+                    path,
+                    "a GraspIt! description defines its own DOFs and couplings; remove `dofs` and `couplings`",
+                ));
+            }
+            super::graspit::load(&resolve(g, path)?, opts)?
+        }
+        _ => return Err(HandError::format(path, "give exactly one of `urdf` and `graspit`")),
+    };
+    apply(&mut hand, &sc, path)?;
+    Ok(hand)
+}
+
+fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
+    hand.name = sc.name.clone();
+    hand.side = sc.side;
+    hand.material = sc.material.clone();
+    let link = |name: &str, what: &str| {
+        hand.link_index(name).ok_or_else(|| {
+            HandError::element(
+                path,
+                what.to_string(),
+                format!("link {name:?} is not in {}", hand.source.display()),
+            )
+        })
+    };
+    let dof = |name: &str, what: &str| {
+        hand.dof_index(name).ok_or_else(|| {
+            HandError::element(
+                path,
+                what.to_string(),
+                format!("{name:?} is not an actuated DOF of {}", hand.source.display()),
+            )
+        })
+    };
+    let mut fingers = Vec::new();
+    for f in &sc.fingers {
+        let what = format!("finger {:?}", f.name);
+        let links = f.links.iter().map(|l| link(l, &what)).collect::<Result<Vec<_>, _>>()?;
+        let tip_link = *links.last().ok_or_else(|| HandError::element(path, &what, "has no links"))?;
+        fingers.push(Finger { name: f.name.clone(), links, tip_link, tip: f.tip });
+    }
+    let palm_link = link(&sc.palm.link, "palm")?;
+    let approach = Vector3::from(sc.palm.approach);
+    if approach.norm().is_nan() || approach.norm() <= 1e-9 {
+        return Err(HandError::element(path, "palm", "approach direction has zero length"));
+    }
+    let palm = sc.palm.pose.isometry(path, "palm")?;
+    let mut closing = vec![0.0; hand.dofs.len()];
+    for (name, v) in &sc.closing {
+        closing[dof(name, "closing")?] = *v;
+    }
+    let default_k = sc.stiffness.get("default").copied();
+    let mut stiffness = vec![default_k.unwrap_or(0.0); hand.dofs.len()];
+    for (name, k) in &sc.stiffness {
+        if name != "default" {
+            stiffness[dof(name, "stiffness")?] = *k;
+        }
+    }
+    if let Some(i) = stiffness.iter().position(|k| !(k.is_finite() && *k > 0.0)) {
+        return Err(HandError::element(
+            path,
+            "stiffness",
+            format!("DOF {:?} needs a positive stiffness (or give `default`)", hand.dofs[i].name),
+        ));
+    }
+    let mut preshapes = Vec::new();
+    for (pname, values) in &sc.preshapes {
+        let what = format!("preshape {pname:?}");
+        let mut q: Vec<f64> = hand.dofs.iter().map(|d| 0.0f64.clamp(d.lower, d.upper)).collect();
+        for (name, v) in values {
+            let k = dof(name, &what)?;
+            let d = &hand.dofs[k];
+            if !(v.is_finite() && *v >= d.lower - 1e-9 && *v <= d.upper + 1e-9) {
+                return Err(HandError::element(
+                    path,
+                    &what,
+                    format!("{name} = {v} is outside its limits {}..{}", d.lower, d.upper),
+                ));
+            }
+            q[k] = *v;
+        }
+        preshapes.push(Preshape { name: pname.clone(), dofs: q });
+    }
+    // The palm frame is kept relative to the root link.
+    let poses = super::kinematics::link_poses(hand, &vec![0.0; hand.dofs.len()]);
+    hand.palm = poses[palm_link] * palm;
+    hand.palm_link = palm_link;
+    hand.approach = approach.normalize();
+    hand.palm_center = sc.palm.center;
+    hand.fingers = fingers;
+    hand.preshapes = preshapes;
+    for (k, d) in hand.dofs.iter_mut().enumerate() {
+        d.closing_velocity = closing[k];
+        d.stiffness = stiffness[k];
+    }
+    Ok(())
+}

@@ -44,10 +44,10 @@ pub fn resolve_mesh_path(filename: &str, urdf: &Path) -> PathBuf {
             if cur.file_name().and_then(|n| n.to_str()) == Some(pkg) {
                 return cur.join(rel);
             }
-            if let Ok(text) = std::fs::read_to_string(cur.join("package.xml")) {
-                if text.contains(&format!("<name>{pkg}</name>")) {
-                    return cur.join(rel);
-                }
+            let named = std::fs::read_to_string(cur.join("package.xml"))
+                .is_ok_and(|t| t.contains(&format!("<name>{pkg}</name>")));
+            if named {
+                return cur.join(rel);
             }
             d = cur.parent();
         }
@@ -117,8 +117,22 @@ fn shape(
     }))
 }
 
+/// Which joints are actuated DOFs and which follow others, when the URDF does not say.
+#[derive(Debug, Clone, Default)]
+pub struct KinematicSpec {
+    /// The DOFs by joint name; `None`: every movable joint without `<mimic>`.
+    pub dofs: Option<Vec<String>>,
+    /// Extra couplings `(joint, followed joint, multiplier, offset)`: `joint = m · followed + o`.
+    pub couplings: Vec<(String, String, f64, f64)>,
+}
+
 /// Reads a URDF hand.
 pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    load_with(path, opts, &KinematicSpec::default())
+}
+
+/// Reads a URDF hand with a [`KinematicSpec`] (from a sidecar).
+pub fn load_with(path: &Path, opts: &UrdfOptions, spec: &KinematicSpec) -> Result<Hand, HandError> {
     let text =
         std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
     if let Err(e) = roxmltree::Document::parse(&text) {
@@ -126,7 +140,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
     }
     let robot = urdf_rs::read_from_string(&text)
         .map_err(|e| HandError::format(path, format!("not a URDF robot: {e}")))?;
-    from_robot(&robot, path, opts)
+    from_robot(&robot, path, opts, spec)
 }
 
 fn kind(j: &urdf_rs::Joint, path: &Path) -> Result<JointKind, HandError> {
@@ -146,7 +160,12 @@ fn kind(j: &urdf_rs::Joint, path: &Path) -> Result<JointKind, HandError> {
 }
 
 /// Builds a hand from a parsed URDF robot.
-pub fn from_robot(robot: &urdf_rs::Robot, path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+pub fn from_robot(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    opts: &UrdfOptions,
+    spec: &KinematicSpec,
+) -> Result<Hand, HandError> {
     let mut link_ix: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if link_ix.insert(l.name.as_str(), i).is_some() {
@@ -216,33 +235,65 @@ pub fn from_robot(robot: &urdf_rs::Robot, path: &Path, opts: &UrdfOptions) -> Re
         ));
     }
     let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
-    // DOFs: movable joints without mimic, in file order.
+    // DOFs: the spec's, else movable joints without mimic, in file order.
+    let mut extra: HashMap<usize, (usize, f64, f64)> = HashMap::new();
+    for (joint, follows, m, o) in &spec.couplings {
+        let el = format!("sidecar coupling of joint {joint:?}");
+        let j = *joint_names
+            .get(joint.as_str())
+            .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
+        let f = *joint_names
+            .get(follows.as_str())
+            .ok_or_else(|| HandError::element(path, &el, format!("follows unknown joint {follows:?}")))?;
+        if !(m.is_finite() && o.is_finite()) {
+            return Err(HandError::element(path, el, "multiplier and offset must be finite"));
+        }
+        extra.insert(j, (f, *m, *o));
+    }
     let mut dofs: Vec<Dof> = Vec::new();
     let mut dof_of_joint: HashMap<usize, usize> = HashMap::new();
-    for (ji, j) in robot.joints.iter().enumerate() {
+    let dof_joints: Vec<usize> = match &spec.dofs {
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                let j = *joint_names.get(n.as_str()).ok_or_else(|| {
+                    HandError::element(path, format!("sidecar DOF {n:?}"), "no such joint in the URDF")
+                })?;
+                if kind(&robot.joints[j], path)? == JointKind::Fixed {
+                    return Err(HandError::element(
+                        path,
+                        format!("sidecar DOF {n:?}"),
+                        "is a fixed joint in the URDF",
+                    ));
+                }
+                Ok(j)
+            })
+            .collect::<Result<_, HandError>>()?,
+        None => (0..robot.joints.len())
+            .filter(|&j| {
+                robot.joints[j].joint_type != urdf_rs::JointType::Fixed
+                    && robot.joints[j].mimic.is_none()
+                    && !extra.contains_key(&j)
+            })
+            .collect(),
+    };
+    for ji in dof_joints {
+        let j = &robot.joints[ji];
         let k = kind(j, path)?;
-        if k != JointKind::Fixed && j.mimic.is_none() {
-            let (lo, hi) = if k == JointKind::Continuous {
-                (-std::f64::consts::PI, std::f64::consts::PI)
-            } else {
-                (j.limit.lower, j.limit.upper)
-            };
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(HandError::element(
-                    path,
-                    format!("joint {:?}", j.name),
-                    format!("limits {lo}..{hi} are not a finite range"),
-                ));
-            }
-            dof_of_joint.insert(ji, dofs.len());
-            dofs.push(Dof {
-                name: j.name.clone(),
-                lower: lo,
-                upper: hi,
-                closing_velocity: 0.0,
-                stiffness: 0.0,
-            });
+        let (lo, hi) = if k == JointKind::Continuous {
+            (-std::f64::consts::PI, std::f64::consts::PI)
+        } else {
+            (j.limit.lower, j.limit.upper)
+        };
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(HandError::element(
+                path,
+                format!("joint {:?}", j.name),
+                format!("limits {lo}..{hi} are not a finite range"),
+            ));
         }
+        dof_of_joint.insert(ji, dofs.len());
+        dofs.push(Dof { name: j.name.clone(), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 });
     }
     // Couplings, composing mimic chains.
     let coupling_of = |start: usize| -> Result<Coupling, HandError> {
@@ -304,7 +355,7 @@ pub fn from_robot(robot: &urdf_rs::Robot, path: &Path, opts: &UrdfOptions) -> Re
         let j = &robot.joints[ji];
         let k = kind(j, path)?;
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-        if k != JointKind::Fixed && !(axis.norm() > 1e-12) {
+        if k != JointKind::Fixed && (axis.norm().is_nan() || axis.norm() <= 1e-12) {
             return Err(HandError::element(path, format!("joint {:?}", j.name), "axis has zero length"));
         }
         let axis = if axis.norm() > 1e-12 { Unit::new_normalize(axis) } else { Vector3::x_axis() };
