@@ -6,6 +6,7 @@
 //! planner's extras (fingers, palm frame, approach, closing velocities, preshapes, stiffness).
 //! [`kinematics`] computes link poses and point Jacobians for a DOF vector.
 
+pub mod builtin;
 pub mod error;
 pub mod geometry;
 pub mod graspit;

@@ -122,6 +122,9 @@ pub struct Sidecar {
     /// Couplings the description leaves out.
     #[serde(default)]
     pub couplings: Vec<CouplingJson>,
+    /// Movable joints held at a value while grasping (a wrist), by name.
+    #[serde(default)]
+    pub held: BTreeMap<String, f64>,
     /// Finger chains.
     pub fingers: Vec<FingerJson>,
     /// The palm.
@@ -163,14 +166,15 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
             .iter()
             .map(|c| (c.joint.clone(), c.follows.clone(), c.multiplier, c.offset))
             .collect(),
+        held: sc.held.iter().map(|(k, v)| (k.clone(), *v)).collect(),
     };
     let mut hand = match (&sc.urdf, &sc.graspit) {
         (Some(u), None) => super::urdf::load_with(&resolve(u, path)?, opts, &spec)?,
         (None, Some(g)) => {
-            if sc.dofs.is_some() || !sc.couplings.is_empty() {
+            if sc.dofs.is_some() || !sc.couplings.is_empty() || !sc.held.is_empty() {
                 return Err(HandError::format(
                     path,
-                    "a GraspIt! description defines its own DOFs and couplings; remove `dofs` and `couplings`",
+                    "a GraspIt! description defines its own DOFs and couplings; remove `dofs`, `couplings` and `held`",
                 ));
             }
             super::graspit::load(&resolve(g, path)?, opts)?
@@ -211,6 +215,19 @@ fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
         fingers.push(Finger { name: f.name.clone(), links, tip_link, tip: f.tip });
     }
     let palm_link = link(&sc.palm.link, "palm")?;
+    let moving = super::kinematics::joint_path(hand, palm_link).into_iter().find(|&j| {
+        hand.joints[j].kind != super::model::JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
+    });
+    if let Some(j) = moving {
+        return Err(HandError::element(
+            path,
+            "palm",
+            format!(
+                "link {:?} moves with joint {:?}: hold that joint (`held`) or attach the palm to a rigid link",
+                sc.palm.link, hand.joints[j].name
+            ),
+        ));
+    }
     let approach = Vector3::from(sc.palm.approach);
     if approach.norm().is_nan() || approach.norm() <= 1e-9 {
         return Err(HandError::element(path, "palm", "approach direction has zero length"));

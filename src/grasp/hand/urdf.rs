@@ -124,6 +124,8 @@ pub struct KinematicSpec {
     pub dofs: Option<Vec<String>>,
     /// Extra couplings `(joint, followed joint, multiplier, offset)`: `joint = m · followed + o`.
     pub couplings: Vec<(String, String, f64, f64)>,
+    /// Movable joints held at a value for grasping (e.g. a wrist), by name.
+    pub held: Vec<(String, f64)>,
 }
 
 /// Reads a URDF hand.
@@ -250,6 +252,44 @@ pub fn from_robot(
         }
         extra.insert(j, (f, *m, *o));
     }
+    let mut held: HashMap<usize, f64> = HashMap::new();
+    for (joint, v) in &spec.held {
+        let el = format!("sidecar held joint {joint:?}");
+        let j = *joint_names
+            .get(joint.as_str())
+            .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
+        let lim = &robot.joints[j].limit;
+        if !v.is_finite()
+            || (robot.joints[j].joint_type != urdf_rs::JointType::Continuous
+                && (*v < lim.lower || *v > lim.upper))
+        {
+            return Err(HandError::element(
+                path,
+                el,
+                format!("value {v} is outside the joint's limits {}..{}", lim.lower, lim.upper),
+            ));
+        }
+        held.insert(j, *v);
+    }
+    let mut held: HashMap<usize, f64> = HashMap::new();
+    for (joint, v) in &spec.held {
+        let el = format!("sidecar held joint {joint:?}");
+        let j = *joint_names
+            .get(joint.as_str())
+            .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
+        let lim = &robot.joints[j].limit;
+        if !v.is_finite()
+            || (robot.joints[j].joint_type != urdf_rs::JointType::Continuous
+                && (*v < lim.lower || *v > lim.upper))
+        {
+            return Err(HandError::element(
+                path,
+                el,
+                format!("value {v} is outside the joint's limits {}..{}", lim.lower, lim.upper),
+            ));
+        }
+        held.insert(j, *v);
+    }
     let mut dofs: Vec<Dof> = Vec::new();
     let mut dof_of_joint: HashMap<usize, usize> = HashMap::new();
     let dof_joints: Vec<usize> = match &spec.dofs {
@@ -274,6 +314,7 @@ pub fn from_robot(
                 robot.joints[j].joint_type != urdf_rs::JointType::Fixed
                     && robot.joints[j].mimic.is_none()
                     && !extra.contains_key(&j)
+                    && !held.contains_key(&j)
             })
             .collect(),
     };
@@ -303,15 +344,29 @@ pub fn from_robot(
                 return Ok(Coupling { terms: vec![(d, mult)], offset: off });
             }
             let j = &robot.joints[cur];
-            let Some(m) = &j.mimic else { return Ok(Coupling::default()) };
-            let target = *joint_names.get(m.joint.as_str()).ok_or_else(|| {
-                HandError::element(
+            if let Some(&v) = held.get(&cur) {
+                return Ok(Coupling { terms: Vec::new(), offset: off + mult * v });
+            }
+            let (target, a, b) = if let Some(&(f, m, o)) = extra.get(&cur) {
+                (f, m, o)
+            } else if let Some(m) = &j.mimic {
+                let target = *joint_names.get(m.joint.as_str()).ok_or_else(|| {
+                    HandError::element(
+                        path,
+                        format!("joint {:?}", j.name),
+                        format!("mimic refers to unknown joint {:?}", m.joint),
+                    )
+                })?;
+                (target, m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
+            } else if spec.dofs.is_some() && j.joint_type != urdf_rs::JointType::Fixed {
+                return Err(HandError::element(
                     path,
                     format!("joint {:?}", j.name),
-                    format!("mimic refers to unknown joint {:?}", m.joint),
-                )
-            })?;
-            let (a, b) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+                    "the sidecar disagrees with the URDF: this movable joint is neither a DOF nor coupled to one",
+                ));
+            } else {
+                return Ok(Coupling::default());
+            };
             off += mult * b;
             mult *= a;
             cur = target;
