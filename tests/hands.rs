@@ -154,8 +154,8 @@ fn svh_left_and_right_are_mirror_images() {
         for (i, l) in right.links.iter().enumerate() {
             let j = left.link_index(&l.name.replace("right_", "left_")).unwrap();
             let (a, b) = (mirror(pr[i] * Point3::origin()), pl[j] * Point3::origin());
-            // The URDFs write angles to 4 decimals (1.5707, 3.1416): frames a few cm from the
-            // root land a few micrometres from the exact mirror.
+            // The URDFs write angles to 3–4 decimals (1.571, 3.1416, and -1.5707 pitches near
+            // gimbal lock): frames land up to ~80 µm off the exact mirror; 0.1 mm bounds it.
             assert!((a - b).norm() < 1e-4, "{}: {a} vs {b}", l.name);
             // Meshes: mirrored right vertices are the left ones, and both stay outward-wound.
             for (gr, gl) in l.collisions.iter().zip(&left.links[j].collisions) {

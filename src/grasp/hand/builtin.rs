@@ -27,10 +27,12 @@ pub fn builtin() -> Vec<(String, PathBuf)> {
             let p = e.path();
             if p.is_dir() {
                 dirs.push(p);
-            } else if p.extension().and_then(|x| x.to_str()) == Some("json") {
-                if let Some(stem) = p.file_stem().and_then(|s| s.to_str()) {
-                    out.push((stem.to_string(), p.clone()));
-                }
+            } else if let Some(stem) = p
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .filter(|_| p.extension().and_then(|x| x.to_str()) == Some("json"))
+            {
+                out.push((stem.to_string(), p.clone()));
             }
         }
     }
