@@ -192,3 +192,36 @@ fn svh_left_and_right_are_mirror_images() {
         }
     }
 }
+
+/// Jacobians with sidecar couplings folded in (the Barrett's −1 spread and 0.3217 distal
+/// ratios, the SAH's 1:1 distal) agree with finite differences of FK.
+#[test]
+fn coupled_jacobians_match_finite_differences() {
+    for name in ["barrett_bh8_280", "sah_right", "sah_left", "shadow_right"] {
+        let hand = builtin::load(name, &UrdfOptions { meshes: false }).unwrap();
+        let q: Vec<f64> = hand.dofs.iter().map(|d| 0.35 * d.lower + 0.65 * d.upper).collect();
+        let poses = link_poses(&hand, &q);
+        for f in &hand.fingers {
+            let p = poses[f.tip_link] * Point3::new(0.004, 0.003, 0.01);
+            let jac = point_jacobian(&hand, &poses, f.tip_link, &p);
+            let local = poses[f.tip_link].inverse() * p;
+            for k in 0..hand.dofs.len() {
+                let h = 1e-6;
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[k] += h;
+                qm[k] -= h;
+                let fd = (link_poses(&hand, &qp)[f.tip_link] * local
+                    - link_poses(&hand, &qm)[f.tip_link] * local)
+                    / (2.0 * h);
+                for r in 0..3 {
+                    assert!(
+                        (jac[(r, k)] - fd[r]).abs() < 1e-6,
+                        "{name}/{}: dof {}",
+                        f.name,
+                        hand.dofs[k].name
+                    );
+                }
+            }
+        }
+    }
+}

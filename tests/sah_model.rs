@@ -89,6 +89,8 @@ fn sah_matches_its_dimension_table() {
         let tip = poses[h.link_index(&format!("{f}_tip")).unwrap()] * Point3::origin();
         (tip - k(f)).normalize()
     };
+    let thumb = dir("thumb");
+    assert!((thumb.z.asin().to_degrees() - t["thumb elevation"][0]).abs() < 1e-6, "{thumb}");
     let splay = dir("index").dot(&dir("middle")).acos().to_degrees();
     assert!((splay - t["finger splay"][0]).abs() < 1e-6, "{splay}");
     let palm = &h.links[h.root];

@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch. Errors are printed with their full cause chain and give
 //! exit code 1; warnings go to stderr.
 
+mod hand;
 mod inspect;
 
 use clap::{Parser, Subcommand};
@@ -19,6 +20,9 @@ enum Command {
     /// Load an object and report its physical properties (mass properties, hull, stable
     /// planes, bounding box, middle planes).
     Inspect(inspect::InspectArgs),
+    /// Robot hands: list the built-in ones, show one.
+    #[command(subcommand)]
+    Hand(hand::HandCommand),
 }
 
 /// Parses the command line and runs it.
@@ -26,6 +30,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Inspect(args)) => inspect::run(&args),
+        Some(Command::Hand(cmd)) => hand::run(&cmd),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

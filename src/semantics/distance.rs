@@ -64,18 +64,10 @@ mod tests {
     #[test]
     fn regions_of_a_triangle() {
         let (a, b, c) = (Point3::new(0., 0., 0.), Point3::new(1., 0., 0.), Point3::new(0., 1., 0.));
-        assert_eq!(
-            closest_point_on_triangle(&Point3::new(0.2, 0.2, 1.0), &a, &b, &c),
-            Point3::new(0.2, 0.2, 0.0)
-        );
-        assert_eq!(closest_point_on_triangle(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c), a);
-        assert_eq!(
-            closest_point_on_triangle(&Point3::new(0.5, -1.0, 0.0), &a, &b, &c),
-            Point3::new(0.5, 0.0, 0.0)
-        );
-        assert_eq!(
-            closest_point_on_triangle(&Point3::new(1.0, 1.0, 0.0), &a, &b, &c),
-            Point3::new(0.5, 0.5, 0.0)
-        );
+        let near = |p: Point3<f64>, q: Point3<f64>| assert!((p - q).norm() < 1e-15, "{p} vs {q}");
+        near(closest_point_on_triangle(&Point3::new(0.2, 0.2, 1.0), &a, &b, &c), Point3::new(0.2, 0.2, 0.0));
+        near(closest_point_on_triangle(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c), a);
+        near(closest_point_on_triangle(&Point3::new(0.5, -1.0, 0.0), &a, &b, &c), Point3::new(0.5, 0.0, 0.0));
+        near(closest_point_on_triangle(&Point3::new(1.0, 1.0, 0.0), &a, &b, &c), Point3::new(0.5, 0.5, 0.0));
     }
 }

@@ -160,7 +160,7 @@
   </joint>
   <joint name="thumb_abduction" type="revolute">
     <parent link="thumb_base"/><child link="thumb_knuckle"/>
-    <origin xyz="0 -0.029999999999999999 0" rpy="1.5707963267948966 0 0"/>
+    <origin xyz="0 -0.029999999999999999 0" rpy="0.69813170079773179 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="-0.26179938779914941" upper="0.26179938779914941" effort="2.0" velocity="1.0"/>
   </joint>

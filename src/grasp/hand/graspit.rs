@@ -42,7 +42,8 @@ pub fn parse_expr(s: &str) -> Option<Expr> {
     let mut rest = &rest[digits..];
     let mut mult = sign;
     if let Some(r) = rest.strip_prefix('*') {
-        let end = r[1..].find(['+', '-']).map_or(r.len(), |i| i + 1);
+        // A sign right after `*` belongs to the multiplier; the next one starts the offset.
+        let end = r.get(1..).and_then(|t| t.find(['+', '-'])).map_or(r.len(), |i| i + 1);
         mult *= r[..end].parse::<f64>().ok()?;
         rest = &r[end..];
     }

@@ -169,7 +169,8 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
         held: sc.held.iter().map(|(k, v)| (k.clone(), *v)).collect(),
     };
     let mut hand = match (&sc.urdf, &sc.graspit) {
-        (Some(u), None) => super::urdf::load_with(&resolve(u, path)?, opts, &spec)?,
+        (Some(u), None) => super::urdf::load_with(&resolve(u, path)?, opts, &spec)
+            .map_err(|e| HandError::format(path, format!("with its description: {e}")))?,
         (None, Some(g)) => {
             if sc.dofs.is_some() || !sc.couplings.is_empty() || !sc.held.is_empty() {
                 return Err(HandError::format(

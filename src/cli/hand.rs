@@ -1,0 +1,262 @@
+//! `semgrasp hand list [--json]` and `semgrasp hand show NAME|PATH [--preshape P] [--json]`.
+//!
+//! In: built-in hand names or a sidecar/URDF/GraspIt! path. Out: a listing, or the hand's DOFs
+//! (limits, couplings), links and preshapes, with `--json` each link's pose relative to the
+//! root link for the chosen preshape (`docs/cli.md`).
+
+use semgrasp::grasp::hand::kinematics::link_poses;
+use semgrasp::grasp::hand::urdf::UrdfOptions;
+use semgrasp::grasp::hand::{Hand, JointKind, builtin};
+use serde::Serialize;
+
+#[derive(Debug, clap::Subcommand)]
+pub enum HandCommand {
+    /// List the built-in hands.
+    List {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Show a hand: DOFs, couplings, links, preshapes, and link poses for a preshape.
+    Show {
+        /// A built-in name (see `hand list`) or a sidecar .json, .urdf or GraspIt! .xml path.
+        hand: String,
+        /// The preshape whose link poses to report (default: `open`, else all DOFs at 0).
+        #[arg(long)]
+        preshape: Option<String>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Serialize)]
+struct ListEntry {
+    name: String,
+    side: &'static str,
+    dofs: usize,
+    source: String,
+}
+
+#[derive(Serialize)]
+struct DofJson<'a> {
+    name: &'a str,
+    lower: f64,
+    upper: f64,
+    closing_velocity: f64,
+    stiffness: f64,
+}
+
+#[derive(Serialize)]
+struct JointJson {
+    name: String,
+    kind: JointKind,
+    parent: String,
+    child: String,
+    /// `[[dof name, multiplier], ...]`
+    coupling: Vec<(String, f64)>,
+    offset: f64,
+}
+
+#[derive(Serialize)]
+struct LinkJson {
+    name: String,
+    pose: [[f64; 4]; 4],
+}
+
+#[derive(Serialize)]
+struct FingerJson {
+    name: String,
+    tip_link: String,
+    tip: [f64; 3],
+    tip_pose: [[f64; 4]; 4],
+}
+
+#[derive(Serialize)]
+struct ShowJson<'a> {
+    name: &'a str,
+    side: &'static str,
+    source: String,
+    root: &'a str,
+    preshape: String,
+    dof_values: Vec<f64>,
+    dofs: Vec<DofJson<'a>>,
+    joints: Vec<JointJson>,
+    links: Vec<LinkJson>,
+    fingers: Vec<FingerJson>,
+    palm_pose: [[f64; 4]; 4],
+    approach: [f64; 3],
+    preshapes: Vec<&'a semgrasp::grasp::hand::Preshape>,
+}
+
+fn matrix(m: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+    let h = m.to_homogeneous();
+    [0, 1, 2, 3].map(|r| [h[(r, 0)], h[(r, 1)], h[(r, 2)], h[(r, 3)]])
+}
+
+fn show_json(hand: &Hand, preshape: &str, q: &[f64]) -> anyhow::Result<String> {
+    let poses = link_poses(hand, q);
+    let report = ShowJson {
+        name: &hand.name,
+        side: hand.side.name(),
+        source: hand.source.display().to_string(),
+        root: &hand.links[hand.root].name,
+        preshape: preshape.to_string(),
+        dof_values: q.to_vec(),
+        dofs: hand
+            .dofs
+            .iter()
+            .map(|d| DofJson {
+                name: &d.name,
+                lower: d.lower,
+                upper: d.upper,
+                closing_velocity: d.closing_velocity,
+                stiffness: d.stiffness,
+            })
+            .collect(),
+        joints: hand
+            .joints
+            .iter()
+            .map(|j| JointJson {
+                name: j.name.clone(),
+                kind: j.kind,
+                parent: hand.links[j.parent].name.clone(),
+                child: hand.links[j.child].name.clone(),
+                coupling: j.coupling.terms.iter().map(|&(k, m)| (hand.dofs[k].name.clone(), m)).collect(),
+                offset: j.coupling.offset,
+            })
+            .collect(),
+        links: hand
+            .links
+            .iter()
+            .zip(&poses)
+            .map(|(l, p)| LinkJson { name: l.name.clone(), pose: matrix(p) })
+            .collect(),
+        fingers: hand
+            .fingers
+            .iter()
+            .map(|f| {
+                let tip = poses[f.tip_link] * nalgebra::Translation3::new(f.tip[0], f.tip[1], f.tip[2]);
+                FingerJson {
+                    name: f.name.clone(),
+                    tip_link: hand.links[f.tip_link].name.clone(),
+                    tip: f.tip,
+                    tip_pose: matrix(&tip),
+                }
+            })
+            .collect(),
+        palm_pose: matrix(&hand.palm),
+        approach: [hand.approach.x, hand.approach.y, hand.approach.z],
+        preshapes: hand.preshapes.iter().collect(),
+    };
+    Ok(serde_json::to_string_pretty(&report)?)
+}
+
+fn show_text(hand: &Hand, preshape: &str, q: &[f64]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "{} ({}), from {}", hand.name, hand.side.name(), hand.source.display());
+    let _ = writeln!(
+        s,
+        "  {} links, {} joints ({} movable), {} actuated DOFs",
+        hand.links.len(),
+        hand.joints.len(),
+        hand.movable_joints(),
+        hand.dofs.len()
+    );
+    let _ = writeln!(s, "  DOFs:");
+    for d in &hand.dofs {
+        let _ = writeln!(
+            s,
+            "    {:32} [{:+.4}, {:+.4}]  closing {:+.2}  K {}",
+            d.name, d.lower, d.upper, d.closing_velocity, d.stiffness
+        );
+    }
+    let _ = writeln!(s, "  coupled joints:");
+    for j in &hand.joints {
+        let plain = j.coupling.terms.len() == 1
+            && j.coupling.terms[0].1 == 1.0
+            && j.coupling.offset == 0.0
+            && hand.dofs[j.coupling.terms[0].0].name == j.name;
+        if j.kind == JointKind::Fixed || plain {
+            continue;
+        }
+        let terms: Vec<String> =
+            j.coupling.terms.iter().map(|&(k, m)| format!("{m} × {}", hand.dofs[k].name)).collect();
+        let _ = writeln!(
+            s,
+            "    {:32} = {}{}",
+            j.name,
+            if terms.is_empty() { "held".into() } else { terms.join(" + ") },
+            if j.coupling.offset != 0.0 { format!(" {:+}", j.coupling.offset) } else { String::new() }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  fingers: {}",
+        hand.fingers.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "  preshapes: {}",
+        hand.preshapes.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
+    );
+    let poses = link_poses(hand, q);
+    let _ = writeln!(s, "  fingertips in preshape {preshape:?} (root frame, m):");
+    for f in &hand.fingers {
+        let p = poses[f.tip_link] * nalgebra::Point3::from(f.tip);
+        let _ = writeln!(s, "    {:10} ({:+.4}, {:+.4}, {:+.4})", f.name, p.x, p.y, p.z);
+    }
+    s
+}
+
+pub fn run(cmd: &HandCommand) -> anyhow::Result<()> {
+    match cmd {
+        HandCommand::List { json } => {
+            let mut entries = Vec::new();
+            for (name, path) in builtin::builtin() {
+                let hand = builtin::load(path.to_str().unwrap_or(&name), &UrdfOptions { meshes: false })?;
+                entries.push(ListEntry {
+                    name,
+                    side: hand.side.name(),
+                    dofs: hand.dofs.len(),
+                    source: hand.source.display().to_string(),
+                });
+            }
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "hands": entries }))?);
+            } else {
+                for e in &entries {
+                    println!("{:20} {:6} {:3} DOFs  {}", e.name, e.side, e.dofs, e.source);
+                }
+            }
+        }
+        HandCommand::Show { hand, preshape, json } => {
+            let h = builtin::load(hand, &UrdfOptions::default())?;
+            let (name, q) = match preshape {
+                Some(p) => {
+                    let found = h.preshape(p).ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "hand {} has no preshape {p:?} (it has: {})",
+                            h.name,
+                            h.preshapes.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")
+                        )
+                    })?;
+                    (p.clone(), found.dofs.clone())
+                }
+                None => match h.preshape("open") {
+                    Some(o) => ("open".to_string(), o.dofs.clone()),
+                    None => {
+                        ("zero".to_string(), h.dofs.iter().map(|d| 0.0f64.clamp(d.lower, d.upper)).collect())
+                    }
+                },
+            };
+            if *json {
+                println!("{}", show_json(&h, &name, &q)?);
+            } else {
+                print!("{}", show_text(&h, &name, &q));
+            }
+        }
+    }
+    Ok(())
+}
