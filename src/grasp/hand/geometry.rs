@@ -3,8 +3,10 @@
 //! (a mirroring scale flips the winding back so normals stay outward), and the convex hull of
 //! each collision geometry for fast distance queries.
 //!
-//! In: a mesh path and scale, or a primitive. Out: [`Shape`]s and hull vertices in the link
-//! frame. Mesh files are assumed to be in metres before `scale`, as URDF defines.
+//! In: a URDF geometry element (mesh path and scale, or a primitive). Out: [`Shape`]s and hull
+//! vertices in the link frame. Mesh files are assumed to be in metres before `scale`, as URDF
+//! defines. Mesh paths resolve relative to the URDF, `package://NAME/...` against the nearest
+//! enclosing folder called NAME (or holding NAME's `package.xml`), `file://` as absolute.
 
 use super::HandError;
 use super::model::{Geometry, Shape};
@@ -13,6 +15,7 @@ use crate::semantics::{Mesh, MeshError, cleanup, io, shapes};
 use nalgebra::{Point3, Vector3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
 use std::sync::Arc;
 
 /// Loaded meshes by file and scale, so that visual and collision share one load.
@@ -124,5 +127,114 @@ pub fn convex_hull_points(g: &Geometry, file: &Path, link: &str) -> Result<Vec<P
             };
             Err(HandError::element(file, format!("link {link:?}"), format!("{what}: {e}")))
         }
+    }
+}
+
+/// Resolves a URDF mesh `filename` against the URDF's folder.
+pub fn resolve_mesh_path(filename: &str, urdf: &Path) -> PathBuf {
+    let dir = urdf.parent().unwrap_or(Path::new("."));
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut d = Some(dir);
+        while let Some(cur) = d {
+            if cur.file_name().and_then(|n| n.to_str()) == Some(pkg) {
+                return cur.join(rel);
+            }
+            let named = std::fs::read_to_string(cur.join("package.xml"))
+                .is_ok_and(|t| t.contains(&format!("<name>{pkg}</name>")));
+            if named {
+                return cur.join(rel);
+            }
+            d = cur.parent();
+        }
+        return dir.join(rel);
+    }
+    if let Some(abs) = filename.strip_prefix("file://") {
+        return PathBuf::from(abs);
+    }
+    dir.join(filename)
+}
+
+/// A URDF geometry element as a [`Shape`]; `None` for a mesh when no cache is given (meshes
+/// not loaded).
+pub(crate) fn urdf_shape(
+    g: &urdf_rs::Geometry,
+    urdf: &Path,
+    link: &str,
+    cache: Option<&mut MeshCache>,
+) -> Result<Option<Shape>, HandError> {
+    let positive = |v: f64, what: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(HandError::element(urdf, format!("link {link:?}"), format!("{what} {v} must be positive")))
+        }
+    };
+    Ok(Some(match g {
+        urdf_rs::Geometry::Box { size } => Shape::Box {
+            half_extents: Vector3::new(
+                positive(size[0], "box size")?,
+                positive(size[1], "box size")?,
+                positive(size[2], "box size")?,
+            ) / 2.0,
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius: positive(*radius, "cylinder radius")?,
+            half_height: positive(*length, "cylinder length")? / 2.0,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius: positive(*radius, "capsule radius")?,
+            half_height: positive(*length, "capsule length")? / 2.0,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: positive(*radius, "sphere radius")? },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let path = resolve_mesh_path(filename, urdf);
+            if !path.is_file() {
+                return Err(HandError::element(
+                    urdf,
+                    format!("link {link:?}"),
+                    format!("mesh file {} does not exist", path.display()),
+                ));
+            }
+            let s = scale.map_or(Vector3::repeat(1.0), |s| Vector3::new(s[0], s[1], s[2]));
+            if s.iter().any(|c| !c.is_finite() || *c == 0.0) {
+                return Err(HandError::element(
+                    urdf,
+                    format!("link {link:?}"),
+                    format!("mesh scale {s:?} must be finite and non-zero"),
+                ));
+            }
+            let Some(cache) = cache else { return Ok(None) };
+            let mesh = cache.load(&path, s).map_err(|e| HandError::Mesh {
+                file: urdf.to_path_buf(),
+                link: link.to_string(),
+                source: Box::new(e),
+            })?;
+            Shape::Mesh { file: path, scale: s, mesh }
+        }
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn package_paths_resolve_against_the_enclosing_package() {
+        let root = std::env::temp_dir().join(format!("semgrasp_pkg_{}", std::process::id()));
+        let urdf = root.join("my_hand/urdf/hand.urdf");
+        std::fs::create_dir_all(urdf.parent().unwrap()).unwrap();
+        assert_eq!(
+            resolve_mesh_path("package://my_hand/meshes/a.stl", &urdf),
+            root.join("my_hand/meshes/a.stl")
+        );
+        std::fs::create_dir_all(root.join("renamed")).unwrap();
+        std::fs::write(root.join("renamed/package.xml"), "<package><name>other_pkg</name></package>")
+            .unwrap();
+        let urdf2 = root.join("renamed/hand.urdf");
+        assert_eq!(resolve_mesh_path("package://other_pkg/m/b.dae", &urdf2), root.join("renamed/m/b.dae"));
+        assert_eq!(resolve_mesh_path("meshes/c.obj", &urdf), root.join("my_hand/urdf/meshes/c.obj"));
+        assert_eq!(resolve_mesh_path("file:///abs/d.stl", &urdf), PathBuf::from("/abs/d.stl"));
+        let _ = std::fs::remove_dir_all(&root);
     }
 }

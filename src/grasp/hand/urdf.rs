@@ -8,11 +8,13 @@
 //! most one parent, one root, no loops.
 
 use super::HandError;
-use super::geometry::{MeshCache, convex_hull_points};
-use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Shape, Side};
+use super::geometry::{MeshCache, convex_hull_points, urdf_shape as shape};
+use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Side};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+pub use super::geometry::resolve_mesh_path;
 
 /// What to load besides kinematics.
 #[derive(Debug, Clone, Copy)]
@@ -32,89 +34,6 @@ pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
         Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
         UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
     )
-}
-
-/// Resolves a URDF mesh `filename` against the URDF's folder.
-pub fn resolve_mesh_path(filename: &str, urdf: &Path) -> PathBuf {
-    let dir = urdf.parent().unwrap_or(Path::new("."));
-    if let Some(rest) = filename.strip_prefix("package://") {
-        let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
-        let mut d = Some(dir);
-        while let Some(cur) = d {
-            if cur.file_name().and_then(|n| n.to_str()) == Some(pkg) {
-                return cur.join(rel);
-            }
-            let named = std::fs::read_to_string(cur.join("package.xml"))
-                .is_ok_and(|t| t.contains(&format!("<name>{pkg}</name>")));
-            if named {
-                return cur.join(rel);
-            }
-            d = cur.parent();
-        }
-        return dir.join(rel);
-    }
-    if let Some(abs) = filename.strip_prefix("file://") {
-        return PathBuf::from(abs);
-    }
-    dir.join(filename)
-}
-
-fn shape(
-    g: &urdf_rs::Geometry,
-    urdf: &Path,
-    link: &str,
-    cache: Option<&mut MeshCache>,
-) -> Result<Option<Shape>, HandError> {
-    let positive = |v: f64, what: &str| {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(HandError::element(urdf, format!("link {link:?}"), format!("{what} {v} must be positive")))
-        }
-    };
-    Ok(Some(match g {
-        urdf_rs::Geometry::Box { size } => Shape::Box {
-            half_extents: Vector3::new(
-                positive(size[0], "box size")?,
-                positive(size[1], "box size")?,
-                positive(size[2], "box size")?,
-            ) / 2.0,
-        },
-        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-            radius: positive(*radius, "cylinder radius")?,
-            half_height: positive(*length, "cylinder length")? / 2.0,
-        },
-        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-            radius: positive(*radius, "capsule radius")?,
-            half_height: positive(*length, "capsule length")? / 2.0,
-        },
-        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: positive(*radius, "sphere radius")? },
-        urdf_rs::Geometry::Mesh { filename, scale } => {
-            let path = resolve_mesh_path(filename, urdf);
-            if !path.is_file() {
-                return Err(HandError::element(
-                    urdf,
-                    format!("link {link:?}"),
-                    format!("mesh file {} does not exist", path.display()),
-                ));
-            }
-            let s = scale.map_or(Vector3::repeat(1.0), |s| Vector3::new(s[0], s[1], s[2]));
-            if s.iter().any(|c| !c.is_finite() || *c == 0.0) {
-                return Err(HandError::element(
-                    urdf,
-                    format!("link {link:?}"),
-                    format!("mesh scale {s:?} must be finite and non-zero"),
-                ));
-            }
-            let Some(cache) = cache else { return Ok(None) };
-            let mesh = cache.load(&path, s).map_err(|e| HandError::Mesh {
-                file: urdf.to_path_buf(),
-                link: link.to_string(),
-                source: Box::new(e),
-            })?;
-            Shape::Mesh { file: path, scale: s, mesh }
-        }
-    }))
 }
 
 /// Which joints are actuated DOFs and which follow others, when the URDF does not say.
