@@ -1,8 +1,10 @@
 //! The GraspIt! DLR Hand II: its XML loads with its DH chains and coupled distal joints.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
+mod common;
+
 use semgrasp::grasp::hand::graspit;
-use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
+use semgrasp::grasp::hand::kinematics::link_poses;
 use semgrasp::grasp::hand::urdf::UrdfOptions;
 use semgrasp::grasp::hand::{JointKind, Shape};
 
@@ -48,19 +50,6 @@ fn dlr_links_join_end_to_end_and_jacobians_match_finite_differences() {
         }
     }
     for link in 0..hand.links.len() {
-        let p = poses[link] * nalgebra::Point3::new(0.01, 0.0, 0.02);
-        let jac = point_jacobian(&hand, &poses, link, &p);
-        for k in 0..hand.dofs.len() {
-            let h = 1e-6;
-            let (mut qp, mut qm) = (q.clone(), q.clone());
-            qp[k] += h;
-            qm[k] -= h;
-            let local = poses[link].inverse() * p;
-            let fd =
-                (link_poses(&hand, &qp)[link] * local - link_poses(&hand, &qm)[link] * local) / (2.0 * h);
-            for r in 0..3 {
-                assert!((jac[(r, k)] - fd[r]).abs() < 1e-6);
-            }
-        }
+        common::assert_jacobian_matches_fd(&hand, &q, link, nalgebra::Point3::new(0.01, 0.0, 0.02), true);
     }
 }

@@ -3,7 +3,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Matrix4, Point3};
-use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
+mod common;
+
+use semgrasp::grasp::hand::kinematics::link_poses;
 use semgrasp::grasp::hand::urdf::{UrdfOptions, load};
 use std::collections::HashMap;
 
@@ -56,39 +58,13 @@ fn jacobians_match_finite_differences() {
         "robotiq_2f85/robotiq_arg2f_85.urdf",
         "franka_hand/franka_hand.urdf",
         "shadow_hand_dexurdf/shadow_hand_right.urdf",
+        "allegro_hand_dexurdf/allegro_hand_right.urdf",
     ] {
         let hand =
             load(&semgrasp::data::require(&format!("hands/{rel}")), &UrdfOptions { meshes: false }).unwrap();
         let q: Vec<f64> = hand.dofs.iter().map(|d| 0.3 * d.lower + 0.7 * d.upper).collect();
-        let poses = link_poses(&hand, &q);
         for link in 0..hand.links.len() {
-            let local = Point3::new(0.01, -0.02, 0.015);
-            let p = poses[link] * local;
-            let jac = point_jacobian(&hand, &poses, link, &p);
-            for k in 0..hand.dofs.len() {
-                let h = 1e-6;
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[k] += h;
-                qm[k] -= h;
-                let (pp, pm) = (link_poses(&hand, &qp)[link] * local, link_poses(&hand, &qm)[link] * local);
-                let fd = (pp - pm) / (2.0 * h);
-                for r in 0..3 {
-                    assert!(
-                        (jac[(r, k)] - fd[r]).abs() < 1e-6,
-                        "{rel} link {} dof {k}: {} vs {}",
-                        hand.links[link].name,
-                        jac[(r, k)],
-                        fd[r]
-                    );
-                }
-                // Angular part: R(q+h) R(q-h)ᵀ ≈ exp([ω] 2h).
-                let rp = link_poses(&hand, &qp)[link].rotation;
-                let rm = link_poses(&hand, &qm)[link].rotation;
-                let w = (rp * rm.inverse()).scaled_axis() / (2.0 * h);
-                for r in 0..3 {
-                    assert!((jac[(r + 3, k)] - w[r]).abs() < 1e-6, "{rel} angular");
-                }
-            }
+            common::assert_jacobian_matches_fd(&hand, &q, link, Point3::new(0.01, -0.02, 0.015), true);
         }
     }
 }

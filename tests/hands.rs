@@ -2,6 +2,8 @@
 //! and left and right hands mirror each other.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
+mod common;
+
 use nalgebra::{Point3, Vector3};
 use semgrasp::grasp::hand::builtin;
 use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
@@ -200,28 +202,8 @@ fn coupled_jacobians_match_finite_differences() {
     for name in ["barrett_bh8_280", "sah_right", "sah_left", "shadow_right"] {
         let hand = builtin::load(name, &UrdfOptions { meshes: false }).unwrap();
         let q: Vec<f64> = hand.dofs.iter().map(|d| 0.35 * d.lower + 0.65 * d.upper).collect();
-        let poses = link_poses(&hand, &q);
         for f in &hand.fingers {
-            let p = poses[f.tip_link] * Point3::new(0.004, 0.003, 0.01);
-            let jac = point_jacobian(&hand, &poses, f.tip_link, &p);
-            let local = poses[f.tip_link].inverse() * p;
-            for k in 0..hand.dofs.len() {
-                let h = 1e-6;
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[k] += h;
-                qm[k] -= h;
-                let fd = (link_poses(&hand, &qp)[f.tip_link] * local
-                    - link_poses(&hand, &qm)[f.tip_link] * local)
-                    / (2.0 * h);
-                for r in 0..3 {
-                    assert!(
-                        (jac[(r, k)] - fd[r]).abs() < 1e-6,
-                        "{name}/{}: dof {}",
-                        f.name,
-                        hand.dofs[k].name
-                    );
-                }
-            }
+            common::assert_jacobian_matches_fd(&hand, &q, f.tip_link, Point3::new(0.004, 0.003, 0.01), true);
         }
     }
 }

@@ -190,25 +190,6 @@ pub fn from_robot(
         }
         held.insert(j, *v);
     }
-    let mut held: HashMap<usize, f64> = HashMap::new();
-    for (joint, v) in &spec.held {
-        let el = format!("sidecar held joint {joint:?}");
-        let j = *joint_names
-            .get(joint.as_str())
-            .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
-        let lim = &robot.joints[j].limit;
-        if !v.is_finite()
-            || (robot.joints[j].joint_type != urdf_rs::JointType::Continuous
-                && (*v < lim.lower || *v > lim.upper))
-        {
-            return Err(HandError::element(
-                path,
-                el,
-                format!("value {v} is outside the joint's limits {}..{}", lim.lower, lim.upper),
-            ));
-        }
-        held.insert(j, *v);
-    }
     let mut dofs: Vec<Dof> = Vec::new();
     let mut dof_of_joint: HashMap<usize, usize> = HashMap::new();
     let dof_joints: Vec<usize> = match &spec.dofs {
