@@ -4,4 +4,5 @@
 //! In: hand descriptions (URDF + sidecar, GraspIt! XML) and object models from
 //! [`crate::semantics`]. Out: hands with forward kinematics and Jacobians.
 
+pub mod analysis;
 pub mod hand;

@@ -41,3 +41,5 @@ pub fn assert_jacobian_matches_fd(hand: &Hand, q: &[f64], link: usize, local: Po
         }
     }
 }
+
+pub mod qhull_ref;

@@ -1,0 +1,142 @@
+//! Ferrari–Canny epsilon (Q1): the radius of the largest origin-centred ball inside the convex
+//! hull of the primitive wrenches.
+//!
+//! In: wrench points. Out: [`Quality`] (epsilon, the weakest direction) and the hull's volume.
+//! [`epsilon`] builds no full hull — it grows an inner polytope only towards the origin (the
+//! expanding-polytope idea: take the inner facet nearest the origin, ask the support point in
+//! its normal direction, stop when none lies beyond, else add it). A facet with no point beyond
+//! it supports the whole hull, so its distance is exact. Degenerate cases on purpose: fewer
+//! than 6 affinely independent wrenches, or the origin on or outside the hull, give 0; values
+//! at or below [`EPSILON_ZERO`] are 0.
+
+use super::hull6::{HullFailure, PartialHull};
+use nalgebra::{SMatrix, Vector6};
+
+// The tests check `epsilon` against qhull (tests/common/qhull_ref.rs), a dev-dependency.
+
+/// Epsilons at or below this are reported as 0 (wrenches are normalised: unit normal forces
+/// and torques over ρ, so this is absolute). It sits below the comparison tolerance of
+/// `docs/conventions.md` (`|Δ| ≤ 1e-9 + 1e-7·ε`).
+pub const EPSILON_ZERO: f64 = 1e-10;
+
+/// The result of a quality evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quality {
+    /// Q1.
+    pub epsilon: f64,
+    /// Unit normal of the hull facet nearest the origin (the weakest wrench direction), when
+    /// epsilon > 0.
+    pub weakest: Option<Vector6<f64>>,
+    /// Normals of the inner polytope's facets, for the exact-cone upper bound.
+    pub facet_normals: Vec<Vector6<f64>>,
+}
+
+impl Quality {
+    fn zero() -> Quality {
+        Quality { epsilon: 0.0, weakest: None, facet_normals: Vec::new() }
+    }
+}
+
+fn scale_of(w: &[Vector6<f64>]) -> f64 {
+    w.iter().map(|x| x.norm()).fold(0.0, f64::max).max(1e-300)
+}
+
+/// Affine rank of the points (up to 6).
+fn affine_rank(w: &[Vector6<f64>], tol: f64) -> usize {
+    let mut basis: Vec<Vector6<f64>> = Vec::new();
+    for p in w {
+        let mut r = p - w[0];
+        for b in &basis {
+            r -= b * b.dot(&r);
+        }
+        if r.norm() > tol * 1e3 {
+            basis.push(r.normalize());
+            if basis.len() == 6 {
+                break;
+            }
+        }
+    }
+    basis.len()
+}
+
+/// Why epsilon could not be computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the wrench set is numerically degenerate: epsilon could not be computed reliably")]
+pub struct Degenerate;
+
+/// Q1 without a full hull (see the module docs). A numerically degenerate facet makes it start
+/// again from another initial simplex; after three starts it gives up with [`Degenerate`].
+pub fn epsilon(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
+    let tol = 1e-12 * scale_of(w);
+    if w.len() < 7 || affine_rank(w, tol) < 6 {
+        return Ok(Quality::zero());
+    }
+    for start in 0..3 {
+        let mut hull = match PartialHull::new(w, tol, start) {
+            Ok(h) => h,
+            Err(HullFailure::Flat) => return Ok(Quality::zero()),
+            Err(HullFailure::Degenerate) => continue,
+        };
+        if let Some(q) = expand(&mut hull, w, tol) {
+            return Ok(q);
+        }
+    }
+    Err(Degenerate)
+}
+
+fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Quality> {
+    for _ in 0..=w.len() {
+        let f = hull.closest()?;
+        let (n, off) = (hull.facets[f].normal, hull.facets[f].offset);
+        let (best, h) = w
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, n.dot(p)))
+            .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+        if h - off <= tol {
+            // No wrench beyond this facet: it supports the whole hull.
+            let normals: Vec<Vector6<f64>> =
+                hull.facets.iter().zip(&hull.alive).filter(|(_, a)| **a).map(|(f, _)| f.normal).collect();
+            if off.is_nan() || off <= EPSILON_ZERO {
+                return Some(Quality { facet_normals: normals, ..Quality::zero() });
+            }
+            return Some(Quality { epsilon: off, weakest: Some(n), facet_normals: normals });
+        }
+        hull.add(best).ok()?;
+    }
+    None
+}
+
+/// Volume of the convex hull of the wrenches: the partial hull grown by every point outside
+/// it (so the full hull), its facets coned from an interior point; 0 when the wrenches span
+/// fewer than 6 dimensions. Errors on numerically degenerate sets.
+pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
+    let tol = 1e-12 * scale_of(w);
+    if w.len() < 7 || affine_rank(w, tol) < 6 {
+        return Ok(0.0);
+    }
+    for start in 0..3 {
+        let Ok(mut hull) = PartialHull::new(w, tol, start) else { continue };
+        let mut ok = true;
+        for i in 0..w.len() {
+            if hull.add(i).is_err() {
+                ok = false;
+                break;
+            }
+        }
+        if !ok {
+            continue;
+        }
+        let c = hull.interior();
+        let mut vol = 0.0;
+        for (f, alive) in hull.facets.iter().zip(&hull.alive) {
+            if !*alive {
+                continue;
+            }
+            let cols: Vec<Vector6<f64>> = f.verts.iter().map(|&i| w[i as usize] - c).collect();
+            vol += SMatrix::<f64, 6, 6>::from_columns(&cols).determinant().abs();
+        }
+        return Ok(vol / 720.0);
+    }
+    Err(Degenerate)
+}

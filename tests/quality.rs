@@ -1,0 +1,216 @@
+//! Epsilon (Q1): the hull-free method against qhull on thousands of random grasps and on
+//! near-degenerate sets whose values come from scipy's qhull; analytic and invariance checks.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+
+mod common;
+
+use common::qhull_ref::epsilon_qhull;
+use nalgebra::{Point3, Rotation3, Vector3};
+use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+
+fn space(mu: f64, edges: usize) -> WrenchSpace {
+    WrenchSpace {
+        center_of_mass: Point3::origin(),
+        torque_radius: 0.05,
+        friction: mu,
+        cone_edges: edges,
+        model: ContactModel::Point,
+        torsional_friction: 0.005,
+    }
+}
+
+fn agree(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 + 1e-7 * a.abs().max(b.abs())
+}
+
+/// A small deterministic generator (splitmix64).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn unit(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0);
+            if v.norm() > 0.1 && v.norm() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+/// Contacts on a sphere of radius 4 cm with inward normals tilted by up to 40°.
+fn random_grasp(rng: &mut Rng, k: usize) -> Vec<Contact> {
+    (0..k)
+        .map(|_| {
+            let d = rng.unit();
+            let p = d * 0.04;
+            let n = (-d + rng.unit() * 0.6).normalize();
+            Contact::new([p.x, p.y, p.z], [n.x, n.y, n.z], "c").unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn fast_epsilon_matches_qhull_on_random_grasps() {
+    let mut rng = Rng(20261213);
+    let mut positive = 0;
+    for trial in 0..1500 {
+        let k = 3 + trial % 5;
+        let mu = 0.2 + 0.8 * rng.next();
+        let s = space(mu, if trial % 3 == 0 { 4 } else { 8 });
+        let w = s.wrenches(&random_grasp(&mut rng, k));
+        let fast = epsilon(&w).unwrap().epsilon;
+        let reference = epsilon_qhull(&w);
+        assert!(agree(fast, reference), "trial {trial}: fast {fast} vs qhull {reference}");
+        positive += usize::from(reference > 0.0);
+    }
+    // The generator makes both force-closure and non-closure grasps.
+    assert!(positive > 300 && positive < 1400, "{positive} force-closure grasps of 1500");
+}
+
+#[derive(serde::Deserialize)]
+struct RefCase {
+    name: String,
+    mu: f64,
+    edges: usize,
+    torque_radius: f64,
+    center_of_mass: [f64; 3],
+    contacts: Vec<[[f64; 3]; 2]>,
+    epsilon: f64,
+}
+
+#[test]
+fn near_degenerate_sets_match_scipy_qhull() {
+    // tests/data/q1_reference.json: scripts/q1_reference.py (numpy + scipy.spatial.ConvexHull).
+    let cases: Vec<RefCase> = serde_json::from_str(include_str!("data/q1_reference.json")).unwrap();
+    assert!(cases.len() >= 30);
+    for c in &cases {
+        let s = WrenchSpace {
+            center_of_mass: Point3::from(c.center_of_mass),
+            torque_radius: c.torque_radius,
+            friction: c.mu,
+            cone_edges: c.edges,
+            model: ContactModel::Point,
+            torsional_friction: 0.0,
+        };
+        let contacts: Vec<Contact> =
+            c.contacts.iter().map(|pn| Contact::new(pn[0], pn[1], "c").unwrap()).collect();
+        let w = s.wrenches(&contacts);
+        let fast = epsilon(&w).unwrap().epsilon;
+        assert!(agree(fast, c.epsilon), "{}: fast {fast} vs scipy {}", c.name, c.epsilon);
+        assert!(agree(epsilon_qhull(&w), c.epsilon), "{}: qhull crate vs scipy", c.name);
+    }
+}
+
+#[test]
+fn rank_deficient_and_one_sided_grasps_have_zero_epsilon() {
+    let s = space(0.5, 8);
+    // Two antipodal point contacts: rank < 6 (no torque about their line).
+    let two = [
+        Contact::new([0.04, 0.0, 0.0], [-1.0, 0.0, 0.0], "a").unwrap(),
+        Contact::new([-0.04, 0.0, 0.0], [1.0, 0.0, 0.0], "b").unwrap(),
+    ];
+    assert_eq!(epsilon(&s.wrenches(&two)).unwrap().epsilon, 0.0);
+    // Normals all in the xy plane, frictionless: nothing resists z.
+    let fl = WrenchSpace { model: ContactModel::Frictionless, ..s };
+    let ring: Vec<Contact> = (0..6)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::PI / 3.0;
+            Contact::new(
+                [0.04 * a.cos(), 0.04 * a.sin(), 0.01 * (i % 2) as f64],
+                [-a.cos(), -a.sin(), 0.0],
+                "r",
+            )
+            .unwrap()
+        })
+        .collect();
+    assert_eq!(epsilon(&fl.wrenches(&ring)).unwrap().epsilon, 0.0);
+    // All contacts push towards +x: nothing resists +x.
+    let mut rng = Rng(7);
+    let one_sided: Vec<Contact> = (0..6)
+        .map(|_| {
+            let p = rng.unit() * 0.04;
+            Contact::new([p.x, p.y, p.z], [1.0, 0.05 * rng.next(), -0.05 * rng.next()], "o").unwrap()
+        })
+        .collect();
+    assert_eq!(epsilon(&WrenchSpace { friction: 0.1, ..s }.wrenches(&one_sided)).unwrap().epsilon, 0.0);
+}
+
+#[test]
+fn epsilon_is_invariant_to_rigid_motions_and_scale() {
+    let mut rng = Rng(99);
+    let mut checked = 0;
+    for _ in 0..60 {
+        let contacts = random_grasp(&mut rng, 4);
+        let s = space(0.6, 8);
+        let e0 = epsilon(&s.wrenches(&contacts)).unwrap().epsilon;
+        if e0 == 0.0 {
+            continue;
+        }
+        checked += 1;
+        let rot = Rotation3::from_euler_angles(0.4, -1.1, 2.3);
+        let t = Vector3::new(0.3, -0.2, 1.5);
+        for scale in [1.0, 3.5] {
+            let moved: Vec<Contact> = contacts
+                .iter()
+                .map(|c| {
+                    let p = rot * (c.point.coords * scale) + t;
+                    let n = rot * c.normal.into_inner();
+                    Contact::new([p.x, p.y, p.z], [n.x, n.y, n.z], "m").unwrap()
+                })
+                .collect();
+            let s2 = WrenchSpace { center_of_mass: Point3::from(t), torque_radius: 0.05 * scale, ..s };
+            let e = epsilon(&s2.wrenches(&moved)).unwrap().epsilon;
+            // Rigid motions rotate the wrench set (an orthogonal map); scaling positions with ρ
+            // leaves it unchanged. Only the cone discretisation, fixed to each contact's tangent
+            // basis, differs under rotation: compare the 64-edge cones (near-exact) loosely
+            // and the 8-edge ones for scale exactly.
+            if scale == 1.0 {
+                let s64 = WrenchSpace { cone_edges: 64, ..s };
+                let a = epsilon(&s64.wrenches(&contacts)).unwrap().epsilon;
+                let b = epsilon(&WrenchSpace { cone_edges: 64, ..s2 }.wrenches(&moved)).unwrap().epsilon;
+                assert!((a - b).abs() < 0.01 * a, "rotation: {a} vs {b}");
+            } else {
+                let unrotated: Vec<Contact> = contacts
+                    .iter()
+                    .map(|c| {
+                        let p = c.point.coords * scale + t;
+                        Contact::new([p.x, p.y, p.z], c.normal.into_inner().into(), "u").unwrap()
+                    })
+                    .collect();
+                let e2 = epsilon(&s2.wrenches(&unrotated)).unwrap().epsilon;
+                assert!(agree(e2, e0), "scale: {e2} vs {e0}");
+                let _ = e;
+            }
+        }
+    }
+    assert!(checked > 10);
+}
+
+#[test]
+fn exact_cone_upper_bound_brackets_fine_discretisations() {
+    let mut rng = Rng(5);
+    let mut ratios = Vec::new();
+    for _ in 0..200 {
+        let contacts = random_grasp(&mut rng, 4);
+        let s8 = space(0.5, 8);
+        let q8 = epsilon(&s8.wrenches(&contacts)).unwrap();
+        if q8.epsilon == 0.0 {
+            continue;
+        }
+        let upper =
+            q8.facet_normals.iter().map(|u| s8.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
+        let e64 = epsilon(&space(0.5, 64).wrenches(&contacts)).unwrap().epsilon;
+        // Linearised ⊆ exact: ε(8) ≤ ε(64) ≤ ε_exact ≤ upper.
+        assert!(q8.epsilon <= e64 + 1e-12 && e64 <= upper + 1e-9, "{} {e64} {upper}", q8.epsilon);
+        ratios.push(q8.epsilon / upper);
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    // 8 edges underestimate by about 20 % on average (issue #5); allow a wide band.
+    assert!(ratios.len() > 50 && (0.6..0.98).contains(&mean), "mean ε8/upper = {mean} over {}", ratios.len());
+}
