@@ -4,9 +4,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# System packages the tests need (Debian names). None yet: the object model is pure Rust.
-# The renderer and the app add mesa-vulkan-drivers and xvfb here.
-PACKAGES=()
+# System packages the tests need (Debian names): libclang-dev for qhull's bindings (the hull
+# reference the epsilon tests compare against), libopenblas-dev and gfortran for clarabel's PSD
+# cone (the `lmi` feature: the LMI cross-check of the contact forces).
+PACKAGES=(libclang-dev libopenblas-dev gfortran)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
@@ -27,5 +28,5 @@ if [ ! -f "$data/MANIFEST.md" ]; then
 fi
 
 cargo fmt --check
-cargo clippy --all-targets --locked -- -D warnings
-cargo test --locked
+cargo clippy --all-targets --features lmi --locked -- -D warnings
+cargo test --features lmi --locked

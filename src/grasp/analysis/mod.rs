@@ -6,6 +6,7 @@
 //! (clarabel), and joint torques and impedance references for a hand.
 
 pub mod contact;
+pub mod forces;
 pub mod hull6;
 pub mod quality;
 pub mod wrench;
