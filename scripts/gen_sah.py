@@ -31,6 +31,7 @@ LIMITS = {
     "thumb_base": (0.0, math.radians(90)),
 }
 DISTAL_RATIO = 1.0   # distal = ratio * middle
+DENSITY = 2700.0 * 0.4   # aluminium links, 40 % solid (housings with motors and gaps): an estimate
 EFFORT = {"abduction": 2.0, "proximal": 2.0, "middle": 2.0, "distal": 2.0, "thumb_base": 2.0}
 
 # --- Meshes -------------------------------------------------------------------------------
@@ -88,7 +89,10 @@ def urdf(side):
     def link(name, box, center, mesh):
         hx, hy, hz = box
         c = my(center)
+        m = DENSITY * 8 * hx * hy * hz
+        ixx, iyy, izz = (m / 3 * (hy * hy + hz * hz), m / 3 * (hx * hx + hz * hz), m / 3 * (hx * hx + hy * hy))
         links.append(f"""  <link name="{name}">
+    <inertial><origin xyz="{fmt(c)}"/><mass value="{m:.17g}"/><inertia ixx="{ixx:.17g}" ixy="0" ixz="0" iyy="{iyy:.17g}" iyz="0" izz="{izz:.17g}"/></inertial>
     <visual><origin xyz="{fmt(c)}"/><geometry><mesh filename="meshes/{mesh}.obj" scale="{scale}"/></geometry></visual>
     <collision><origin xyz="{fmt(c)}"/><geometry><box size="{fmt((2 * hx, 2 * hy, 2 * hz))}"/></geometry></collision>
   </link>""")

@@ -9,6 +9,7 @@ pub mod contact;
 pub mod forces;
 pub mod hull6;
 pub mod quality;
+pub mod torques;
 pub mod wrench;
 
 pub use contact::{Contact, ContactModel};

@@ -123,13 +123,20 @@ fn transform(n: roxmltree::Node, file: &Path, el: &str) -> Result<Isometry3<f64>
     Ok(t)
 }
 
+/// A link file's geometry and inertial data.
+struct LinkData {
+    geoms: Vec<Geometry>,
+    mass: f64,
+    cog: nalgebra::Point3<f64>,
+}
+
 fn link_geometry(
     xml: &Path,
     hand_file: &Path,
     link: &str,
     opts: &UrdfOptions,
     cache: &mut MeshCache,
-) -> Result<Vec<Geometry>, HandError> {
+) -> Result<LinkData, HandError> {
     let body =
         std::fs::read_to_string(xml).map_err(|source| HandError::Io { file: xml.to_path_buf(), source })?;
     let doc = roxmltree::Document::parse(&body)
@@ -148,29 +155,47 @@ fn link_geometry(
             format!("geometry file {} does not exist", path.display()),
         ));
     }
+    let num = |tag: &str| doc.descendants().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::trim).unwrap_or("");
+    // GraspIt! link files give the mass in grams and the centre of gravity in mm.
+    let mass = num("mass").parse::<f64>().ok().filter(|m| m.is_finite() && *m >= 0.0).map_or(0.0, |g| g / 1000.0);
+    let cog: Vec<f64> = num("cog").split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    let cog = if cog.len() == 3 { nalgebra::Point3::new(cog[0] * MM, cog[1] * MM, cog[2] * MM) } else { nalgebra::Point3::origin() };
     if !opts.meshes {
-        return Ok(Vec::new());
+        return Ok(LinkData { geoms: Vec::new(), mass, cog });
     }
     let mesh = cache.load(&path, Vector3::repeat(MM)).map_err(|e| HandError::Mesh {
         file: hand_file.to_path_buf(),
         link: link.to_string(),
         source: Box::new(e),
     })?;
-    Ok(vec![Geometry {
-        origin: Isometry3::identity(),
-        shape: Shape::Mesh { file: path, scale: Vector3::repeat(MM), mesh },
-    }])
+    Ok(LinkData {
+        geoms: vec![Geometry {
+            origin: Isometry3::identity(),
+            shape: Shape::Mesh { file: path, scale: Vector3::repeat(MM), mesh },
+        }],
+        mass,
+        cog,
+    })
 }
 
 fn add_link(
     links: &mut Vec<Link>,
     name: String,
     parent_joint: Option<usize>,
-    geoms: Vec<Geometry>,
+    data: LinkData,
     file: &Path,
 ) -> Result<usize, HandError> {
+    let geoms = data.geoms;
     let convex = geoms.iter().map(|g| convex_hull_points(g, file, &name)).collect::<Result<Vec<_>, _>>()?;
-    links.push(Link { name, parent_joint, visuals: geoms.clone(), collisions: geoms, convex });
+    links.push(Link {
+        name,
+        parent_joint,
+        visuals: geoms.clone(),
+        collisions: geoms,
+        convex,
+        mass: data.mass,
+        center_of_mass: data.cog,
+    });
     Ok(links.len() - 1)
 }
 
@@ -281,16 +306,18 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
             );
             let ji = joints.len();
-            let geoms = match &lname {
+            let data = match &lname {
                 Some(n) => {
-                    link_geometry(&iv_dir.join(format!("{n}.xml")), path, &child_name, opts, &mut cache)?
-                        .into_iter()
-                        .map(|g| Geometry { origin: rest * g.origin, ..g })
-                        .collect()
+                    let d = link_geometry(&iv_dir.join(format!("{n}.xml")), path, &child_name, opts, &mut cache)?;
+                    LinkData {
+                        geoms: d.geoms.into_iter().map(|g| Geometry { origin: rest * g.origin, ..g }).collect(),
+                        mass: d.mass,
+                        cog: rest * d.cog,
+                    }
                 }
-                None => Vec::new(),
+                None => LinkData { geoms: Vec::new(), mass: 0.0, cog: nalgebra::Point3::origin() },
             };
-            let child = add_link(&mut links, child_name, Some(ji), geoms, path)?;
+            let child = add_link(&mut links, child_name, Some(ji), data, path)?;
             joints.push(Joint {
                 name: jname,
                 kind: if revolute { JointKind::Revolute } else { JointKind::Prismatic },

@@ -145,6 +145,10 @@ pub struct Link {
     pub collisions: Vec<Geometry>,
     /// Convex hull vertices of each collision geometry, in the link frame.
     pub convex: Vec<Vec<nalgebra::Point3<f64>>>,
+    /// Mass (kg) from the description's inertial data (0 when it gives none).
+    pub mass: f64,
+    /// Centre of mass in the link frame.
+    pub center_of_mass: nalgebra::Point3<f64>,
 }
 
 /// An actuated degree of freedom.

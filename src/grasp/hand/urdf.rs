@@ -47,6 +47,16 @@ pub struct KinematicSpec {
     pub held: Vec<(String, f64)>,
 }
 
+/// A link's mass and centre of mass from its `<inertial>`.
+fn inertial(i: &urdf_rs::Inertial, path: &Path, link: &str) -> Result<(f64, nalgebra::Point3<f64>), HandError> {
+    let m = i.mass.value;
+    let o = &i.origin.xyz;
+    if !(m.is_finite() && m >= 0.0) || o.iter().any(|v| !v.is_finite()) {
+        return Err(HandError::element(path, format!("link {link:?}"), format!("inertial mass {m} or origin is not a finite, non-negative value")));
+    }
+    Ok((m, nalgebra::Point3::new(o[0], o[1], o[2])))
+}
+
 /// Reads a URDF hand.
 pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
     load_with(path, opts, &KinematicSpec::default())
@@ -297,12 +307,15 @@ pub fn from_robot(
         } else {
             Vec::new()
         };
+        let (mass, center_of_mass) = inertial(&l.inertial, path, &l.name)?;
         links.push(Link {
             name: l.name.clone(),
             parent_joint: parent_of[li].map(|j| new_index[&j]),
             visuals,
             collisions,
             convex,
+            mass,
+            center_of_mass,
         });
     }
     let mut joints = Vec::with_capacity(order.len());
