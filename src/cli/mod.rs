@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch. Errors are printed with their full cause chain and give
 //! exit code 1; warnings go to stderr.
 
+mod analyze;
 mod hand;
 mod inspect;
 
@@ -20,6 +21,8 @@ enum Command {
     /// Load an object and report its physical properties (mass properties, hull, stable
     /// planes, bounding box, middle planes).
     Inspect(inspect::InspectArgs),
+    /// Evaluate a grasp given as contacts: epsilon, force closure, optimal forces.
+    Analyze(analyze::AnalyzeArgs),
     /// Robot hands: list the built-in ones, show one.
     #[command(subcommand)]
     Hand(hand::HandCommand),
@@ -31,6 +34,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Some(Command::Inspect(args)) => inspect::run(&args),
         Some(Command::Hand(cmd)) => hand::run(&cmd),
+        Some(Command::Analyze(args)) => analyze::run(&args),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {
