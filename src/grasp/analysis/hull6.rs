@@ -2,11 +2,10 @@
 //!
 //! In: wrench points. Out: an inner polytope P ⊆ conv(points) whose facets are oriented outward
 //! (`n · x ≤ offset` inside), grown point by point (beneath–beyond: the facets a new point sees
-//! are replaced by cones from their horizon ridges to the point). Facet planes come from the
-//! generalised cross product of five edge vectors (5 × 5 cofactors).
+//! are replaced by cones from their horizon ridges to the point). Facet planes come from
+//! their five edge vectors by Gram–Schmidt.
 
-use nalgebra::{Matrix5, Vector6};
-use std::collections::HashMap;
+use nalgebra::Vector6;
 
 type V6 = Vector6<f64>;
 
@@ -33,38 +32,58 @@ pub enum HullFailure {
 /// The partial hull.
 pub struct PartialHull<'a> {
     pts: &'a [V6],
-    /// Facets; dead ones are kept (indices stay valid) and flagged.
+    /// The current facets.
     pub facets: Vec<Facet>,
-    /// Which facets are current.
-    pub alive: Vec<bool>,
+    /// Facets built so far (current and replaced).
+    pub built: usize,
     interior: V6,
     tol: f64,
 }
 
-fn generalized_cross(d: &[V6; 5]) -> V6 {
-    let mut n = V6::zeros();
-    for (i, ni) in n.iter_mut().enumerate() {
-        let m = Matrix5::from_fn(|r, c| {
-            let row = if r < i { r } else { r + 1 };
-            d[c][row]
-        });
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-        *ni = sign * m.determinant();
+/// Unit normal of the hyperplane spanned by five edge vectors: modified Gram–Schmidt (twice,
+/// for orthogonality to rounding), then the standard basis vector with the largest residual,
+/// orthogonalised against them. `None` when the edges are (numerically) dependent.
+fn normal_of(d: &[V6; 5]) -> Option<V6> {
+    let mut q: [V6; 5] = [V6::zeros(); 5];
+    for k in 0..5 {
+        let mut v = d[k];
+        let len0 = v.norm();
+        for _ in 0..2 {
+            for qi in q.iter().take(k) {
+                v -= qi * qi.dot(&v);
+            }
+        }
+        let len = v.norm();
+        if len.is_nan() || len <= 1e-10 * len0 || len0 == 0.0 {
+            return None;
+        }
+        q[k] = v / len;
     }
-    n
+    let mut best = (0.0, V6::zeros());
+    for j in 0..6 {
+        let mut r = V6::zeros();
+        r[j] = 1.0;
+        for qi in &q {
+            r -= qi * qi[j];
+        }
+        let n2 = r.norm_squared();
+        if n2 > best.0 {
+            best = (n2, r);
+        }
+    }
+    let mut n = best.1;
+    for qi in &q {
+        n -= qi * qi.dot(&n);
+    }
+    let len = n.norm();
+    (len > 0.0).then(|| n / len)
 }
 
 impl<'a> PartialHull<'a> {
     fn plane(&self, verts: [u32; 6]) -> Option<Facet> {
         let v0 = self.pts[verts[0] as usize];
         let d: [V6; 5] = std::array::from_fn(|k| self.pts[verts[k + 1] as usize] - v0);
-        let scale: f64 = d.iter().map(|v| v.norm()).product();
-        let mut n = generalized_cross(&d);
-        let len = n.norm();
-        if len.is_nan() || len <= 1e-14 * scale || !len.is_finite() {
-            return None;
-        }
-        n /= len;
+        let mut n = normal_of(&d)?;
         let mut offset = n.dot(&v0);
         if n.dot(&self.interior) > offset {
             n = -n;
@@ -108,7 +127,7 @@ impl<'a> PartialHull<'a> {
             chosen.push(best);
         }
         let interior = chosen.iter().map(|&i| pts[i]).sum::<V6>() / 7.0;
-        let mut hull = PartialHull { pts, facets: Vec::new(), alive: Vec::new(), interior, tol };
+        let mut hull = PartialHull { pts, facets: Vec::new(), built: 0, interior, tol };
         for skip in 0..7 {
             let mut verts = [0u32; 6];
             let mut k = 0;
@@ -120,7 +139,7 @@ impl<'a> PartialHull<'a> {
             }
             let f = hull.plane(verts).ok_or(HullFailure::Degenerate)?;
             hull.facets.push(f);
-            hull.alive.push(true);
+            hull.built += 1;
         }
         Ok(hull)
     }
@@ -134,7 +153,6 @@ impl<'a> PartialHull<'a> {
     /// origin lies beyond it).
     pub fn closest(&self) -> Option<usize> {
         (0..self.facets.len())
-            .filter(|&f| self.alive[f])
             .min_by(|&a, &b| self.facets[a].offset.total_cmp(&self.facets[b].offset))
     }
 
@@ -142,12 +160,12 @@ impl<'a> PartialHull<'a> {
     pub fn add(&mut self, idx: usize) -> Result<(), HullFailure> {
         let p = self.pts[idx];
         let visible: Vec<usize> = (0..self.facets.len())
-            .filter(|&f| self.alive[f] && self.facets[f].normal.dot(&p) - self.facets[f].offset > self.tol)
+            .filter(|&f| self.facets[f].normal.dot(&p) - self.facets[f].offset > self.tol)
             .collect();
         if visible.is_empty() {
             return Ok(());
         }
-        let mut ridges: HashMap<[u32; 5], u32> = HashMap::new();
+        let mut ridges: Vec<[u32; 5]> = Vec::with_capacity(6 * visible.len());
         for &f in &visible {
             let v = self.facets[f].verts;
             for skip in 0..6 {
@@ -160,19 +178,36 @@ impl<'a> PartialHull<'a> {
                     }
                 }
                 r.sort_unstable();
-                *ridges.entry(r).or_insert(0) += 1;
+                ridges.push(r);
             }
-            self.alive[f] = false;
         }
-        let mut horizon: Vec<[u32; 5]> =
-            ridges.into_iter().filter(|(_, c)| *c == 1).map(|(r, _)| r).collect();
-        horizon.sort_unstable();
+        // A ridge of one visible facet only lies on the horizon (two visible facets share the
+        // others).
+        ridges.sort_unstable();
+        let mut horizon = Vec::new();
+        let mut i = 0;
+        while i < ridges.len() {
+            let mut j = i + 1;
+            while j < ridges.len() && ridges[j] == ridges[i] {
+                j += 1;
+            }
+            if j - i == 1 {
+                horizon.push(ridges[i]);
+            }
+            i = j;
+        }
+        let mut new = Vec::with_capacity(horizon.len());
         for r in horizon {
             let verts = [r[0], r[1], r[2], r[3], r[4], idx as u32];
             let f = self.plane(verts).ok_or(HullFailure::Degenerate)?;
-            self.facets.push(f);
-            self.alive.push(true);
+            new.push(f);
         }
+        // Drop the visible facets (indices in increasing order: remove from the back).
+        for &f in visible.iter().rev() {
+            self.facets.swap_remove(f);
+        }
+        self.built += new.len();
+        self.facets.extend(new);
         Ok(())
     }
 }

@@ -29,11 +29,15 @@ pub struct Quality {
     pub weakest: Option<Vector6<f64>>,
     /// Normals of the inner polytope's facets, for the exact-cone upper bound.
     pub facet_normals: Vec<Vector6<f64>>,
+    /// Points added to the inner polytope beyond the initial simplex.
+    pub iterations: usize,
+    /// Facets built (live and replaced).
+    pub facets_built: usize,
 }
 
 impl Quality {
     fn zero() -> Quality {
-        Quality { epsilon: 0.0, weakest: None, facet_normals: Vec::new() }
+        Quality { epsilon: 0.0, weakest: None, facet_normals: Vec::new(), iterations: 0, facets_built: 0 }
     }
 }
 
@@ -85,7 +89,7 @@ pub fn epsilon(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
 }
 
 fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Quality> {
-    for _ in 0..=w.len() {
+    for iterations in 0..=w.len() {
         let f = hull.closest()?;
         let (n, off) = (hull.facets[f].normal, hull.facets[f].offset);
         let (best, h) = w
@@ -95,12 +99,12 @@ fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Qualit
             .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
         if h - off <= tol {
             // No wrench beyond this facet: it supports the whole hull.
-            let normals: Vec<Vector6<f64>> =
-                hull.facets.iter().zip(&hull.alive).filter(|(_, a)| **a).map(|(f, _)| f.normal).collect();
+            let normals: Vec<Vector6<f64>> = hull.facets.iter().map(|f| f.normal).collect();
+            let facets_built = hull.built;
             if off.is_nan() || off <= EPSILON_ZERO {
-                return Some(Quality { facet_normals: normals, ..Quality::zero() });
+                return Some(Quality { facet_normals: normals, iterations, facets_built, ..Quality::zero() });
             }
-            return Some(Quality { epsilon: off, weakest: Some(n), facet_normals: normals });
+            return Some(Quality { epsilon: off, weakest: Some(n), facet_normals: normals, iterations, facets_built });
         }
         hull.add(best).ok()?;
     }
@@ -129,10 +133,7 @@ pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
         }
         let c = hull.interior();
         let mut vol = 0.0;
-        for (f, alive) in hull.facets.iter().zip(&hull.alive) {
-            if !*alive {
-                continue;
-            }
+        for f in &hull.facets {
             let cols: Vec<Vector6<f64>> = f.verts.iter().map(|&i| w[i as usize] - c).collect();
             vol += SMatrix::<f64, 6, 6>::from_columns(&cols).determinant().abs();
         }
