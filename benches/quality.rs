@@ -38,16 +38,29 @@ fn mean_seconds(n: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn bench(c: &mut Criterion) {
-    let space = WrenchSpace { center_of_mass: Point3::origin(), torque_radius: 0.05, friction: 0.5, cone_edges: 8, model: ContactModel::Point, torsional_friction: 0.0 };
+    let space = WrenchSpace {
+        center_of_mass: Point3::origin(),
+        torque_radius: 0.05,
+        friction: 0.5,
+        cone_edges: 8,
+        model: ContactModel::Point,
+        torsional_friction: 0.0,
+    };
     let mut g = c.benchmark_group("quality");
     for k in [4usize, 12] {
         let contacts = grasp(k);
         let w: Vec<Vector6<f64>> = space.wrenches(&contacts);
         let (e, r) = (epsilon(&w).unwrap().epsilon, qhull_ref::epsilon_qhull(&w));
         assert!(e > 0.0 && (e - r).abs() <= 1e-9 + 1e-7 * e, "{k} contacts: {e} vs {r}");
-        g.bench_function(format!("epsilon_fast_{k}x8"), |b| b.iter(|| black_box(epsilon(black_box(&w)).unwrap())));
-        g.bench_function(format!("epsilon_qhull_{k}x8"), |b| b.iter(|| black_box(qhull_ref::epsilon_qhull(black_box(&w)))));
-        g.bench_function(format!("force_closure_{k}"), |b| b.iter(|| black_box(closure_margin(&contacts, Point3::origin(), 0.5))));
+        g.bench_function(format!("epsilon_fast_{k}x8"), |b| {
+            b.iter(|| black_box(epsilon(black_box(&w)).unwrap()))
+        });
+        g.bench_function(format!("epsilon_qhull_{k}x8"), |b| {
+            b.iter(|| black_box(qhull_ref::epsilon_qhull(black_box(&w))))
+        });
+        g.bench_function(format!("force_closure_{k}"), |b| {
+            b.iter(|| black_box(closure_margin(&contacts, Point3::origin(), 0.5)))
+        });
         let p = ForceProblem {
             contacts: &contacts,
             center_of_mass: Point3::origin(),
@@ -60,7 +73,9 @@ fn bench(c: &mut Criterion) {
             torque_rows: Vec::new(),
             objective: Objective::MinTotalNormal,
         };
-        g.bench_function(format!("forces_socp_{k}"), |b| b.iter(|| black_box(solve(&p, ConeForm::SecondOrder))));
+        g.bench_function(format!("forces_socp_{k}"), |b| {
+            b.iter(|| black_box(solve(&p, ConeForm::SecondOrder)))
+        });
     }
     g.finish();
     for k in [4usize, 12] {

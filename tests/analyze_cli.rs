@@ -15,8 +15,13 @@ fn write(name: &str, text: &str) -> PathBuf {
 }
 
 fn run(p: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_semgrasp")).arg("analyze").arg(p).arg("--json").output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_semgrasp")).arg("analyze").arg(p).arg("--json").output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 const PINCH: &str = r#"{"center_of_mass": [0,0,0], "torque_radius": 0.05, "friction": 0.5, "mass": 0.4,
@@ -27,7 +32,17 @@ fn pinch_reports_rank_deficiency_and_mg_over_two_mu() {
     let (code, out, err) = run(&write("pinch.json", PINCH));
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    for f in ["epsilon", "epsilon_upper", "volume", "force_closure", "torque_radius", "forces", "torsional_moments", "status", "seconds"] {
+    for f in [
+        "epsilon",
+        "epsilon_upper",
+        "volume",
+        "force_closure",
+        "torque_radius",
+        "forces",
+        "torsional_moments",
+        "status",
+        "seconds",
+    ] {
         assert!(v.get(f).is_some(), "missing {f}");
     }
     assert_eq!(v["epsilon"], 0.0);
@@ -39,7 +54,10 @@ fn pinch_reports_rank_deficiency_and_mg_over_two_mu() {
 
 #[test]
 fn torque_radius_from_a_mesh_and_soft_contacts() {
-    let cube = write("cube.obj", "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
+    let cube = write(
+        "cube.obj",
+        "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n",
+    );
     let _ = cube;
     let text = PINCH.replace(r#""torque_radius": 0.05"#, r#""mesh": "cube.obj", "contact_model": "soft""#);
     let (code, out, err) = run(&write("soft.json", &text));
@@ -71,8 +89,15 @@ fn bad_fields_are_named() {
 fn hull_volume_of_known_polytopes() {
     use semgrasp::grasp::analysis::hull_volume;
     // The 6-cube [−1, 1]^6 has volume 64; the cross-polytope ±e_i has 2^6 / 6!.
-    let cube: Vec<Vector6<f64>> = (0..64u32).map(|b| Vector6::from_fn(|i, _| if b >> i & 1 == 1 { 1.0 } else { -1.0 })).collect();
+    let cube: Vec<Vector6<f64>> =
+        (0..64u32).map(|b| Vector6::from_fn(|i, _| if b >> i & 1 == 1 { 1.0 } else { -1.0 })).collect();
     assert!((hull_volume(&cube).unwrap() - 64.0).abs() < 1e-9);
-    let cross: Vec<Vector6<f64>> = (0..12).map(|k| { let mut v = Vector6::zeros(); v[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 }; v }).collect();
+    let cross: Vec<Vector6<f64>> = (0..12)
+        .map(|k| {
+            let mut v = Vector6::zeros();
+            v[k / 2] = if k % 2 == 0 { 1.0 } else { -1.0 };
+            v
+        })
+        .collect();
     assert!((hull_volume(&cross).unwrap() - 64.0 / 720.0).abs() < 1e-12);
 }

@@ -8,10 +8,20 @@ use semgrasp::grasp::hand::kinematics::link_poses;
 use semgrasp::grasp::hand::urdf::UrdfOptions;
 
 /// The work Σ f·p − Σ m g·p_com as a function of q (points fixed in their links).
-fn work(hand: &semgrasp::grasp::hand::Hand, q: &[f64], locals: &[(usize, Point3<f64>, Vector3<f64>)], g: &Vector3<f64>) -> f64 {
+fn work(
+    hand: &semgrasp::grasp::hand::Hand,
+    q: &[f64],
+    locals: &[(usize, Point3<f64>, Vector3<f64>)],
+    g: &Vector3<f64>,
+) -> f64 {
     let poses = link_poses(hand, q);
     let contact: f64 = locals.iter().map(|(l, p, f)| f.dot(&(poses[*l] * p).coords)).sum();
-    let grav: f64 = hand.links.iter().enumerate().map(|(l, link)| link.mass * g.dot(&(poses[l] * link.center_of_mass).coords)).sum();
+    let grav: f64 = hand
+        .links
+        .iter()
+        .enumerate()
+        .map(|(l, link)| link.mass * g.dot(&(poses[l] * link.center_of_mass).coords))
+        .sum();
     contact - grav
 }
 
@@ -26,9 +36,16 @@ fn torques_are_the_virtual_work_of_the_forces_and_gravity() {
             .fingers
             .iter()
             .enumerate()
-            .map(|(i, f)| (f.tip_link, Point3::new(0.003, -0.002, 0.008), Vector3::new(1.0 + i as f64, -0.5, 2.0 - i as f64)))
+            .map(|(i, f)| {
+                (
+                    f.tip_link,
+                    Point3::new(0.003, -0.002, 0.008),
+                    Vector3::new(1.0 + i as f64, -0.5, 2.0 - i as f64),
+                )
+            })
             .collect();
-        let applied: Vec<LinkForce> = locals.iter().map(|(l, p, f)| LinkForce { link: *l, point: poses[*l] * p, force: *f }).collect();
+        let applied: Vec<LinkForce> =
+            locals.iter().map(|(l, p, f)| LinkForce { link: *l, point: poses[*l] * p, force: *f }).collect();
         let tau = joint_torques(&hand, &q, &applied, Some(&g));
         for k in 0..hand.dofs.len() {
             let h = 1e-6;
@@ -36,7 +53,12 @@ fn torques_are_the_virtual_work_of_the_forces_and_gravity() {
             qp[k] += h;
             qm[k] -= h;
             let fd = (work(&hand, &qp, &locals, &g) - work(&hand, &qm, &locals, &g)) / (2.0 * h);
-            assert!((tau[k] - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{name} dof {}: {} vs {fd}", hand.dofs[k].name, tau[k]);
+            assert!(
+                (tau[k] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                "{name} dof {}: {} vs {fd}",
+                hand.dofs[k].name,
+                tau[k]
+            );
         }
         let masses: f64 = hand.links.iter().map(|l| l.mass).sum();
         assert!(masses > 0.0, "{name}: no link masses");

@@ -7,7 +7,9 @@
 
 use anyhow::{Context, bail};
 use nalgebra::{Point3, Vector3, Vector6};
-use semgrasp::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, closure_margin, solve};
+use semgrasp::grasp::analysis::forces::{
+    ConeForm, ForceProblem, ForceStatus, Objective, closure_margin, solve,
+};
 use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon, hull_volume};
 use semgrasp::semantics::{LoadOptions, ObjectModel};
 use serde::{Deserialize, Serialize};
@@ -86,8 +88,10 @@ fn finite(v: &[f64], field: &str) -> anyhow::Result<()> {
 }
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&args.file).with_context(|| format!("{}: cannot read the file", args.file.display()))?;
-    let inp: Input = serde_json::from_str(&text).with_context(|| format!("{}: not a grasp description", args.file.display()))?;
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("{}: cannot read the file", args.file.display()))?;
+    let inp: Input = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a grasp description", args.file.display()))?;
     let file = args.file.display();
     finite(&inp.center_of_mass, "center_of_mass").with_context(|| file.to_string())?;
     finite(&inp.gravity, "gravity").with_context(|| file.to_string())?;
@@ -121,7 +125,11 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         (None, Some(mesh)) => {
             let path = args.file.parent().unwrap_or(std::path::Path::new(".")).join(mesh);
             // The mesh shares the contacts' frame and unit (metres): no unit detection.
-            let opts = LoadOptions { decode_texture: false, units: Some(semgrasp::semantics::Units::M), ..Default::default() };
+            let opts = LoadOptions {
+                decode_texture: false,
+                units: Some(semgrasp::semantics::Units::M),
+                ..Default::default()
+            };
             let m = ObjectModel::load(&path, &opts)?;
             m.mesh.positions.iter().map(|p| (p - com).norm()).fold(0.0, f64::max)
         }
@@ -137,10 +145,13 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     };
     let w = space.wrenches(&contacts);
     let q = epsilon(&w).with_context(|| file.to_string())?;
-    let epsilon_upper = q.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
+    let epsilon_upper =
+        q.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
     let epsilon_upper = if q.epsilon > 0.0 { epsilon_upper } else { 0.0 };
     let volume = hull_volume(&w).with_context(|| file.to_string())?;
-    let closure = (inp.contact_model != ContactModel::Frictionless).then(|| closure_margin(&contacts, com, inp.friction)).flatten();
+    let closure = (inp.contact_model != ContactModel::Frictionless)
+        .then(|| closure_margin(&contacts, com, inp.friction))
+        .flatten();
     let g = Vector3::from(inp.gravity) * inp.mass;
     let mut external = Vector6::new(g.x, g.y, g.z, 0.0, 0.0, 0.0);
     if let Some(d) = inp.disturbance {
@@ -182,12 +193,17 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         println!("{file}");
         println!("  epsilon      {:.6} (exact-cone upper bound {:.6})", out.epsilon, out.epsilon_upper);
         println!("  force closure {}  (hull volume {:.3e})", out.force_closure, out.volume);
-        println!("  forces       {:?} ({} for {:.3} kg)", out.status, match out.objective {
-            Objective::MinTotalNormal => "min total normal force",
-            Objective::MinMaxNormal => "min largest normal force",
-            Objective::MinSquared => "min squared forces",
-            Objective::MaxMargin => "max cone margin",
-        }, inp.mass);
+        println!(
+            "  forces       {:?} ({} for {:.3} kg)",
+            out.status,
+            match out.objective {
+                Objective::MinTotalNormal => "min total normal force",
+                Objective::MinMaxNormal => "min largest normal force",
+                Objective::MinSquared => "min squared forces",
+                Objective::MaxMargin => "max cone margin",
+            },
+            inp.mass
+        );
         for (i, f) in out.forces.iter().enumerate() {
             println!("    contact {i}: ({:+.4}, {:+.4}, {:+.4}) N", f[0], f[1], f[2]);
         }

@@ -1,9 +1,11 @@
 //! A partial convex hull in 6D, grown only where it is needed: the kernel of the fast epsilon.
 //!
-//! In: wrench points. Out: an inner polytope P ⊆ conv(points) whose facets are oriented outward
-//! (`n · x ≤ offset` inside), grown point by point (beneath–beyond: the facets a new point sees
-//! are replaced by cones from their horizon ridges to the point). Facet planes come from
-//! their five edge vectors by Gram–Schmidt.
+//! In: wrench points. Out: an inner polytope P ⊆ conv(points) of simplicial facets oriented
+//! outward (`n · x ≤ offset` inside), grown point by point (beneath–beyond): the facets a new
+//! point sees are found by walking facet adjacency from one of them, and replaced by cones from
+//! their horizon ridges to the point. A new facet's normal lies in the 2D span of the two old
+//! facet normals at its horizon ridge, so it costs a few dot products; Gram–Schmidt on the edge
+//! vectors takes over when those two normals are nearly parallel.
 
 use nalgebra::Vector6;
 
@@ -18,6 +20,9 @@ pub struct Facet {
     pub normal: V6,
     /// `normal · x` on the facet (the signed distance of its plane from the origin).
     pub offset: f64,
+    /// `neighbors[k]`: the facet across the ridge that omits `verts[k]`.
+    neighbors: [u32; 6],
+    alive: bool,
 }
 
 /// Why the partial hull cannot go on.
@@ -32,12 +37,16 @@ pub enum HullFailure {
 /// The partial hull.
 pub struct PartialHull<'a> {
     pts: &'a [V6],
-    /// The current facets.
-    pub facets: Vec<Facet>,
-    /// Facets built so far (current and replaced).
-    pub built: usize,
+    facets: Vec<Facet>,
     interior: V6,
     tol: f64,
+    mark: Vec<u32>,
+    stamp: u32,
+    // Scratch buffers reused by every `add`.
+    visible: Vec<usize>,
+    horizon: Vec<(usize, usize)>,
+    keys: Vec<(u128, u32)>,
+    table: Vec<u32>,
 }
 
 /// Unit normal of the hyperplane spanned by five edge vectors: modified Gram–Schmidt (twice,
@@ -79,67 +88,98 @@ fn normal_of(d: &[V6; 5]) -> Option<V6> {
     (len > 0.0).then(|| n / len)
 }
 
+/// Seven affinely independent points, each the farthest from the affine span of those before,
+/// starting from the `skip`-th farthest point from the mean.
+fn greedy_simplex(pts: &[V6], tol: f64, skip: usize) -> Result<Vec<usize>, HullFailure> {
+    let mean = pts.iter().sum::<V6>() / pts.len() as f64;
+    let mut order: Vec<usize> = (0..pts.len()).collect();
+    order.sort_by(|&a, &b| (pts[b] - mean).norm().total_cmp(&(pts[a] - mean).norm()));
+    let first = order[skip.min(order.len() - 1)];
+    let mut chosen = vec![first];
+    let mut basis: Vec<V6> = Vec::new();
+    for _ in 0..6 {
+        let resid = |p: &V6| {
+            let mut r = p - pts[first];
+            for b in &basis {
+                r -= b * b.dot(&r);
+            }
+            r
+        };
+        let (best, r) = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, resid(p)))
+            .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
+            .ok_or(HullFailure::Flat)?;
+        if r.norm() <= tol {
+            return Err(HullFailure::Flat);
+        }
+        basis.push(r.normalize());
+        chosen.push(best);
+    }
+    Ok(chosen)
+}
+
+fn without(v: &[u32; 6], k: usize) -> [u32; 5] {
+    let mut r = [0u32; 5];
+    let mut i = 0;
+    for (j, &x) in v.iter().enumerate() {
+        if j != k {
+            r[i] = x;
+            i += 1;
+        }
+    }
+    r
+}
+
 impl<'a> PartialHull<'a> {
-    fn plane(&self, verts: [u32; 6]) -> Option<Facet> {
+    fn oriented(&self, verts: [u32; 6], n: V6) -> Facet {
         let v0 = self.pts[verts[0] as usize];
-        let d: [V6; 5] = std::array::from_fn(|k| self.pts[verts[k + 1] as usize] - v0);
-        let mut n = normal_of(&d)?;
-        let mut offset = n.dot(&v0);
+        let (mut n, mut offset) = (n, n.dot(&v0));
         if n.dot(&self.interior) > offset {
             n = -n;
             offset = -offset;
         }
-        Some(Facet { verts, normal: n, offset })
+        Facet { verts, normal: n, offset, neighbors: [u32::MAX; 6], alive: true }
+    }
+
+    fn plane(&self, verts: [u32; 6]) -> Option<Facet> {
+        let v0 = self.pts[verts[0] as usize];
+        let d: [V6; 5] = std::array::from_fn(|k| self.pts[verts[k + 1] as usize] - v0);
+        Some(self.oriented(verts, normal_of(&d)?))
     }
 
     /// Starts from the largest simplex found greedily (7 points, each the farthest from the
-    /// affine span of those before).
-    /// `start` picks the first vertex: 0 the point farthest from the mean, k > 0 the k-th
-    /// farthest (another start after a degenerate facet).
+    /// affine span of those before), beginning at the `start`-th farthest point from the mean
+    /// (`start` > 0: another start after a degenerate facet).
     pub fn new(pts: &'a [V6], tol: f64, start: usize) -> Result<PartialHull<'a>, HullFailure> {
         if pts.len() < 7 {
             return Err(HullFailure::Flat);
         }
-        let mean = pts.iter().sum::<V6>() / pts.len() as f64;
-        let mut order: Vec<usize> = (0..pts.len()).collect();
-        order.sort_by(|&a, &b| (pts[b] - mean).norm().total_cmp(&(pts[a] - mean).norm()));
-        let first = order[start.min(order.len() - 1)];
-        let mut chosen = vec![first];
-        let mut basis: Vec<V6> = Vec::new();
-        for _ in 0..6 {
-            let resid = |p: &V6| {
-                let mut r = p - pts[first];
-                for b in &basis {
-                    r -= b * b.dot(&r);
-                }
-                r
-            };
-            let (best, r) = pts
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (i, resid(p)))
-                .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
-                .ok_or(HullFailure::Flat)?;
-            if r.norm() <= tol {
-                return Err(HullFailure::Flat);
-            }
-            basis.push(r.normalize());
-            chosen.push(best);
-        }
+        let chosen = greedy_simplex(pts, tol, start)?;
         let interior = chosen.iter().map(|&i| pts[i]).sum::<V6>() / 7.0;
-        let mut hull = PartialHull { pts, facets: Vec::new(), built: 0, interior, tol };
+        let mut hull = PartialHull {
+            pts,
+            facets: Vec::with_capacity(64 * pts.len()),
+            interior,
+            tol,
+            mark: Vec::new(),
+            stamp: 0,
+            visible: Vec::new(),
+            horizon: Vec::new(),
+            keys: Vec::new(),
+            table: Vec::new(),
+        };
+        // Facet i omits chosen[i]; its ridge omitting chosen[j] is shared with facet j.
         for skip in 0..7 {
-            let mut verts = [0u32; 6];
-            let mut k = 0;
-            for (j, &c) in chosen.iter().enumerate() {
-                if j != skip {
-                    verts[k] = c as u32;
-                    k += 1;
-                }
+            let verts: Vec<u32> =
+                chosen.iter().enumerate().filter(|(j, _)| *j != skip).map(|(_, &c)| c as u32).collect();
+            let verts: [u32; 6] = std::array::from_fn(|k| verts[k]);
+            let mut f = hull.plane(verts).ok_or(HullFailure::Degenerate)?;
+            for (k, v) in verts.iter().enumerate() {
+                f.neighbors[k] = chosen.iter().position(|&c| c as u32 == *v).unwrap_or(0) as u32;
             }
-            let f = hull.plane(verts).ok_or(HullFailure::Degenerate)?;
             hull.facets.push(f);
-            hull.built += 1;
         }
         Ok(hull)
     }
@@ -149,65 +189,156 @@ impl<'a> PartialHull<'a> {
         self.interior
     }
 
+    /// Facets built so far (current and replaced).
+    pub fn built(&self) -> usize {
+        self.facets.len()
+    }
+
+    /// The current facets.
+    pub fn live(&self) -> impl Iterator<Item = &Facet> {
+        self.facets.iter().filter(|f| f.alive)
+    }
+
     /// The live facet whose plane is nearest the origin (smallest offset; negative when the
     /// origin lies beyond it).
     pub fn closest(&self) -> Option<usize> {
         (0..self.facets.len())
+            .filter(|&f| self.facets[f].alive)
             .min_by(|&a, &b| self.facets[a].offset.total_cmp(&self.facets[b].offset))
     }
 
-    /// Adds point `idx` (beyond at least one facet) to the hull.
-    pub fn add(&mut self, idx: usize) -> Result<(), HullFailure> {
+    /// Facet `f`.
+    pub fn facet(&self, f: usize) -> &Facet {
+        &self.facets[f]
+    }
+
+    fn beyond(&self, f: usize, p: &V6) -> bool {
+        self.facets[f].normal.dot(p) - self.facets[f].offset > self.tol
+    }
+
+    /// Adds point `idx`; `seen` must be a live facet it lies beyond, else the facets are
+    /// searched for one. Does nothing for a point inside.
+    pub fn add(&mut self, idx: usize, seen: Option<usize>) -> Result<(), HullFailure> {
         let p = self.pts[idx];
-        let visible: Vec<usize> = (0..self.facets.len())
-            .filter(|&f| self.facets[f].normal.dot(&p) - self.facets[f].offset > self.tol)
-            .collect();
-        if visible.is_empty() {
-            return Ok(());
+        let start = match seen.filter(|&f| self.facets[f].alive && self.beyond(f, &p)) {
+            Some(f) => f,
+            None => match (0..self.facets.len()).find(|&f| self.facets[f].alive && self.beyond(f, &p)) {
+                Some(f) => f,
+                None => return Ok(()),
+            },
+        };
+        self.stamp += 1;
+        let stamp = self.stamp;
+        self.mark.resize(self.facets.len(), 0);
+        // Walk the visible region.
+        let mut visible = std::mem::take(&mut self.visible);
+        visible.clear();
+        visible.push(start);
+        self.mark[start] = stamp;
+        let mut i = 0;
+        let mut horizon = std::mem::take(&mut self.horizon); // (visible facet, slot k)
+        horizon.clear();
+        while i < visible.len() {
+            let f = visible[i];
+            i += 1;
+            for k in 0..6 {
+                let g = self.facets[f].neighbors[k] as usize;
+                if self.mark[g] == stamp {
+                    continue;
+                }
+                if self.beyond(g, &p) {
+                    self.mark[g] = stamp;
+                    visible.push(g);
+                } else {
+                    horizon.push((f, k));
+                }
+            }
         }
-        let mut ridges: Vec<[u32; 5]> = Vec::with_capacity(6 * visible.len());
-        for &f in &visible {
-            let v = self.facets[f].verts;
-            for skip in 0..6 {
-                let mut r = [0u32; 5];
-                let mut k = 0;
-                for (j, &x) in v.iter().enumerate() {
-                    if j != skip {
-                        r[k] = x;
-                        k += 1;
+        // Horizon ridges that two visible facets see from the same side are interior; a ridge
+        // is on the horizon when its other facet is not visible, which the walk ensures.
+        let base = self.facets.len();
+        let mut new: Vec<Facet> = Vec::with_capacity(horizon.len());
+        // Side ridges of the new facets, keyed by their four old vertices (all share the new
+        // point) packed into a u128, with (new facet, slot) packed into the low bits' partner.
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        for (h, &(f, k)) in horizon.iter().enumerate() {
+            let ridge = without(&self.facets[f].verts, k);
+            let g = self.facets[f].neighbors[k] as usize;
+            let verts = [ridge[0], ridge[1], ridge[2], ridge[3], ridge[4], idx as u32];
+            let (nv, nh) = (self.facets[f].normal, self.facets[g].normal);
+            let d = p - self.pts[ridge[0] as usize];
+            let mut facet = None;
+            if nv.dot(&nh).abs() < 0.999 {
+                let n = nv * nh.dot(&d) - nh * nv.dot(&d);
+                let len = n.norm();
+                if len > 1e-9 * d.norm() {
+                    facet = Some(self.oriented(verts, n / len));
+                }
+            }
+            let mut facet = match facet {
+                Some(x) => x,
+                None => self.plane(verts).ok_or(HullFailure::Degenerate)?,
+            };
+            facet.neighbors[5] = g as u32;
+            // g's slot that pointed at f now points at the new facet.
+            if let Some(slot) = self.facets[g].neighbors.iter().position(|&x| x as usize == f) {
+                self.facets[g].neighbors[slot] = (base + h) as u32;
+            }
+            for j in 0..5 {
+                let mut key = [0u32; 4];
+                let mut m = 0;
+                for (t, &x) in ridge.iter().enumerate() {
+                    if t != j {
+                        key[m] = x;
+                        m += 1;
                     }
                 }
-                r.sort_unstable();
-                ridges.push(r);
+                key.sort_unstable();
+                let packed =
+                    (key[0] as u128) << 96 | (key[1] as u128) << 64 | (key[2] as u128) << 32 | key[3] as u128;
+                keys.push((packed, (h as u32) << 3 | j as u32));
+            }
+            new.push(facet);
+        }
+        // Pair equal keys with a small open-addressing table (each key occurs exactly twice
+        // on a closed horizon).
+        let cap = (2 * keys.len()).next_power_of_two().max(8);
+        let mut table = std::mem::take(&mut self.table);
+        table.clear();
+        table.resize(cap, u32::MAX);
+        for (i, &(key, _)) in keys.iter().enumerate() {
+            let mut slot = (((key as u64) ^ ((key >> 64) as u64)).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32)
+                as usize
+                & (cap - 1);
+            loop {
+                let e = table[slot];
+                if e == u32::MAX {
+                    table[slot] = i as u32;
+                    break;
+                }
+                if e != u32::MAX - 1 && keys[e as usize].0 == key {
+                    let (a, ja) = ((keys[e as usize].1 >> 3) as usize, (keys[e as usize].1 & 7) as usize);
+                    let (b, jb) = ((keys[i].1 >> 3) as usize, (keys[i].1 & 7) as usize);
+                    if new[a].neighbors[ja] != u32::MAX || new[b].neighbors[jb] != u32::MAX {
+                        return Err(HullFailure::Degenerate);
+                    }
+                    new[a].neighbors[ja] = (base + b) as u32;
+                    new[b].neighbors[jb] = (base + a) as u32;
+                    table[slot] = u32::MAX - 1; // matched: keep probing chains intact
+                    break;
+                }
+                slot = (slot + 1) & (cap - 1);
             }
         }
-        // A ridge of one visible facet only lies on the horizon (two visible facets share the
-        // others).
-        ridges.sort_unstable();
-        let mut horizon = Vec::new();
-        let mut i = 0;
-        while i < ridges.len() {
-            let mut j = i + 1;
-            while j < ridges.len() && ridges[j] == ridges[i] {
-                j += 1;
-            }
-            if j - i == 1 {
-                horizon.push(ridges[i]);
-            }
-            i = j;
+        if new.iter().any(|f| f.neighbors.contains(&u32::MAX)) {
+            return Err(HullFailure::Degenerate);
         }
-        let mut new = Vec::with_capacity(horizon.len());
-        for r in horizon {
-            let verts = [r[0], r[1], r[2], r[3], r[4], idx as u32];
-            let f = self.plane(verts).ok_or(HullFailure::Degenerate)?;
-            new.push(f);
+        for &f in &visible {
+            self.facets[f].alive = false;
         }
-        // Drop the visible facets (indices in increasing order: remove from the back).
-        for &f in visible.iter().rev() {
-            self.facets.swap_remove(f);
-        }
-        self.built += new.len();
         self.facets.extend(new);
+        (self.visible, self.horizon, self.keys, self.table) = (visible, horizon, keys, table);
         Ok(())
     }
 }

@@ -91,7 +91,7 @@ pub fn epsilon(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
 fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Quality> {
     for iterations in 0..=w.len() {
         let f = hull.closest()?;
-        let (n, off) = (hull.facets[f].normal, hull.facets[f].offset);
+        let (n, off) = (hull.facet(f).normal, hull.facet(f).offset);
         let (best, h) = w
             .iter()
             .enumerate()
@@ -99,14 +99,20 @@ fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Qualit
             .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
         if h - off <= tol {
             // No wrench beyond this facet: it supports the whole hull.
-            let normals: Vec<Vector6<f64>> = hull.facets.iter().map(|f| f.normal).collect();
-            let facets_built = hull.built;
+            let normals: Vec<Vector6<f64>> = hull.live().map(|f| f.normal).collect();
+            let facets_built = hull.built();
             if off.is_nan() || off <= EPSILON_ZERO {
                 return Some(Quality { facet_normals: normals, iterations, facets_built, ..Quality::zero() });
             }
-            return Some(Quality { epsilon: off, weakest: Some(n), facet_normals: normals, iterations, facets_built });
+            return Some(Quality {
+                epsilon: off,
+                weakest: Some(n),
+                facet_normals: normals,
+                iterations,
+                facets_built,
+            });
         }
-        hull.add(best).ok()?;
+        hull.add(best, Some(f)).ok()?;
     }
     None
 }
@@ -123,7 +129,7 @@ pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
         let Ok(mut hull) = PartialHull::new(w, tol, start) else { continue };
         let mut ok = true;
         for i in 0..w.len() {
-            if hull.add(i).is_err() {
+            if hull.add(i, None).is_err() {
                 ok = false;
                 break;
             }
@@ -133,7 +139,7 @@ pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
         }
         let c = hull.interior();
         let mut vol = 0.0;
-        for f in &hull.facets {
+        for f in hull.live() {
             let cols: Vec<Vector6<f64>> = f.verts.iter().map(|&i| w[i as usize] - c).collect();
             vol += SMatrix::<f64, 6, 6>::from_columns(&cols).determinant().abs();
         }

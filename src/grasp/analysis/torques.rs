@@ -42,7 +42,12 @@ pub fn gravity_torques(hand: &Hand, q: &[f64], gravity: &Vector3<f64>) -> Vec<f6
 }
 
 /// `τ_act` for the contact forces, plus gravity compensation when `gravity` is given.
-pub fn joint_torques(hand: &Hand, q: &[f64], forces: &[LinkForce], gravity: Option<&Vector3<f64>>) -> Vec<f64> {
+pub fn joint_torques(
+    hand: &Hand,
+    q: &[f64],
+    forces: &[LinkForce],
+    gravity: Option<&Vector3<f64>>,
+) -> Vec<f64> {
     let poses = link_poses(hand, q);
     let mut tau = vec![0.0; hand.dofs.len()];
     for f in forces {

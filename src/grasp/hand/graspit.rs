@@ -155,11 +155,18 @@ fn link_geometry(
             format!("geometry file {} does not exist", path.display()),
         ));
     }
-    let num = |tag: &str| doc.descendants().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::trim).unwrap_or("");
+    let num = |tag: &str| {
+        doc.descendants().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::trim).unwrap_or("")
+    };
     // GraspIt! link files give the mass in grams and the centre of gravity in mm.
-    let mass = num("mass").parse::<f64>().ok().filter(|m| m.is_finite() && *m >= 0.0).map_or(0.0, |g| g / 1000.0);
+    let mass =
+        num("mass").parse::<f64>().ok().filter(|m| m.is_finite() && *m >= 0.0).map_or(0.0, |g| g / 1000.0);
     let cog: Vec<f64> = num("cog").split_whitespace().filter_map(|x| x.parse().ok()).collect();
-    let cog = if cog.len() == 3 { nalgebra::Point3::new(cog[0] * MM, cog[1] * MM, cog[2] * MM) } else { nalgebra::Point3::origin() };
+    let cog = if cog.len() == 3 {
+        nalgebra::Point3::new(cog[0] * MM, cog[1] * MM, cog[2] * MM)
+    } else {
+        nalgebra::Point3::origin()
+    };
     if !opts.meshes {
         return Ok(LinkData { geoms: Vec::new(), mass, cog });
     }
@@ -308,9 +315,14 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
             let ji = joints.len();
             let data = match &lname {
                 Some(n) => {
-                    let d = link_geometry(&iv_dir.join(format!("{n}.xml")), path, &child_name, opts, &mut cache)?;
+                    let d =
+                        link_geometry(&iv_dir.join(format!("{n}.xml")), path, &child_name, opts, &mut cache)?;
                     LinkData {
-                        geoms: d.geoms.into_iter().map(|g| Geometry { origin: rest * g.origin, ..g }).collect(),
+                        geoms: d
+                            .geoms
+                            .into_iter()
+                            .map(|g| Geometry { origin: rest * g.origin, ..g })
+                            .collect(),
                         mass: d.mass,
                         cog: rest * d.cog,
                     }

@@ -48,11 +48,19 @@ pub struct KinematicSpec {
 }
 
 /// A link's mass and centre of mass from its `<inertial>`.
-fn inertial(i: &urdf_rs::Inertial, path: &Path, link: &str) -> Result<(f64, nalgebra::Point3<f64>), HandError> {
+fn inertial(
+    i: &urdf_rs::Inertial,
+    path: &Path,
+    link: &str,
+) -> Result<(f64, nalgebra::Point3<f64>), HandError> {
     let m = i.mass.value;
     let o = &i.origin.xyz;
     if !(m.is_finite() && m >= 0.0) || o.iter().any(|v| !v.is_finite()) {
-        return Err(HandError::element(path, format!("link {link:?}"), format!("inertial mass {m} or origin is not a finite, non-negative value")));
+        return Err(HandError::element(
+            path,
+            format!("link {link:?}"),
+            format!("inertial mass {m} or origin is not a finite, non-negative value"),
+        ));
     }
     Ok((m, nalgebra::Point3::new(o[0], o[1], o[2])))
 }
