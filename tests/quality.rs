@@ -59,7 +59,7 @@ fn random_grasp(rng: &mut Rng, k: usize) -> Vec<Contact> {
 fn fast_epsilon_matches_qhull_on_random_grasps() {
     let mut rng = Rng(20261213);
     let mut positive = 0;
-    for trial in 0..1500 {
+    for trial in 0..2500 {
         let k = 3 + trial % 5;
         let mu = 0.2 + 0.8 * rng.next();
         let s = space(mu, if trial % 3 == 0 { 4 } else { 8 });
@@ -70,7 +70,7 @@ fn fast_epsilon_matches_qhull_on_random_grasps() {
         positive += usize::from(reference > 0.0);
     }
     // The generator makes both force-closure and non-closure grasps.
-    assert!(positive > 300 && positive < 1400, "{positive} force-closure grasps of 1500");
+    assert!(positive > 500 && positive < 2300, "{positive} force-closure grasps of 2500");
 }
 
 #[derive(serde::Deserialize)]

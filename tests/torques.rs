@@ -72,3 +72,77 @@ fn torques_are_the_virtual_work_of_the_forces_and_gravity() {
         }
     }
 }
+
+/// Torque limits built from the hand's Jacobians: the optimal forces' joint torques stay within
+/// them, and limits below what the weight needs make the problem infeasible.
+#[test]
+fn joint_torque_limits_bound_the_optimal_forces() {
+    use nalgebra::{Rotation3, Vector6};
+    use semgrasp::grasp::analysis::Contact;
+    use semgrasp::grasp::analysis::ContactModel;
+    use semgrasp::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, solve};
+    use semgrasp::grasp::analysis::torques::torque_limit_rows;
+    let hand = builtin::load("sah_right", &UrdfOptions { meshes: false }).unwrap();
+    let q = hand.preshape("precision").unwrap().dofs.clone();
+    let poses = link_poses(&hand, &q);
+    // Contacts at the thumb and index tips, normals facing each other; object frame = root.
+    let (lt, li) = (hand.fingers[0].tip_link, hand.fingers[1].tip_link);
+    let (pt, pi) = (poses[lt] * Point3::origin(), poses[li] * Point3::origin());
+    let axis = (pi - pt).normalize();
+    let contacts = [
+        Contact::new(pt.coords.into(), axis.into(), "thumb").unwrap(),
+        Contact::new(pi.coords.into(), (-axis).into(), "index").unwrap(),
+    ];
+    let com = nalgebra::center(&pt, &pi);
+    let base = |rows: Vec<(Vec<f64>, f64)>| ForceProblem {
+        contacts: &contacts,
+        center_of_mass: com,
+        friction: 1.0,
+        model: ContactModel::Point,
+        torsional_friction: 0.0,
+        external: Vector6::new(0.0, 0.0, -0.1 * 9.81, 0.0, 0.0, 0.0),
+        min_normal_force: 0.5,
+        max_normal_force: 100.0,
+        torque_rows: rows,
+        objective: Objective::MinTotalNormal,
+    };
+    let free = solve(&base(Vec::new()), ConeForm::SecondOrder);
+    assert_eq!(free.status, ForceStatus::Solved);
+    let rows = torque_limit_rows(
+        &hand,
+        &q,
+        &contacts,
+        &[lt, li],
+        &[pt, pi],
+        &Rotation3::identity(),
+        &vec![0.3; hand.dofs.len()],
+    );
+    let limited = solve(&base(rows.clone()), ConeForm::SecondOrder);
+    assert_eq!(limited.status, ForceStatus::Solved);
+    let x: Vec<f64> = limited.local.iter().flatten().copied().collect();
+    for (a, l) in &rows {
+        let tau: f64 = a.iter().zip(&x).map(|(p, v)| p * v).sum();
+        assert!(tau.abs() <= l + 1e-6, "{tau} > {l}");
+    }
+    // The rows are the hand's Jacobians: they reproduce joint_torques for the solved forces.
+    let forces: Vec<LinkForce> = [(lt, pt), (li, pi)]
+        .iter()
+        .zip(&limited.forces)
+        .map(|((l, p), f)| LinkForce { link: *l, point: *p, force: Vector3::from(*f) })
+        .collect();
+    let tau = joint_torques(&hand, &q, &forces, None);
+    for (k, (a, _)) in rows.iter().enumerate() {
+        let from_rows: f64 = a.iter().zip(&x).map(|(p, v)| p * v).sum();
+        assert!((from_rows - tau[k]).abs() < 1e-9, "dof {k}");
+    }
+    let tiny = torque_limit_rows(
+        &hand,
+        &q,
+        &contacts,
+        &[lt, li],
+        &[pt, pi],
+        &Rotation3::identity(),
+        &vec![1e-4; hand.dofs.len()],
+    );
+    assert_eq!(solve(&base(tiny), ConeForm::SecondOrder).status, ForceStatus::Infeasible);
+}

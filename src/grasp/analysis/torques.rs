@@ -66,3 +66,33 @@ pub fn joint_torques(
 pub fn impedance_reference(hand: &Hand, q: &[f64], tau: &[f64]) -> Vec<f64> {
     q.iter().zip(tau).zip(&hand.dofs).map(|((qk, tk), d)| qk + tk / d.stiffness).collect()
 }
+
+/// Joint-torque limit rows for [`super::forces::ForceProblem::torque_rows`]: contact `i` is
+/// made by `links[i]` at `points[i]` (hand root frame) with the contact's tangent basis
+/// rotated by `to_root` (object frame → hand root frame). Row k gives
+/// `τ_k = Σ_i J_i,kᵀ (n_i f_n + t1_i f_t1 + t2_i f_t2)` over the stacked local force variables;
+/// `limits[k]` bounds `|τ_k|`. Point and frictionless contacts (three variables per contact).
+pub fn torque_limit_rows(
+    hand: &Hand,
+    q: &[f64],
+    contacts: &[super::Contact],
+    links: &[usize],
+    points: &[Point3<f64>],
+    to_root: &nalgebra::Rotation3<f64>,
+    limits: &[f64],
+) -> Vec<(Vec<f64>, f64)> {
+    let poses = link_poses(hand, q);
+    let mut rows = vec![vec![0.0; 3 * contacts.len()]; hand.dofs.len()];
+    for (i, c) in contacts.iter().enumerate() {
+        let jac = point_jacobian(hand, &poses, links[i], &points[i]);
+        let n = c.normal.into_inner();
+        let (t1, t2) = super::wrench::tangent_basis(&n);
+        for (a, dir) in [n, t1, t2].iter().enumerate() {
+            let d = to_root * dir;
+            for (k, row) in rows.iter_mut().enumerate() {
+                row[3 * i + a] = jac[(0, k)] * d.x + jac[(1, k)] * d.y + jac[(2, k)] * d.z;
+            }
+        }
+    }
+    rows.into_iter().zip(limits).map(|(r, l)| (r, *l)).collect()
+}
