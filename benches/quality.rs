@@ -29,6 +29,21 @@ fn grasp(k: usize) -> Vec<Contact> {
         .collect()
 }
 
+fn pinch_problem(contacts: &[Contact]) -> ForceProblem<'_> {
+    ForceProblem {
+        contacts,
+        center_of_mass: Point3::origin(),
+        friction: 0.5,
+        model: ContactModel::Point,
+        torsional_friction: 0.0,
+        external: Vector6::new(0.0, 0.0, -0.5 * 9.81, 0.0, 0.0, 0.0),
+        min_normal_force: 0.0,
+        max_normal_force: 100.0,
+        torque_rows: Vec::new(),
+        objective: Objective::MinTotalNormal,
+    }
+}
+
 fn mean_seconds(n: usize, mut f: impl FnMut()) -> f64 {
     let t = Instant::now();
     for _ in 0..n {
@@ -61,18 +76,7 @@ fn bench(c: &mut Criterion) {
         g.bench_function(format!("force_closure_{k}"), |b| {
             b.iter(|| black_box(closure_margin(&contacts, Point3::origin(), 0.5)))
         });
-        let p = ForceProblem {
-            contacts: &contacts,
-            center_of_mass: Point3::origin(),
-            friction: 0.5,
-            model: ContactModel::Point,
-            torsional_friction: 0.0,
-            external: Vector6::new(0.0, 0.0, -0.5 * 9.81, 0.0, 0.0, 0.0),
-            min_normal_force: 0.0,
-            max_normal_force: 100.0,
-            torque_rows: Vec::new(),
-            objective: Objective::MinTotalNormal,
-        };
+        let p = pinch_problem(&contacts);
         g.bench_function(format!("forces_socp_{k}"), |b| {
             b.iter(|| black_box(solve(&p, ConeForm::SecondOrder)))
         });
@@ -91,18 +95,7 @@ fn bench(c: &mut Criterion) {
         let fc = mean_seconds(n / 4, || {
             black_box(closure_margin(&contacts, Point3::origin(), 0.5));
         });
-        let p = ForceProblem {
-            contacts: &contacts,
-            center_of_mass: Point3::origin(),
-            friction: 0.5,
-            model: ContactModel::Point,
-            torsional_friction: 0.0,
-            external: Vector6::new(0.0, 0.0, -0.5 * 9.81, 0.0, 0.0, 0.0),
-            min_normal_force: 0.0,
-            max_normal_force: 100.0,
-            torque_rows: Vec::new(),
-            objective: Objective::MinTotalNormal,
-        };
+        let p = pinch_problem(&contacts);
         let forces = mean_seconds(n / 4, || {
             black_box(solve(&p, ConeForm::SecondOrder));
         });

@@ -2,6 +2,9 @@
 //! hull-free force-closure test against epsilon, and (with `lmi`) SOCP = LMI optima.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
+mod common;
+
+use common::{Rng, random_grasp};
 use nalgebra::{Point3, Vector3, Vector6};
 use semgrasp::grasp::analysis::forces::{
     ConeForm, ForceProblem, ForceStatus, Objective, closure_margin, solve,
@@ -103,36 +106,6 @@ fn impossible_holds_are_an_infeasible_status() {
         assert!(m.abs() <= p.torsional_friction * l[0] + 1e-9);
     }
     assert!(residual(&p, &s.forces, &s.torsional_moments) < 1e-6);
-}
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0);
-            if v.norm() > 0.1 && v.norm() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
-}
-
-fn random_grasp(rng: &mut Rng, k: usize) -> Vec<Contact> {
-    (0..k)
-        .map(|_| {
-            let d = rng.unit();
-            let p = d * 0.04;
-            let n = (-d + rng.unit() * 0.6).normalize();
-            Contact::new([p.x, p.y, p.z], [n.x, n.y, n.z], "c").unwrap()
-        })
-        .collect()
 }
 
 #[test]

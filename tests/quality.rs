@@ -5,6 +5,7 @@
 mod common;
 
 use common::qhull_ref::epsilon_qhull;
+use common::{Rng, random_grasp};
 use nalgebra::{Point3, Rotation3, Vector3};
 use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 
@@ -21,38 +22,6 @@ fn space(mu: f64, edges: usize) -> WrenchSpace {
 
 fn agree(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 + 1e-7 * a.abs().max(b.abs())
-}
-
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0);
-            if v.norm() > 0.1 && v.norm() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
-}
-
-/// Contacts on a sphere of radius 4 cm with inward normals tilted by up to 40°.
-fn random_grasp(rng: &mut Rng, k: usize) -> Vec<Contact> {
-    (0..k)
-        .map(|_| {
-            let d = rng.unit();
-            let p = d * 0.04;
-            let n = (-d + rng.unit() * 0.6).normalize();
-            Contact::new([p.x, p.y, p.z], [n.x, n.y, n.z], "c").unwrap()
-        })
-        .collect()
 }
 
 #[test]

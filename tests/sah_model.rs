@@ -93,6 +93,14 @@ fn sah_matches_its_dimension_table() {
     assert!((thumb.z.asin().to_degrees() - t["thumb elevation"][0]).abs() < 1e-6, "{thumb}");
     let splay = dir("index").dot(&dir("middle")).acos().to_degrees();
     assert!((splay - t["finger splay"][0]).abs() < 1e-6, "{splay}");
+    // Link masses: the table's density times each collision box's volume.
+    for l in &h.links {
+        if let Some(g) = l.collisions.first() {
+            let Shape::Box { half_extents } = g.shape else { panic!("box") };
+            let want = t["link density"][0] * 8.0 * half_extents.x * half_extents.y * half_extents.z;
+            assert!((l.mass - want).abs() < 1e-12, "{}: {} vs {want}", l.name, l.mass);
+        }
+    }
     let palm = &h.links[h.root];
     let Shape::Box { half_extents } = palm.collisions[0].shape else { panic!("box") };
     let p = &t["palm box"];

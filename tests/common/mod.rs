@@ -1,7 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::unwrap_used, clippy::panic)]
 
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
+use semgrasp::grasp::analysis::Contact;
 use semgrasp::grasp::hand::Hand;
 use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
 
@@ -43,3 +44,38 @@ pub fn assert_jacobian_matches_fd(hand: &Hand, q: &[f64], link: usize, local: Po
 }
 
 pub mod qhull_ref;
+
+/// A small deterministic generator (splitmix64) for seeded random tests.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A uniformly distributed unit vector.
+    pub fn unit(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0);
+            if v.norm() > 0.1 && v.norm() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+/// `k` contacts on a sphere of radius 4 cm with inward normals tilted by up to ~40°.
+pub fn random_grasp(rng: &mut Rng, k: usize) -> Vec<Contact> {
+    (0..k)
+        .map(|_| {
+            let d = rng.unit();
+            let p = d * 0.04;
+            let n = (-d + rng.unit() * 0.6).normalize();
+            Contact::new([p.x, p.y, p.z], [n.x, n.y, n.z], "c").unwrap()
+        })
+        .collect()
+}
