@@ -47,6 +47,23 @@ pub struct PartialHull<'a> {
     horizon: Vec<(usize, usize)>,
     keys: Vec<(u128, u32)>,
     table: Vec<u32>,
+    // Facets by offset (a min-heap with lazy deletion of replaced facets).
+    heap: std::collections::BinaryHeap<std::cmp::Reverse<(OrdF64, u32)>>,
+}
+
+/// An f64 ordered by `total_cmp`, for the heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+impl Eq for OrdF64 {}
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for OrdF64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
 }
 
 /// Unit normal of the hyperplane spanned by five edge vectors: modified Gram–Schmidt (twice,
@@ -169,6 +186,7 @@ impl<'a> PartialHull<'a> {
             horizon: Vec::new(),
             keys: Vec::new(),
             table: Vec::new(),
+            heap: std::collections::BinaryHeap::new(),
         };
         // Facet i omits chosen[i]; its ridge omitting chosen[j] is shared with facet j.
         for skip in 0..7 {
@@ -179,6 +197,7 @@ impl<'a> PartialHull<'a> {
             for (k, v) in verts.iter().enumerate() {
                 f.neighbors[k] = chosen.iter().position(|&c| c as u32 == *v).unwrap_or(0) as u32;
             }
+            hull.heap.push(std::cmp::Reverse((OrdF64(f.offset), hull.facets.len() as u32)));
             hull.facets.push(f);
         }
         Ok(hull)
@@ -201,10 +220,14 @@ impl<'a> PartialHull<'a> {
 
     /// The live facet whose plane is nearest the origin (smallest offset; negative when the
     /// origin lies beyond it).
-    pub fn closest(&self) -> Option<usize> {
-        (0..self.facets.len())
-            .filter(|&f| self.facets[f].alive)
-            .min_by(|&a, &b| self.facets[a].offset.total_cmp(&self.facets[b].offset))
+    pub fn closest(&mut self) -> Option<usize> {
+        while let Some(&std::cmp::Reverse((_, f))) = self.heap.peek() {
+            if self.facets[f as usize].alive {
+                return Some(f as usize);
+            }
+            self.heap.pop();
+        }
+        None
     }
 
     /// Facet `f`.
@@ -263,7 +286,9 @@ impl<'a> PartialHull<'a> {
         let mut keys = std::mem::take(&mut self.keys);
         keys.clear();
         for (h, &(f, k)) in horizon.iter().enumerate() {
-            let ridge = without(&self.facets[f].verts, k);
+            let mut ridge = without(&self.facets[f].verts, k);
+            // Sorted, so that every side ridge (the ridge less one vertex) is a sorted key.
+            ridge.sort_unstable();
             let g = self.facets[f].neighbors[k] as usize;
             let verts = [ridge[0], ridge[1], ridge[2], ridge[3], ridge[4], idx as u32];
             let (nv, nh) = (self.facets[f].normal, self.facets[g].normal);
@@ -294,7 +319,6 @@ impl<'a> PartialHull<'a> {
                         m += 1;
                     }
                 }
-                key.sort_unstable();
                 let packed =
                     (key[0] as u128) << 96 | (key[1] as u128) << 64 | (key[2] as u128) << 32 | key[3] as u128;
                 keys.push((packed, (h as u32) << 3 | j as u32));
@@ -336,6 +360,9 @@ impl<'a> PartialHull<'a> {
         }
         for &f in &visible {
             self.facets[f].alive = false;
+        }
+        for (i, f) in new.iter().enumerate() {
+            self.heap.push(std::cmp::Reverse((OrdF64(f.offset), (base + i) as u32)));
         }
         self.facets.extend(new);
         (self.visible, self.horizon, self.keys, self.table) = (visible, horizon, keys, table);
