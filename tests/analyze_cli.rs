@@ -54,11 +54,10 @@ fn pinch_reports_rank_deficiency_and_mg_over_two_mu() {
 
 #[test]
 fn torque_radius_from_a_mesh_and_soft_contacts() {
-    let cube = write(
+    write(
         "cube.obj",
         "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n",
     );
-    let _ = cube;
     let text = PINCH.replace(r#""torque_radius": 0.05"#, r#""mesh": "cube.obj", "contact_model": "soft""#);
     let (code, out, err) = run(&write("soft.json", &text));
     assert_eq!(code, 0, "{err}");

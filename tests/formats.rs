@@ -1,7 +1,7 @@
 //! The same solid through every reader gives the same mesh; per-format features survive.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use semgrasp::semantics::io::{iv, obj, ply, stl};
+use semgrasp::semantics::io::{obj, stl};
 use semgrasp::semantics::{LoadOptions, ObjectModel, Units};
 use std::path::{Path, PathBuf};
 
@@ -123,7 +123,6 @@ fn one_box_through_every_format() {
     }
     // Parsers agree with the file-level readers.
     assert_eq!(obj::parse(&std::fs::read(&obj_path).unwrap(), &obj_path).unwrap().mesh.triangles.len(), 12);
-    let _ = (iv::parse, ply::parse);
 }
 
 #[test]

@@ -134,7 +134,6 @@ fn epsilon_is_invariant_to_rigid_motions_and_scale() {
                 })
                 .collect();
             let s2 = WrenchSpace { center_of_mass: Point3::from(t), torque_radius: 0.05 * scale, ..s };
-            let e = epsilon(&s2.wrenches(&moved)).unwrap().epsilon;
             // Rigid motions rotate the wrench set (an orthogonal map); scaling positions with ρ
             // leaves it unchanged. Only the cone discretisation, fixed to each contact's tangent
             // basis, differs under rotation: compare the 64-edge cones (near-exact) loosely
@@ -154,7 +153,6 @@ fn epsilon_is_invariant_to_rigid_motions_and_scale() {
                     .collect();
                 let e2 = epsilon(&s2.wrenches(&unrotated)).unwrap().epsilon;
                 assert!(agree(e2, e0), "scale: {e2} vs {e0}");
-                let _ = e;
             }
         }
     }

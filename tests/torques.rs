@@ -108,41 +108,34 @@ fn joint_torque_limits_bound_the_optimal_forces() {
     };
     let free = solve(&base(Vec::new()), ConeForm::SecondOrder);
     assert_eq!(free.status, ForceStatus::Solved);
-    let rows = torque_limit_rows(
-        &hand,
-        &q,
-        &contacts,
-        &[lt, li],
-        &[pt, pi],
-        &Rotation3::identity(),
-        &vec![0.3; hand.dofs.len()],
-    );
+    let limit_rows = |limit: f64| {
+        torque_limit_rows(
+            &hand,
+            &q,
+            &contacts,
+            &[lt, li],
+            &[pt, pi],
+            &Rotation3::identity(),
+            &vec![limit; hand.dofs.len()],
+        )
+    };
+    let rows = limit_rows(0.3);
     let limited = solve(&base(rows.clone()), ConeForm::SecondOrder);
     assert_eq!(limited.status, ForceStatus::Solved);
     let x: Vec<f64> = limited.local.iter().flatten().copied().collect();
-    for (a, l) in &rows {
-        let tau: f64 = a.iter().zip(&x).map(|(p, v)| p * v).sum();
-        assert!(tau.abs() <= l + 1e-6, "{tau} > {l}");
-    }
-    // The rows are the hand's Jacobians: they reproduce joint_torques for the solved forces.
+    // The rows are the hand's Jacobians: they reproduce joint_torques for the solved forces,
+    // and those torques stay within the limits.
     let forces: Vec<LinkForce> = [(lt, pt), (li, pi)]
         .iter()
         .zip(&limited.forces)
         .map(|((l, p), f)| LinkForce { link: *l, point: *p, force: Vector3::from(*f) })
         .collect();
     let tau = joint_torques(&hand, &q, &forces, None);
-    for (k, (a, _)) in rows.iter().enumerate() {
+    for (k, (a, l)) in rows.iter().enumerate() {
         let from_rows: f64 = a.iter().zip(&x).map(|(p, v)| p * v).sum();
+        assert!(from_rows.abs() <= l + 1e-6, "{from_rows} > {l}");
         assert!((from_rows - tau[k]).abs() < 1e-9, "dof {k}");
     }
-    let tiny = torque_limit_rows(
-        &hand,
-        &q,
-        &contacts,
-        &[lt, li],
-        &[pt, pi],
-        &Rotation3::identity(),
-        &vec![1e-4; hand.dofs.len()],
-    );
+    let tiny = limit_rows(1e-4);
     assert_eq!(solve(&base(tiny), ConeForm::SecondOrder).status, ForceStatus::Infeasible);
 }

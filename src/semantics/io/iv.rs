@@ -55,14 +55,7 @@ impl Walker<'_> {
         }
     }
 
-    fn indices(
-        &self,
-        node: &Node,
-        st: &State,
-        coords: &[Point3<f64>],
-        name: &str,
-    ) -> Result<Vec<Vec<usize>>, MeshError> {
-        let _ = st;
+    fn indices(&self, node: &Node, coords: &[Point3<f64>], name: &str) -> Result<Vec<Vec<usize>>, MeshError> {
         let idx = numbers(node.field(name), self.file, name)?;
         let mut out = vec![Vec::new()];
         for v in idx {
@@ -96,12 +89,11 @@ impl Walker<'_> {
         tris
     }
 
-    fn counted(&self, node: &Node, st: &State, coords: &[Point3<f64>]) -> Result<Vec<Vec<usize>>, MeshError> {
+    fn counted(&self, node: &Node, coords: &[Point3<f64>]) -> Result<Vec<Vec<usize>>, MeshError> {
         let start =
             numbers(node.field("startIndex"), self.file, "startIndex")?.first().copied().unwrap_or(0.0)
                 as usize;
         let counts = numbers(node.field("numVertices"), self.file, "numVertices")?;
-        let _ = st;
         let mut next = start;
         let mut out = Vec::new();
         for c in counts {
@@ -199,22 +191,22 @@ impl Walker<'_> {
             }
             "FaceSet" => {
                 let coords = self.shape_coords(node, st)?;
-                let polys = self.counted(node, st, &coords)?;
+                let polys = self.counted(node, &coords)?;
                 self.emit(st, &coords, &polys);
             }
             "TriangleStripSet" => {
                 let coords = self.shape_coords(node, st)?;
-                let polys = Self::strips_to_tris(self.counted(node, st, &coords)?);
+                let polys = Self::strips_to_tris(self.counted(node, &coords)?);
                 self.emit(st, &coords, &polys);
             }
             "IndexedFaceSet" => {
                 let coords = self.shape_coords(node, st)?;
-                let polys = self.indices(node, st, &coords, "coordIndex")?;
+                let polys = self.indices(node, &coords, "coordIndex")?;
                 self.emit(st, &coords, &polys);
             }
             "IndexedTriangleStripSet" => {
                 let coords = self.shape_coords(node, st)?;
-                let polys = Self::strips_to_tris(self.indices(node, st, &coords, "coordIndex")?);
+                let polys = Self::strips_to_tris(self.indices(node, &coords, "coordIndex")?);
                 self.emit(st, &coords, &polys);
             }
             "Cube" | "Sphere" | "Cylinder" | "Cone" => {
