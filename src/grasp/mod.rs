@@ -6,3 +6,4 @@
 
 pub mod analysis;
 pub mod hand;
+pub mod sim;

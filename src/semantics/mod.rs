@@ -18,6 +18,7 @@ pub mod mesh;
 pub mod obb;
 pub mod object;
 pub mod polygon;
+pub mod primitive;
 pub mod properties;
 pub mod shapes;
 pub mod stable;

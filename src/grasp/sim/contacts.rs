@@ -1,0 +1,190 @@
+//! Contacts between the hand and the object at the end of a simulation.
+//!
+//! In: link poses (object frame), the [`HandBody`], the [`ObjectShape`], the threshold τ.
+//! Out: [`SimContact`]s: every point on the object surface within τ of a link, with the
+//! normal pointing into the object (`docs/conventions.md`). Per touching triangle: the closest
+//! point of the pair; the link's hull vertices lying over the triangle within τ of its plane;
+//! the triangle's corners within τ of the link. Near-duplicates (normals within 1e-3 rad,
+//! points within 0.3 mm) merge, keeping the smallest gap; where many points share a normal (a
+//! link resting flat on a face) only the corners of their outline in the tangent plane stay.
+
+use super::body::HandBody;
+use super::convert;
+use super::distance::{Piece, gap};
+use super::object::{ObjectShape, Sphere};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
+use parry3d_f64::query::{ClosestPoints, PointQuery, closest_points};
+
+/// A contact on the object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimContact {
+    /// The point on the object surface (object frame).
+    pub point: Point3<f64>,
+    /// Unit normal pointing into the object.
+    pub normal: Unit<Vector3<f64>>,
+    /// The link touching it.
+    pub link: usize,
+    /// That link's finger.
+    pub finger: Option<usize>,
+    /// The gap between link and object there (m, 0 when touching or overlapping).
+    pub distance: f64,
+}
+
+/// Normals closer than this (rad) are the same.
+pub const SAME_NORMAL: f64 = 1e-3;
+/// Points closer than this (m) with the same normal are the same contact.
+pub const SAME_POINT: f64 = 3e-4;
+
+/// All contacts of the links at `poses` with the object; `queries` counts distance queries.
+pub fn object_contacts(
+    body: &HandBody,
+    object: &ObjectShape,
+    poses: &[Isometry3<f64>],
+    tau: f64,
+    queries: &mut u32,
+) -> Vec<SimContact> {
+    let mut out = Vec::new();
+    for (li, geoms) in body.link_geoms.iter().enumerate() {
+        let mut found = Vec::new();
+        for &g in geoms {
+            let geom = &body.geoms[g];
+            let pose = poses[li];
+            let ppose = convert::pose(&pose);
+            let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
+            let near = |s: &Sphere| (s.center - sphere.center).norm() - s.radius - sphere.radius < tau;
+            let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
+            let support = |m: &Vector3<f64>| {
+                let local = pose.rotation.inverse() * m;
+                geom.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max) + pose.translation.vector.dot(m)
+            };
+            for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
+                // The hull's separation plane clears most triangles at 3 dot products each.
+                let plane = match &cl.hull {
+                    Some(h) => {
+                        let (g, n) = gap(&piece, &parry3d_f64::math::Pose::IDENTITY, h, tau);
+                        *queries += n;
+                        match g {
+                            Some(g) if g.lower >= tau => continue,
+                            Some(g) => Some((g.normal, support(&g.normal))),
+                            None => None,
+                        }
+                    }
+                    None => None,
+                };
+                for &t in cl.triangles.iter().filter(|&&t| near(&object.spheres[t as usize])) {
+                    let tri = &object.triangles[t as usize];
+                    if let Some((n, sup)) = plane {
+                        let far = tri.vertices().iter().map(|p| convert::to_vec(*p).dot(&n)).fold(f64::INFINITY, f64::min);
+                        if far - sup >= tau {
+                            continue;
+                        }
+                    }
+                    *queries += 1;
+                    let res = closest_points(&ppose, &geom.shape, &parry3d_f64::math::Pose::IDENTITY, tri, tau);
+                    let (gap, a, b) = match res {
+                        Ok(ClosestPoints::WithinMargin(a, b)) => {
+                            let (a, b) = (convert::to_point(a), convert::to_point(b));
+                            ((b - a).norm(), a, b)
+                        }
+                        Ok(ClosestPoints::Intersecting) => (0.0, Point3::origin(), Point3::origin()),
+                        _ => continue,
+                    };
+                    let n_out = object.normals[t as usize];
+                    let corners = tri.vertices().map(convert::to_point);
+                    if gap > 0.0 {
+                        let normal = if inside(&corners, &n_out, &b, 1e-6) || gap < 1e-7 { -n_out } else { (b - a) / gap };
+                        found.push((b, normal, gap));
+                    }
+                    for p in &geom.points {
+                        let v = pose * p;
+                        let h = (v - corners[0]).dot(&n_out);
+                        if h.abs() < tau && inside(&corners, &n_out, &v, 0.0) {
+                            found.push((v - n_out * h, -n_out, h.max(0.0)));
+                        }
+                    }
+                    for c in &corners {
+                        let proj = geom.shape.project_point(&ppose, convert::point(c), true);
+                        let d = if proj.is_inside { 0.0 } else { (c - convert::to_point(proj.point)).norm() };
+                        if d < tau {
+                            let normal = if d > 1e-7 { (c - convert::to_point(proj.point)) / d } else { -n_out };
+                            found.push((*c, normal, d));
+                        }
+                    }
+                }
+            }
+        }
+        for (point, normal, distance) in reduce(found) {
+            out.push(SimContact { point, normal: Unit::new_normalize(normal), link: li, finger: body.link_finger[li], distance });
+        }
+    }
+    out
+}
+
+/// Whether `p`, projected along `n`, lies inside the triangle at least `margin` from its edges.
+fn inside(c: &[Point3<f64>; 3], n: &Vector3<f64>, p: &Point3<f64>, margin: f64) -> bool {
+    (0..3).all(|i| {
+        let (a, b) = (c[i], c[(i + 1) % 3]);
+        let e = b - a;
+        let len = e.norm();
+        len > 0.0 && e.cross(&(p - a)).dot(n) / len >= margin
+    })
+}
+
+/// Merges near-duplicates and keeps the outline of flat patches.
+fn reduce(found: Vec<(Point3<f64>, Vector3<f64>, f64)>) -> Vec<(Point3<f64>, Vector3<f64>, f64)> {
+    let same_n = |a: &Vector3<f64>, b: &Vector3<f64>| a.angle(b) < SAME_NORMAL;
+    let mut kept: Vec<(Point3<f64>, Vector3<f64>, f64)> = Vec::new();
+    let mut sorted = found;
+    sorted.sort_by(|a, b| a.2.total_cmp(&b.2));
+    for c in sorted {
+        let c = (c.0, c.1.normalize(), c.2);
+        if !kept.iter().any(|k| same_n(&k.1, &c.1) && (k.0 - c.0).norm() < SAME_POINT) {
+            kept.push(c);
+        }
+    }
+    let mut out = Vec::new();
+    let mut used = vec![false; kept.len()];
+    for i in 0..kept.len() {
+        if used[i] {
+            continue;
+        }
+        let group: Vec<usize> = (i..kept.len()).filter(|&j| !used[j] && same_n(&kept[i].1, &kept[j].1)).collect();
+        for &j in &group {
+            used[j] = true;
+        }
+        if group.len() <= 4 {
+            out.extend(group.iter().map(|&j| kept[j]));
+            continue;
+        }
+        let n = kept[i].1;
+        let t1 = n.cross(&if n.x.abs() > 0.9 { Vector3::y() } else { Vector3::x() }).normalize();
+        let t2 = n.cross(&t1);
+        let pts: Vec<(f64, f64, usize)> = group.iter().map(|&j| (kept[j].0.coords.dot(&t1), kept[j].0.coords.dot(&t2), j)).collect();
+        out.extend(outline(pts).into_iter().map(|j| kept[j]));
+    }
+    out
+}
+
+/// Convex outline (monotone chain) of 2D points; returns their tags, collinear points dropped.
+fn outline(mut pts: Vec<(f64, f64, usize)>) -> Vec<usize> {
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let cross = |o: &(f64, f64, usize), a: &(f64, f64, usize), b: &(f64, f64, usize)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let chain = |it: &mut dyn Iterator<Item = &(f64, f64, usize)>| {
+        let mut h: Vec<(f64, f64, usize)> = Vec::new();
+        for p in it {
+            while h.len() >= 2 && cross(&h[h.len() - 2], &h[h.len() - 1], p) <= 1e-14 {
+                h.pop();
+            }
+            h.push(*p);
+        }
+        h.pop();
+        h
+    };
+    let mut hull = chain(&mut pts.iter());
+    hull.extend(chain(&mut pts.iter().rev()));
+    let mut tags: Vec<usize> = hull.into_iter().map(|p| p.2).collect();
+    tags.dedup();
+    tags
+}

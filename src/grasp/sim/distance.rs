@@ -1,0 +1,87 @@
+//! Certified distances between a convex link piece and a convex item.
+//!
+//! In: two parry shapes with poses (the first a link piece with its hull vertices). Out: the
+//! pair's gap as an interval `[lower, upper]` with a unit direction n from the piece to the
+//! item. GJK's witness points lie on the shapes, so their distance is an upper bound; the
+//! supporting planes along n give the lower bound `min_item n·x − max_piece n·x`, which holds
+//! for any n. parry's f32 GJK can report an overlap that is not there, or stop short of the
+//! closest points (seen on a box against a triangle of the soup can); the query is then asked
+//! the other way round, and only the certified bounds are used.
+
+use super::convert;
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::{ClosestPoints, closest_points};
+use parry3d_f64::shape::Shape;
+
+/// A link piece placed in the world.
+pub struct Piece<'a> {
+    /// Its shape.
+    pub shape: &'a dyn Shape,
+    /// Its hull vertices in its own frame.
+    pub points: &'a [Point3<f64>],
+    /// Its pose (nalgebra).
+    pub pose: &'a Isometry3<f64>,
+    /// Its pose (parry).
+    pub ppose: &'a Pose,
+}
+
+/// A certified gap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gap {
+    /// Lower bound on the distance (m).
+    pub lower: f64,
+    /// Upper bound on the distance (m).
+    pub upper: f64,
+    /// Unit direction from the piece to the item along which `lower` holds.
+    pub normal: Vector3<f64>,
+    /// The witness point on the piece.
+    pub on_piece: Point3<f64>,
+    /// The witness point on the item.
+    pub on_item: Point3<f64>,
+}
+
+/// The certified gap, or `None` when the shapes overlap (both query orders agree).
+/// `need` is the lower bound wanted: a looser answer is asked again the other way round.
+pub fn gap(piece: &Piece, pose: &Pose, item: &dyn Shape, need: f64) -> (Option<Gap>, u32) {
+    let first = witnesses(closest_points(piece.ppose, piece.shape, pose, item, f64::MAX).ok(), false);
+    let first = first.map(|(a, b)| certify(piece, pose, item, a, b));
+    if first.is_some_and(|g| g.lower >= need || g.upper <= need) {
+        return (first, 1);
+    }
+    let second = witnesses(closest_points(pose, item, piece.ppose, piece.shape, f64::MAX).ok(), true);
+    let second = second.map(|(a, b)| certify(piece, pose, item, a, b));
+    let best = match (first, second) {
+        (Some(f), Some(s)) => Some(if s.lower > f.lower { s } else { f }),
+        (f, s) => f.or(s),
+    };
+    (best, 2)
+}
+
+fn witnesses(res: Option<ClosestPoints>, swapped: bool) -> Option<(Point3<f64>, Point3<f64>)> {
+    match res {
+        Some(ClosestPoints::WithinMargin(a, b)) => {
+            let (a, b) = (convert::to_point(a), convert::to_point(b));
+            Some(if swapped { (b, a) } else { (a, b) })
+        }
+        _ => None,
+    }
+}
+
+fn certify(piece: &Piece, pose: &Pose, item: &dyn Shape, a: Point3<f64>, b: Point3<f64>) -> Gap {
+    let v = b - a;
+    let upper = v.norm();
+    let normal = if upper > 0.0 { v / upper } else { Vector3::z() };
+    let lower = match item.as_support_map() {
+        Some(sm) if upper > 0.0 => {
+            let far = convert::to_point(sm.support_point(pose, convert::vec(&-normal)));
+            let local_n = piece.pose.rotation.inverse() * normal;
+            let near = piece.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max)
+                + piece.pose.translation.vector.dot(&normal);
+            (far.coords.dot(&normal) - near).min(upper)
+        }
+        // Half-spaces: parry's distance to them is exact.
+        _ => upper,
+    };
+    Gap { lower, upper, normal, on_piece: a, on_item: b }
+}

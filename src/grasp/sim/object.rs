@@ -1,0 +1,153 @@
+//! The object as the simulation sees it: its triangles, and a conservative cover of convex
+//! pieces for the early advancement iterations.
+//!
+//! In: a [`Mesh`] in the object frame (metres, outward winding). Out: [`ObjectShape`]: the
+//! triangles with bounding spheres and outward normals, clusters of nearby triangles (by
+//! recursive median splits) each with the convex hull of its vertices, and a parry `TriMesh`
+//! for exact checks. A cluster's hull contains its triangles, so the distance to the hull
+//! never exceeds the distance to them: advancing on hulls is conservative, and the triangles
+//! take over near contact.
+
+use super::SimError;
+use super::convert;
+use crate::semantics::Mesh;
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{ConvexPolyhedron, TriMesh, TriMeshFlags, Triangle};
+
+/// A bounding sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Point3<f64>,
+    /// Radius.
+    pub radius: f64,
+}
+
+impl Sphere {
+    /// The sphere about the box centre of `points` that holds them all.
+    pub fn around<'a>(points: impl Iterator<Item = &'a Point3<f64>> + Clone) -> Sphere {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for p in points.clone() {
+            lo = lo.inf(&p.coords);
+            hi = hi.sup(&p.coords);
+        }
+        let center = Point3::from((lo + hi) * 0.5);
+        let radius = points.map(|p| (p - center).norm()).fold(0.0, f64::max);
+        Sphere { center, radius }
+    }
+}
+
+/// A cluster of triangles and the convex hull of their vertices.
+#[derive(Debug, Clone)]
+pub struct Cluster {
+    /// Its triangles (indices into [`ObjectShape::triangles`]).
+    pub triangles: Vec<u32>,
+    /// The hull of their vertices (`None` when it has no volume; the triangles are used).
+    pub hull: Option<ConvexPolyhedron>,
+    /// Bounding sphere.
+    pub sphere: Sphere,
+}
+
+/// The object's collision geometry.
+#[derive(Debug, Clone)]
+pub struct ObjectShape {
+    /// The triangles as parry shapes (object frame).
+    pub triangles: Vec<Triangle>,
+    /// Outward unit normal per triangle.
+    pub normals: Vec<Vector3<f64>>,
+    /// Bounding sphere per triangle.
+    pub spheres: Vec<Sphere>,
+    /// Clusters covering every triangle once.
+    pub clusters: Vec<Cluster>,
+    /// The whole mesh, for exact checks.
+    pub trimesh: TriMesh,
+    /// Bounding sphere of everything.
+    pub sphere: Sphere,
+}
+
+/// Triangles per cluster at most.
+pub const CLUSTER_SIZE: usize = 256;
+
+impl ObjectShape {
+    /// Builds the collision geometry of `mesh`; degenerate triangles are skipped.
+    pub fn new(mesh: &Mesh) -> Result<ObjectShape, SimError> {
+        if mesh.positions.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
+            return Err(SimError::Input("the object mesh has non-finite vertex coordinates".into()));
+        }
+        let mut triangles = Vec::new();
+        let mut normals = Vec::new();
+        let mut spheres = Vec::new();
+        let mut indices = Vec::new();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let n = mesh.area_vector(t);
+            let len = n.norm();
+            if len < 1e-14 {
+                continue;
+            }
+            let pts = mesh.triangle_points(t);
+            triangles.push(Triangle::new(convert::point(&pts[0]), convert::point(&pts[1]), convert::point(&pts[2])));
+            normals.push(n / len);
+            spheres.push(Sphere::around(pts.iter()));
+            indices.push(*tri);
+        }
+        if triangles.is_empty() {
+            return Err(SimError::Input("the object mesh has no triangle with an area".into()));
+        }
+        let vertices: Vec<Vector> = mesh.positions.iter().map(convert::point).collect();
+        let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
+            .map_err(|e| SimError::Input(format!("the object mesh cannot be indexed: {e:?}")))?;
+        let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
+        let mut clusters = Vec::new();
+        split(&spheres, &mut order, &mut |tris| clusters.push(cluster(&triangles, &normals, tris)));
+        let sphere = Sphere::around(mesh.positions.iter());
+        Ok(ObjectShape { triangles, normals, spheres, clusters, trimesh, sphere })
+    }
+}
+
+impl ObjectShape {
+    /// Whether `p` lies inside the (closed, outward-wound) surface.
+    pub fn contains(&self, p: &Point3<f64>) -> bool {
+        self.trimesh.contains_point(&parry3d_f64::math::Pose::IDENTITY, convert::point(p))
+    }
+}
+
+/// Recursive median split of triangles on their sphere centres along the widest axis.
+fn split(spheres: &[Sphere], tris: &mut [u32], out: &mut dyn FnMut(&[u32])) {
+    if tris.len() <= CLUSTER_SIZE {
+        out(tris);
+        return;
+    }
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for &t in tris.iter() {
+        lo = lo.inf(&spheres[t as usize].center.coords);
+        hi = hi.sup(&spheres[t as usize].center.coords);
+    }
+    let axis = (hi - lo).imax();
+    let mid = tris.len() / 2;
+    tris.select_nth_unstable_by(mid, |a, b| {
+        spheres[*a as usize].center[axis].total_cmp(&spheres[*b as usize].center[axis])
+    });
+    let (a, b) = tris.split_at_mut(mid);
+    split(spheres, a, out);
+    split(spheres, b, out);
+}
+
+fn cluster(triangles: &[Triangle], normals: &[Vector3<f64>], tris: &[u32]) -> Cluster {
+    let mut pts: Vec<Vector> = tris.iter().flat_map(|&t| *triangles[t as usize].vertices()).collect();
+    let corners: Vec<Point3<f64>> = pts.iter().map(|&v| convert::to_point(v)).collect();
+    let sphere = Sphere::around(corners.iter());
+    let mut hull = ConvexPolyhedron::from_convex_hull(&pts);
+    if hull.is_none() {
+        // A flat patch: add one point behind it (inside the object), so the hull has volume
+        // and still holds every triangle.
+        let n: Vector3<f64> = tris.iter().map(|&t| normals[t as usize]).sum();
+        let depth = 1e-3 + 0.05 * sphere.radius;
+        let behind = sphere.center - n.try_normalize(1e-12).unwrap_or(Vector3::z()) * depth;
+        pts.push(convert::point(&behind));
+        hull = ConvexPolyhedron::from_convex_hull(&pts);
+    }
+    Cluster { triangles: tris.to_vec(), hull, sphere }
+}

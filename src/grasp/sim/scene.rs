@@ -1,0 +1,98 @@
+//! The static world a grasp is simulated in: the object and its obstacles.
+//!
+//! In: an [`ObjectShape`], half-spaces (a table under a stable plane, a middle plane) and
+//! semantic primitives placed in the object frame. Out: [`Scene`]: parry shapes with their
+//! poses and bounding spheres, ready for distance queries.
+
+use super::SimError;
+use super::convert;
+use super::object::{ObjectShape, Sphere};
+use crate::semantics::primitive::PrimitiveShape;
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::SharedShape;
+use std::f64::consts::FRAC_PI_2;
+
+/// A static obstacle.
+#[derive(Clone)]
+pub struct Obstacle {
+    /// Its name (reported with obstacle contacts).
+    pub name: String,
+    /// The parry shape.
+    pub shape: SharedShape,
+    /// Its pose in the object frame (parry form).
+    pub pose: Pose,
+    /// Bounding sphere; `None` for unbounded half-spaces.
+    pub sphere: Option<Sphere>,
+}
+
+impl std::fmt::Debug for Obstacle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Obstacle").field("name", &self.name).field("sphere", &self.sphere).finish()
+    }
+}
+
+impl Obstacle {
+    /// Everything beyond the plane through `point` in the direction `normal` is solid (a table
+    /// under a stable plane, whose normal points from the object to the table).
+    pub fn half_space(name: &str, point: Point3<f64>, normal: Vector3<f64>) -> Result<Obstacle, SimError> {
+        let n = normal
+            .try_normalize(1e-12)
+            .filter(|n| n.iter().all(|v| v.is_finite()) && point.coords.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| SimError::Input(format!("obstacle {name:?}: the plane needs a finite point and normal")))?;
+        // parry's half-space is solid where x·normal ≤ 0: its normal points to the free side.
+        let shape = SharedShape::halfspace(convert::vec(&-n));
+        let pose = Pose::from_translation(convert::point(&point));
+        Ok(Obstacle { name: name.to_string(), shape, pose, sphere: None })
+    }
+
+    /// A semantic primitive at `pose` (object frame); axes along local z as in the conventions.
+    pub fn primitive(name: &str, shape: &PrimitiveShape, pose: &Isometry3<f64>) -> Result<Obstacle, SimError> {
+        shape.validate().map_err(|e| SimError::Input(format!("obstacle {name:?}: {e}")))?;
+        let z_to_y = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2);
+        let (s, local) = match *shape {
+            PrimitiveShape::Box { half_extents: h } => {
+                (SharedShape::cuboid(h[0], h[1], h[2]), Isometry3::identity())
+            }
+            PrimitiveShape::Sphere { radius } => (SharedShape::ball(radius), Isometry3::identity()),
+            PrimitiveShape::Cylinder { radius, half_height } => {
+                (SharedShape::cylinder(half_height, radius), Isometry3::from_parts(Default::default(), z_to_y))
+            }
+            PrimitiveShape::Cone { radius, half_height } => {
+                (SharedShape::cone(half_height, radius), Isometry3::from_parts(Default::default(), z_to_y))
+            }
+            PrimitiveShape::Capsule { radius, half_height } => {
+                (SharedShape::capsule_z(half_height, radius), Isometry3::identity())
+            }
+        };
+        if pose.translation.vector.iter().chain(pose.rotation.coords.iter()).any(|v| !v.is_finite()) {
+            return Err(SimError::Input(format!("obstacle {name:?}: its pose is not finite")));
+        }
+        let pose = convert::pose(&(pose * local));
+        let bs = s.compute_bounding_sphere(&pose);
+        let sphere = Sphere { center: convert::to_point(bs.center), radius: bs.radius };
+        Ok(Obstacle { name: name.to_string(), shape: s, pose, sphere: Some(sphere) })
+    }
+}
+
+/// The object and the obstacles around it.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The object's collision geometry.
+    pub object: ObjectShape,
+    /// Static obstacles.
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl Scene {
+    /// A scene with the object alone.
+    pub fn new(object: ObjectShape) -> Scene {
+        Scene { object, obstacles: Vec::new() }
+    }
+
+    /// Adds an obstacle.
+    pub fn with(mut self, obstacle: Obstacle) -> Scene {
+        self.obstacles.push(obstacle);
+        self
+    }
+}
