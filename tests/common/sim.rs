@@ -54,7 +54,7 @@ pub fn penetration(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64
     for g in &body.geoms {
         let p = convert::pose(&poses[g.link]);
         if let Ok(Some(c)) = contact(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh, 0.0) {
-            worst = worst.max(-f64::from(c.dist));
+            worst = worst.max(-c.dist);
         }
     }
     worst
@@ -67,7 +67,40 @@ pub fn clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>]
         .iter()
         .map(|g| {
             let p = convert::pose(&poses[g.link]);
-            f64::from(parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh).unwrap().distance)
+            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh).unwrap().distance
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A YCB object's mesh (no texture) from the shared data.
+pub fn ycb(name: &str) -> Mesh {
+    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    let opts = semgrasp::semantics::LoadOptions { decode_texture: false, ..Default::default() };
+    semgrasp::semantics::ObjectModel::load(&path, &opts).unwrap().mesh
+}
+
+/// `mesh` mirrored across the plane y = 0 (winding flipped back to outward).
+pub fn mirrored_y(mut m: Mesh) -> Mesh {
+    for p in &mut m.positions {
+        p.y = -p.y;
+    }
+    for t in &mut m.triangles {
+        t.swap(1, 2);
+    }
+    m.uvs.clear();
+    m.normals.clear();
+    m
+}
+
+/// Smallest distance from the `links` of the hand at `poses` to the object (certified by
+/// parry's f64 queries against the whole mesh); 0 when overlapping.
+pub fn link_clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>], links: &[usize]) -> f64 {
+    body.geoms
+        .iter()
+        .filter(|g| links.contains(&g.link))
+        .map(|g| {
+            let p = convert::pose(&poses[g.link]);
+            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh).unwrap().distance
         })
         .fold(f64::INFINITY, f64::min)
 }

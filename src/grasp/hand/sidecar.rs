@@ -138,6 +138,10 @@ pub struct Sidecar {
     /// Finger surface material.
     #[serde(default = "rubber")]
     pub material: String,
+    /// Links whose collision geometry is not the hand's surface (safety volumes for a robot's
+    /// self-collision checks, such as Franka's `panda_hand_sc`): grasp simulation ignores them.
+    #[serde(default)]
+    pub no_collision: Vec<String>,
 }
 
 fn rubber() -> String {
@@ -216,6 +220,7 @@ fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
         fingers.push(Finger { name: f.name.clone(), links, tip_link, tip: f.tip });
     }
     let palm_link = link(&sc.palm.link, "palm")?;
+    let skipped = sc.no_collision.iter().map(|l| link(l, "no_collision")).collect::<Result<Vec<_>, _>>()?;
     let moving = super::kinematics::joint_path(hand, palm_link).into_iter().find(|&j| {
         hand.joints[j].kind != super::model::JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
     });
@@ -278,6 +283,10 @@ fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
     hand.palm_center = sc.palm.center;
     hand.fingers = fingers;
     hand.preshapes = preshapes;
+    for l in skipped {
+        hand.links[l].collisions.clear();
+        hand.links[l].convex.clear();
+    }
     for (k, d) in hand.dofs.iter_mut().enumerate() {
         d.closing_velocity = closing[k];
         d.stiffness = stiffness[k];
