@@ -104,3 +104,19 @@ pub fn link_clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<
         })
         .fold(f64::INFINITY, f64::min)
 }
+
+/// Like [`link_clearance`], but only resolved below `margin`: returns `margin` when every
+/// link is at least that far (parry's f64 queries early-out, so this is fast).
+pub fn link_clearance_below(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>], links: &[usize], margin: f64) -> f64 {
+    use parry3d_f64::query::{ClosestPoints, closest_points};
+    let mut best = margin;
+    for g in body.geoms.iter().filter(|g| links.contains(&g.link)) {
+        let p = convert::pose(&poses[g.link]);
+        match closest_points(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh, margin).unwrap() {
+            ClosestPoints::Intersecting => return 0.0,
+            ClosestPoints::WithinMargin(a, b) => best = best.min((a - b).length()),
+            ClosestPoints::Disjoint => {}
+        }
+    }
+    best
+}
