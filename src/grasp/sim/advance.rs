@@ -194,9 +194,18 @@ impl<'a> Advancer<'a> {
                 Item::Cluster(c) => {
                     let cl = &self.scene.object.clusters[c];
                     let slot = &mut dirs[c];
-                    if let (Some(n), Some(h)) = (*slot, &cl.hull) {
-                        if eval.plane_step(&n, &Pose::IDENTITY, h, self.opts.switch_distance).is_some_and(|st| st >= *cap) {
+                    if let (Some(n), Some(b)) = (*slot, &cl.obb) {
+                        if eval.plane_step(&n, &Pose::IDENTITY, b, self.opts.switch_distance).is_some_and(|st| st >= *cap) {
                             continue;
+                        }
+                    }
+                    if let Some(b) = &cl.obb {
+                        if let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b) {
+                            if lo >= self.opts.switch_distance {
+                                *slot = Some(n);
+                                eval.allow(lo, &n, cap, &Pose::IDENTITY, b);
+                                continue;
+                            }
                         }
                     }
                     let hull = match &cl.hull {

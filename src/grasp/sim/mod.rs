@@ -58,8 +58,6 @@ pub struct SimOptions {
     pub switch_distance: f64,
     /// How far (m) the hand may back off along the approach when it starts in collision.
     pub max_backoff: f64,
-    /// Back-off increment (m).
-    pub backoff_step: f64,
     /// Iterations per query at most.
     pub max_iterations: u32,
     /// How far (m) the palm may travel; `None`: until it has passed the whole object.
@@ -74,7 +72,6 @@ impl Default for SimOptions {
             threshold: 1e-4,
             switch_distance: 2e-3,
             max_backoff: 0.1,
-            backoff_step: 2e-3,
             max_iterations: 400,
             approach_distance: None,
             engine: TocEngine::Advancement,

@@ -11,6 +11,7 @@
 use super::SimError;
 use super::convert;
 use crate::semantics::Mesh;
+use crate::semantics::obb::oriented_bounding_box;
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
@@ -47,6 +48,9 @@ pub struct Cluster {
     pub triangles: Vec<u32>,
     /// The hull of their vertices (`None` when it has no volume; the triangles are used).
     pub hull: Option<ConvexPolyhedron>,
+    /// An oriented box around the hull: 8 vertices, so its GJK is several times cheaper; its
+    /// distance bounds the hull's from below, enough while the link is far.
+    pub obb: Option<ConvexPolyhedron>,
     /// Bounding sphere.
     pub sphere: Sphere,
 }
@@ -149,5 +153,17 @@ fn cluster(triangles: &[Triangle], normals: &[Vector3<f64>], tris: &[u32]) -> Cl
         pts.push(convert::point(&behind));
         hull = ConvexPolyhedron::from_convex_hull(&pts);
     }
-    Cluster { triangles: tris.to_vec(), hull, sphere }
+    let obb = hull.as_ref().and_then(|h| {
+        let pts: Vec<Point3<f64>> = h.points().iter().map(|&v| convert::to_point(v)).collect();
+        let b = oriented_bounding_box(&pts, &[]);
+        let mut corners = Vec::with_capacity(8);
+        for k in 0..8 {
+            let s = |i: usize| if k >> i & 1 == 1 { 1.0 } else { -1.0 };
+            // A hair of padding keeps rounding from letting a hull vertex poke out.
+            let off: Vector3<f64> = (0..3).map(|i| b.axes[i] * s(i) * (b.half_extents[i] + 1e-9)).sum();
+            corners.push(convert::point(&(b.center + off)));
+        }
+        ConvexPolyhedron::from_convex_hull(&corners)
+    });
+    Cluster { triangles: tris.to_vec(), hull, obb, sphere }
 }

@@ -155,34 +155,40 @@ pub fn simulate(hand: &Hand, body: &HandBody, scene: &Scene, start: &GraspStart,
     let mut obstacle_contacts = Vec::new();
     let mut finger_contacts = Vec::new();
 
-    // 1. Back off while the start collides.
-    loop {
+    // 1. If the start collides, back off along the approach. The farthest allowed back-off
+    //    must be free; from there the approach below moves forward to the first touch, which
+    //    is the back-off found with no step size.
+    let collides = |adv: &mut Advancer, root: Isometry3<f64>, stats: &mut SimStats| {
         let probe = Motion::rigid(hand, root, q.clone(), u, None, 0.0);
         let toc = adv.time_of_contact(&probe, &all, &[]);
         stats.distance_queries += toc.distance_queries;
-        if !toc.touches.iter().any(|t| t.distance <= 0.0) && !inside(hand, body, scene, &probe) {
-            break;
+        toc.touches.iter().any(|t| t.distance <= 0.0) || inside(hand, body, scene, &probe)
+    };
+    let mut extra = 0.0;
+    if collides(&mut adv, root, &mut stats) {
+        let far = Translation3::from(-u * opts.max_backoff) * root;
+        if collides(&mut adv, far, &mut stats) {
+            failure = Some(Failure::StartsInCollision { backoff: opts.max_backoff });
+        } else {
+            root = far;
+            extra = opts.max_backoff;
         }
-        if stats.backoff + opts.backoff_step > opts.max_backoff + 1e-12 {
-            failure = Some(Failure::StartsInCollision { backoff: stats.backoff });
-            break;
-        }
-        stats.backoff += opts.backoff_step;
-        root = Translation3::from(-u * opts.backoff_step) * root;
     }
 
     // 2. Approach.
     if failure.is_none() {
         let palm = root * hand.palm;
         let obj = scene.object.sphere;
-        let length = opts
-            .approach_distance
-            .unwrap_or_else(|| (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm() + obj.radius);
+        let length = extra
+            + opts.approach_distance.unwrap_or_else(|| {
+                (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm() + obj.radius
+            });
         if length > 0.0 {
             let motion = Motion::rigid(hand, root, q.clone(), u, start.spin, length);
             let toc = run(&mut adv, hand, body, scene, opts, &motion, &all, &[]);
             count(&mut stats, &toc);
             root = motion.root_at(toc.time);
+            stats.backoff = (extra - toc.time).max(0.0);
             if toc.stalled {
                 failure = Some(Failure::Stalled);
             } else if toc.touches.is_empty() {
