@@ -50,7 +50,8 @@ impl PrimitiveShape {
                 half_extents.iter().map(|&h| ("half_extents", h, false)).collect()
             }
             PrimitiveShape::Sphere { radius } => vec![("radius", *radius, false)],
-            PrimitiveShape::Cylinder { radius, half_height } | PrimitiveShape::Cone { radius, half_height } => {
+            PrimitiveShape::Cylinder { radius, half_height }
+            | PrimitiveShape::Cone { radius, half_height } => {
                 vec![("radius", *radius, false), ("half_height", *half_height, false)]
             }
             PrimitiveShape::Capsule { radius, half_height } => {
@@ -72,7 +73,8 @@ mod tests {
 
     #[test]
     fn json_form_and_validation() {
-        let s: PrimitiveShape = serde_json::from_str(r#"{"type":"cone","radius":0.02,"half_height":0.05}"#).unwrap();
+        let s: PrimitiveShape =
+            serde_json::from_str(r#"{"type":"cone","radius":0.02,"half_height":0.05}"#).unwrap();
         assert_eq!(s, PrimitiveShape::Cone { radius: 0.02, half_height: 0.05 });
         assert!(s.validate().is_ok());
         assert!(PrimitiveShape::Sphere { radius: f64::NAN }.validate().is_err());

@@ -14,15 +14,14 @@
 //! The step is the smallest such Δ over all pairs; the loop ends when some d < τ.
 
 use super::body::HandBody;
-use super::distance::{Piece, gap};
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
+use super::pair::{Eval, earliest};
 use super::scene::Scene;
 use super::{SimOptions, convert};
 use crate::grasp::hand::Hand;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::math::Pose;
-use parry3d_f64::shape::Shape;
 
 /// What a link touched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -147,7 +146,15 @@ impl<'a> Advancer<'a> {
 
     /// Evaluates one moving piece against every item it could reach within `cap`; shrinks
     /// `cap` and records touches.
-    fn piece(&mut self, g: usize, bound: &LinkBound, translation: bool, statics: &Static, cap: &mut f64, toc: &mut Toc) {
+    fn piece(
+        &mut self,
+        g: usize,
+        bound: &LinkBound,
+        translation: bool,
+        statics: &Static,
+        cap: &mut f64,
+        toc: &mut Toc,
+    ) {
         let geom = &self.body.geoms[g];
         let pose = self.poses[geom.link];
         let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
@@ -172,7 +179,16 @@ impl<'a> Advancer<'a> {
         }
         self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ppose = convert::pose(&pose);
-        let mut eval = Eval { tau, bound, geom_pose: &pose, ppose: &ppose, shape: &geom.shape, points: &geom.points, center: sphere.center, queries: 0 };
+        let mut eval = Eval {
+            tau,
+            bound,
+            geom_pose: &pose,
+            ppose: &ppose,
+            shape: &geom.shape,
+            points: &geom.points,
+            center: sphere.center,
+            queries: 0,
+        };
         let candidates = std::mem::take(&mut self.candidates);
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
         let (n_clusters, n_obstacles) = (self.scene.object.clusters.len(), self.scene.obstacles.len());
@@ -184,29 +200,38 @@ impl<'a> Advancer<'a> {
             match item {
                 Item::Obstacle(i) => {
                     let ob = &self.scene.obstacles[i];
-                    eval.pair(&mut dirs[n_clusters + i], &ob.pose, ob.shape.as_ref(), cap, |d| toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d }));
+                    eval.pair(&mut dirs[n_clusters + i], &ob.pose, ob.shape.as_ref(), cap, |d| {
+                        toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
+                    });
                 }
                 Item::Link(k, og) => {
                     let other = &self.body.geoms[og];
                     let op = convert::pose(&statics.geoms[k].1);
-                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], &op, &other.shape, cap, |d| toc.touches.push(Touch { link: geom.link, what: Touched::Link(other.link), distance: d }));
+                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], &op, &other.shape, cap, |d| {
+                        toc.touches.push(Touch {
+                            link: geom.link,
+                            what: Touched::Link(other.link),
+                            distance: d,
+                        })
+                    });
                 }
                 Item::Cluster(c) => {
                     let cl = &self.scene.object.clusters[c];
                     let slot = &mut dirs[c];
-                    if let (Some(n), Some(b)) = (*slot, &cl.obb) {
-                        if eval.plane_step(&n, &Pose::IDENTITY, b, self.opts.switch_distance).is_some_and(|st| st >= *cap) {
-                            continue;
-                        }
+                    if let (Some(n), Some(b)) = (*slot, &cl.obb)
+                        && eval
+                            .plane_step(&n, &Pose::IDENTITY, b, self.opts.switch_distance)
+                            .is_some_and(|st| st >= *cap)
+                    {
+                        continue;
                     }
-                    if let Some(b) = &cl.obb {
-                        if let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b) {
-                            if lo >= self.opts.switch_distance {
-                                *slot = Some(n);
-                                eval.allow(lo, &n, cap, &Pose::IDENTITY, b);
-                                continue;
-                            }
-                        }
+                    if let Some(b) = &cl.obb
+                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b)
+                        && lo >= self.opts.switch_distance
+                    {
+                        *slot = Some(n);
+                        eval.allow(lo, &n, cap, &Pose::IDENTITY, b);
+                        continue;
                     }
                     let hull = match &cl.hull {
                         None => None,
@@ -227,10 +252,14 @@ impl<'a> Advancer<'a> {
                     // direction to the cluster's nearest triangle serves instead.
                     let n = hull.map(|(_, _, n)| n).or_else(|| {
                         let near = cl.triangles.iter().copied().min_by(|a, b| {
-                            let d = |t: u32| (self.scene.object.spheres[t as usize].center - sphere.center).norm() - self.scene.object.spheres[t as usize].radius;
+                            let d = |t: u32| {
+                                (self.scene.object.spheres[t as usize].center - sphere.center).norm()
+                                    - self.scene.object.spheres[t as usize].radius
+                            };
                             d(*a).total_cmp(&d(*b))
                         })?;
-                        eval.distance(&Pose::IDENTITY, &self.scene.object.triangles[near as usize]).map(|(_, _, n)| n)
+                        eval.distance(&Pose::IDENTITY, &self.scene.object.triangles[near as usize])
+                            .map(|(_, _, n)| n)
                     });
                     if let Some(n) = n {
                         dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
@@ -252,7 +281,8 @@ impl<'a> Advancer<'a> {
                         // The best step any of these planes allows, if they show no touch.
                         let mut best: Option<f64> = None;
                         for (m, sup, rho) in &dirs[..nd] {
-                            let far = v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min);
+                            let far =
+                                v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min);
                             let g = far - sup;
                             if g >= tau {
                                 let st = eval.bound.step(g - 0.5 * tau, *rho, m);
@@ -263,7 +293,13 @@ impl<'a> Advancer<'a> {
                             *cap = cap.min(st);
                             continue;
                         }
-                        eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| toc.touches.push(Touch { link: geom.link, what: Touched::Object(tri), distance: d }));
+                        eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
+                            toc.touches.push(Touch {
+                                link: geom.link,
+                                what: Touched::Object(tri),
+                                distance: d,
+                            })
+                        });
                     }
                 }
             }
@@ -271,110 +307,4 @@ impl<'a> Advancer<'a> {
         toc.distance_queries += eval.queries;
         self.candidates = candidates;
     }
-}
-
-/// One moving piece's distance evaluations.
-struct Eval<'e> {
-    tau: f64,
-    bound: &'e LinkBound,
-    geom_pose: &'e Isometry3<f64>,
-    ppose: &'e Pose,
-    shape: &'e dyn Shape,
-    points: &'e [Point3<f64>],
-    center: Point3<f64>,
-    queries: u32,
-}
-
-impl Eval<'_> {
-    /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
-    fn distance(&mut self, pose: &Pose, item: &dyn Shape) -> Option<(f64, f64, Vector3<f64>)> {
-        let piece = Piece { shape: self.shape, points: self.points, pose: self.geom_pose, ppose: self.ppose };
-        let (g, n) = gap(&piece, pose, item, 0.5 * self.tau);
-        self.queries += n;
-        g.map(|g| (g.lower, g.upper, g.normal))
-    }
-
-    /// Evaluates one pair: a touch when within τ, otherwise the step it allows. `slot` holds
-    /// the pair's last separation direction: when its plane already allows the whole `cap`,
-    /// GJK is skipped.
-    fn pair(&mut self, slot: &mut Option<Vector3<f64>>, pose: &Pose, item: &dyn Shape, cap: &mut f64, touch: impl FnOnce(f64)) {
-        if let Some(n) = *slot {
-            if self.plane_step(&n, pose, item, self.tau).is_some_and(|st| st >= *cap) {
-                return;
-            }
-        }
-        match self.distance(pose, item) {
-            None => touch(0.0),
-            Some((_, d, n)) if d < self.tau => {
-                *slot = Some(n);
-                touch(d)
-            }
-            Some((lo, d, _)) if lo <= 0.5 * self.tau => touch(d),
-            Some((lo, _, n)) => {
-                *slot = Some(n);
-                self.allow(lo, &n, cap, pose, item)
-            }
-        }
-    }
-
-    /// The step the plane normal to `n` allows when the item's gap along it is at least
-    /// `least` (else `None`).
-    fn plane_step(&self, n: &Vector3<f64>, pose: &Pose, item: &dyn Shape, least: f64) -> Option<f64> {
-        let sm = item.as_support_map()?;
-        let g = convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n) - self.support(n);
-        (g >= least).then(|| self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n))
-    }
-
-    /// Shrinks `cap` to the step a gap `d` along `n` allows. For a planar motion the item's
-    /// gap along the plane's axis is tried too: no point moves along it, so a positive gap
-    /// there keeps the item out of reach for the whole motion.
-    fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, pose: &Pose, item: &dyn Shape) {
-        let mut st = self.bound.step(d - 0.5 * self.tau, self.support_speed(n), n);
-        if let (Some(a), Some(sm)) = (self.bound.plane_axis, item.as_support_map()) {
-            for m in [a, -a] {
-                let far = convert::to_point(sm.support_point(pose, convert::vec(&-m))).coords.dot(&m);
-                let g = far - self.support(&m);
-                if g > 0.5 * self.tau {
-                    st = st.max(self.bound.step(g - 0.5 * self.tau, self.support_speed(&m), &m));
-                }
-            }
-        }
-        *cap = cap.min(st);
-    }
-
-    /// The piece's support along `m` (the largest `m·x` over its points).
-    fn support(&self, m: &Vector3<f64>) -> f64 {
-        let local = self.geom_pose.rotation.inverse() * m;
-        self.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
-            + self.geom_pose.translation.vector.dot(m)
-    }
-
-    /// The largest speed of any point of the piece along `n`.
-    fn support_speed(&self, n: &Vector3<f64>) -> f64 {
-        let w = self.geom_pose.rotation.inverse() * n.cross(&self.bound.omega);
-        let c_local = self.geom_pose.inverse_transform_point(&self.center);
-        let best = self.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
-        self.bound.velocity_at(&self.center).dot(n) + best
-    }
-}
-
-/// The earliest time the moving sphere can come within `tau` of `other`, and their current
-/// gap (a lower bound on the distance).
-fn earliest(moving: &Sphere, other: &Sphere, bound: &LinkBound, translation: bool, tau: f64) -> (f64, f64) {
-    let w = moving.center - other.center;
-    let reach = moving.radius + other.radius + tau;
-    let lb = w.norm() - moving.radius - other.radius;
-    if lb <= tau {
-        return (0.0, lb);
-    }
-    if translation {
-        let v = bound.velocity;
-        let (vv, wv) = (v.norm_squared(), w.dot(&v));
-        let disc = wv * wv - vv * (w.norm_squared() - reach * reach);
-        if wv >= 0.0 || disc < 0.0 || vv == 0.0 {
-            return (f64::INFINITY, lb);
-        }
-        return ((-wv - disc.sqrt()) / vv, lb);
-    }
-    if bound.speed > 0.0 { ((lb - tau) / bound.speed, lb) } else { (f64::INFINITY, lb) }
 }

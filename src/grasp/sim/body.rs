@@ -69,7 +69,10 @@ impl HandBody {
             for pts in &link.convex {
                 let vs: Vec<_> = pts.iter().map(convert::point).collect();
                 let shape = ConvexPolyhedron::from_convex_hull(&vs).ok_or_else(|| {
-                    SimError::Input(format!("hand {}: link {:?} has a flat collision hull", hand.name, link.name))
+                    SimError::Input(format!(
+                        "hand {}: link {:?} has a flat collision hull",
+                        hand.name, link.name
+                    ))
                 })?;
                 let points: Vec<Point3<f64>> = shape.points().iter().map(|&v| convert::to_point(v)).collect();
                 let sphere = Sphere::around(points.iter());
@@ -85,7 +88,9 @@ impl HandBody {
         for li in 0..n {
             let path: Vec<usize> = joint_path(hand, li)
                 .into_iter()
-                .filter(|&j| hand.joints[j].kind != JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty())
+                .filter(|&j| {
+                    hand.joints[j].kind != JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
+                })
                 .collect();
             let origin = |j: usize| {
                 let jt = &hand.joints[j];
@@ -130,8 +135,17 @@ impl HandBody {
             }
         }
         let groups = closing_groups(hand, &link_dofs);
-        let mut body =
-            HandBody { geoms, link_geoms, reach, link_dofs, dof_links, link_finger, groups, ignore: vec![false; n * n], n_links: n };
+        let mut body = HandBody {
+            geoms,
+            link_geoms,
+            reach,
+            link_dofs,
+            dof_links,
+            link_finger,
+            groups,
+            ignore: vec![false; n * n],
+            n_links: n,
+        };
         body.ignore_pairs(hand, &q0);
         Ok(body)
     }
@@ -180,7 +194,8 @@ fn overlap(a: &LinkGeom, pa: &Isometry3<f64>, b: &LinkGeom, pb: &Isometry3<f64>)
     if (ca - cb).norm() > a.sphere.radius + b.sphere.radius {
         return false;
     }
-    parry3d_f64::query::intersection_test(&convert::pose(pa), &a.shape, &convert::pose(pb), &b.shape).map_or(true, |i| i.intersecting)
+    parry3d_f64::query::intersection_test(&convert::pose(pa), &a.shape, &convert::pose(pb), &b.shape)
+        .map_or(true, |i| i.intersecting)
 }
 
 /// Fingers sharing a closing DOF close together; a hand without fingers is one group.
@@ -192,7 +207,8 @@ fn closing_groups(hand: &Hand, link_dofs: &[Vec<usize>]) -> Vec<ClosingGroup> {
     }
     let mut groups: Vec<ClosingGroup> = Vec::new();
     for (fi, f) in hand.fingers.iter().enumerate() {
-        let mut dofs: Vec<usize> = f.links.iter().flat_map(|&l| link_dofs[l].iter().copied()).filter(closing).collect();
+        let mut dofs: Vec<usize> =
+            f.links.iter().flat_map(|&l| link_dofs[l].iter().copied()).filter(closing).collect();
         dofs.sort_unstable();
         dofs.dedup();
         if dofs.is_empty() {

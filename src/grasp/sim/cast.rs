@@ -9,9 +9,9 @@
 
 use super::advance::{Toc, Touch, Touched};
 use super::body::HandBody;
+use super::convert;
 use super::motion::Motion;
 use super::scene::Scene;
-use super::convert;
 use crate::grasp::hand::Hand;
 use nalgebra::Point3;
 use parry3d_f64::math::Pose;

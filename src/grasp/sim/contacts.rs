@@ -55,7 +55,8 @@ pub fn object_contacts(
             let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
             let support = |m: &Vector3<f64>| {
                 let local = pose.rotation.inverse() * m;
-                geom.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max) + pose.translation.vector.dot(m)
+                geom.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
+                    + pose.translation.vector.dot(m)
             };
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
@@ -74,13 +75,18 @@ pub fn object_contacts(
                 for &t in cl.triangles.iter().filter(|&&t| near(&object.spheres[t as usize])) {
                     let tri = &object.triangles[t as usize];
                     if let Some((n, sup)) = plane {
-                        let far = tri.vertices().iter().map(|p| convert::to_vec(*p).dot(&n)).fold(f64::INFINITY, f64::min);
+                        let far = tri
+                            .vertices()
+                            .iter()
+                            .map(|p| convert::to_vec(*p).dot(&n))
+                            .fold(f64::INFINITY, f64::min);
                         if far - sup >= tau {
                             continue;
                         }
                     }
                     *queries += 1;
-                    let res = closest_points(&ppose, &geom.shape, &parry3d_f64::math::Pose::IDENTITY, tri, tau);
+                    let res =
+                        closest_points(&ppose, &geom.shape, &parry3d_f64::math::Pose::IDENTITY, tri, tau);
                     let (gap, a, b) = match res {
                         Ok(ClosestPoints::WithinMargin(a, b)) => {
                             let (a, b) = (convert::to_point(a), convert::to_point(b));
@@ -92,7 +98,11 @@ pub fn object_contacts(
                     let n_out = object.normals[t as usize];
                     let corners = tri.vertices().map(convert::to_point);
                     if gap > 0.0 {
-                        let normal = if inside(&corners, &n_out, &b, 1e-6) || gap < 1e-7 { -n_out } else { (b - a) / gap };
+                        let normal = if inside(&corners, &n_out, &b, 1e-6) || gap < 1e-7 {
+                            -n_out
+                        } else {
+                            (b - a) / gap
+                        };
                         found.push((b, normal, gap));
                     }
                     for p in &geom.points {
@@ -106,7 +116,8 @@ pub fn object_contacts(
                         let proj = geom.shape.project_point(&ppose, convert::point(c), true);
                         let d = if proj.is_inside { 0.0 } else { (c - convert::to_point(proj.point)).norm() };
                         if d < tau {
-                            let normal = if d > 1e-7 { (c - convert::to_point(proj.point)) / d } else { -n_out };
+                            let normal =
+                                if d > 1e-7 { (c - convert::to_point(proj.point)) / d } else { -n_out };
                             found.push((*c, normal, d));
                         }
                     }
@@ -114,7 +125,13 @@ pub fn object_contacts(
             }
         }
         for (point, normal, distance) in reduce(found) {
-            out.push(SimContact { point, normal: Unit::new_normalize(normal), link: li, finger: body.link_finger[li], distance });
+            out.push(SimContact {
+                point,
+                normal: Unit::new_normalize(normal),
+                link: li,
+                finger: body.link_finger[li],
+                distance,
+            });
         }
     }
     out
@@ -148,7 +165,8 @@ fn reduce(found: Vec<(Point3<f64>, Vector3<f64>, f64)>) -> Vec<(Point3<f64>, Vec
         if used[i] {
             continue;
         }
-        let group: Vec<usize> = (i..kept.len()).filter(|&j| !used[j] && same_n(&kept[i].1, &kept[j].1)).collect();
+        let group: Vec<usize> =
+            (i..kept.len()).filter(|&j| !used[j] && same_n(&kept[i].1, &kept[j].1)).collect();
         for &j in &group {
             used[j] = true;
         }
@@ -159,7 +177,8 @@ fn reduce(found: Vec<(Point3<f64>, Vector3<f64>, f64)>) -> Vec<(Point3<f64>, Vec
         let n = kept[i].1;
         let t1 = n.cross(&if n.x.abs() > 0.9 { Vector3::y() } else { Vector3::x() }).normalize();
         let t2 = n.cross(&t1);
-        let pts: Vec<(f64, f64, usize)> = group.iter().map(|&j| (kept[j].0.coords.dot(&t1), kept[j].0.coords.dot(&t2), j)).collect();
+        let pts: Vec<(f64, f64, usize)> =
+            group.iter().map(|&j| (kept[j].0.coords.dot(&t1), kept[j].0.coords.dot(&t2), j)).collect();
         out.extend(outline(pts).into_iter().map(|j| kept[j]));
     }
     out

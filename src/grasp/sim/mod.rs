@@ -10,8 +10,8 @@
 //!
 //! Layout: [`object`] and [`scene`] build the static geometry, [`body`] the hand's convex
 //! pieces and reach bounds, [`motion`] the motions and their speed bounds, [`advance`] the
-//! advancement loop, [`cast`] the same query by parry's nonlinear shape cast (the baseline),
-//! [`contacts`] the contact points, [`simulate`] the approach-and-close algorithm.
+//! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`]), [`cast`] the same query by parry's nonlinear shape cast (the baseline),
+//! [`contacts`] the contact points, [`simulate`](mod@simulate) the approach-and-close algorithm.
 
 pub mod advance;
 pub mod body;
@@ -21,6 +21,7 @@ pub mod convert;
 pub mod distance;
 pub mod motion;
 pub mod object;
+mod pair;
 pub mod scene;
 pub mod simulate;
 

@@ -50,6 +50,10 @@ pub struct Motion {
     limit_at: Vec<f64>,
 }
 
+/// One moving joint on a link's path: axis and origin (object frame), rate, the link's reach
+/// from it, and whether it is revolute.
+type Entry = (Vector3<f64>, Point3<f64>, f64, f64, bool);
+
 /// How fast a link can move, at one instant of a motion.
 #[derive(Debug, Clone, Copy)]
 pub struct LinkBound {
@@ -139,7 +143,14 @@ impl Motion {
     }
 
     /// A rigid translation of the hand along `velocity` (and an optional spin).
-    pub fn rigid(hand: &Hand, root: Isometry3<f64>, q: Vec<f64>, velocity: Vector3<f64>, spin: Option<Spin>, end: f64) -> Motion {
+    pub fn rigid(
+        hand: &Hand,
+        root: Isometry3<f64>,
+        q: Vec<f64>,
+        velocity: Vector3<f64>,
+        spin: Option<Spin>,
+        end: f64,
+    ) -> Motion {
         let n = q.len();
         let mut m = Motion::new(hand, root, q, vec![0.0; n], end);
         m.velocity = velocity;
@@ -193,16 +204,26 @@ impl Motion {
     }
 
     /// The bound for `link` at time `s`, given the poses and DOF speeds at `s`.
-    pub fn link_bound(&self, hand: &Hand, body: &HandBody, link: usize, s: f64, poses: &[Isometry3<f64>], rates: &[f64]) -> LinkBound {
+    pub fn link_bound(
+        &self,
+        hand: &Hand,
+        body: &HandBody,
+        link: usize,
+        s: f64,
+        poses: &[Isometry3<f64>],
+        rates: &[f64],
+    ) -> LinkBound {
         let origin = Point3::from(poses[link].translation.vector);
         // (axis, origin, rate, reach, revolute) per moving entry, the spin first.
-        let mut chain: [(Vector3<f64>, Point3<f64>, f64, f64, bool); 16] = [(Vector3::zeros(), Point3::origin(), 0.0, 0.0, true); 16];
+        let mut chain: [Entry; 16] = [(Vector3::zeros(), Point3::origin(), 0.0, 0.0, true); 16];
         let mut n = 0;
         if let Some(sp) = self.spin {
             let c = sp.center + self.velocity * s;
             let r = body.link_geoms[link]
                 .iter()
-                .map(|&g| (poses[link] * body.geoms[g].sphere.center - c).norm() + body.geoms[g].sphere.radius)
+                .map(|&g| {
+                    (poses[link] * body.geoms[g].sphere.center - c).norm() + body.geoms[g].sphere.radius
+                })
                 .fold(0.0, f64::max);
             chain[0] = (sp.axis.into_inner(), c, sp.rate, r, true);
             n = 1;
@@ -214,7 +235,13 @@ impl Motion {
                 continue;
             }
             let frame = poses[jt.parent] * jt.origin;
-            chain[n] = (frame.rotation * jt.axis.into_inner(), Point3::from(frame.translation.vector), w, reach, jt.kind != JointKind::Prismatic);
+            chain[n] = (
+                frame.rotation * jt.axis.into_inner(),
+                Point3::from(frame.translation.vector),
+                w,
+                reach,
+                jt.kind != JointKind::Prismatic,
+            );
             n += 1;
         }
         let chain = &chain[..n];

@@ -92,7 +92,11 @@ impl ObjectShape {
                 continue;
             }
             let pts = mesh.triangle_points(t);
-            triangles.push(Triangle::new(convert::point(&pts[0]), convert::point(&pts[1]), convert::point(&pts[2])));
+            triangles.push(Triangle::new(
+                convert::point(&pts[0]),
+                convert::point(&pts[1]),
+                convert::point(&pts[2]),
+            ));
             normals.push(n / len);
             spheres.push(Sphere::around(pts.iter()));
             indices.push(*tri);

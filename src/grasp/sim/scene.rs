@@ -39,7 +39,9 @@ impl Obstacle {
         let n = normal
             .try_normalize(1e-12)
             .filter(|n| n.iter().all(|v| v.is_finite()) && point.coords.iter().all(|v| v.is_finite()))
-            .ok_or_else(|| SimError::Input(format!("obstacle {name:?}: the plane needs a finite point and normal")))?;
+            .ok_or_else(|| {
+                SimError::Input(format!("obstacle {name:?}: the plane needs a finite point and normal"))
+            })?;
         // parry's half-space is solid where x·normal ≤ 0: its normal points to the free side.
         let shape = SharedShape::halfspace(convert::vec(&-n));
         let pose = Pose::from_translation(convert::point(&point));
@@ -47,7 +49,11 @@ impl Obstacle {
     }
 
     /// A semantic primitive at `pose` (object frame); axes along local z as in the conventions.
-    pub fn primitive(name: &str, shape: &PrimitiveShape, pose: &Isometry3<f64>) -> Result<Obstacle, SimError> {
+    pub fn primitive(
+        name: &str,
+        shape: &PrimitiveShape,
+        pose: &Isometry3<f64>,
+    ) -> Result<Obstacle, SimError> {
         shape.validate().map_err(|e| SimError::Input(format!("obstacle {name:?}: {e}")))?;
         let z_to_y = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2);
         let (s, local) = match *shape {
@@ -55,9 +61,10 @@ impl Obstacle {
                 (SharedShape::cuboid(h[0], h[1], h[2]), Isometry3::identity())
             }
             PrimitiveShape::Sphere { radius } => (SharedShape::ball(radius), Isometry3::identity()),
-            PrimitiveShape::Cylinder { radius, half_height } => {
-                (SharedShape::cylinder(half_height, radius), Isometry3::from_parts(Default::default(), z_to_y))
-            }
+            PrimitiveShape::Cylinder { radius, half_height } => (
+                SharedShape::cylinder(half_height, radius),
+                Isometry3::from_parts(Default::default(), z_to_y),
+            ),
             PrimitiveShape::Cone { radius, half_height } => {
                 (SharedShape::cone(half_height, radius), Isometry3::from_parts(Default::default(), z_to_y))
             }

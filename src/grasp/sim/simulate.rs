@@ -56,7 +56,11 @@ impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Failure::StartsInCollision { backoff } => {
-                write!(f, "the hand collides at its start pose even after backing off {:.1} mm", backoff * 1e3)
+                write!(
+                    f,
+                    "the hand collides at its start pose even after backing off {:.1} mm",
+                    backoff * 1e3
+                )
             }
             Failure::ObstacleFirst { obstacle, link } => {
                 write!(f, "link {link:?} touched obstacle {obstacle:?} before the object")
@@ -141,7 +145,13 @@ fn check(hand: &Hand, start: &GraspStart) -> Result<Vector3<f64>, SimError> {
 }
 
 /// Simulates one grasp candidate.
-pub fn simulate(hand: &Hand, body: &HandBody, scene: &Scene, start: &GraspStart, opts: &SimOptions) -> Result<SimulatedGrasp, SimError> {
+pub fn simulate(
+    hand: &Hand,
+    body: &HandBody,
+    scene: &Scene,
+    start: &GraspStart,
+    opts: &SimOptions,
+) -> Result<SimulatedGrasp, SimError> {
     let t0 = Instant::now();
     let u = check(hand, start)?;
     let mut q = start.dofs.clone();
@@ -181,7 +191,8 @@ pub fn simulate(hand: &Hand, body: &HandBody, scene: &Scene, start: &GraspStart,
         let obj = scene.object.sphere;
         let length = extra
             + opts.approach_distance.unwrap_or_else(|| {
-                (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm() + obj.radius
+                (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm()
+                    + obj.radius
             });
         if length > 0.0 {
             let motion = Motion::rigid(hand, root, q.clone(), u, start.spin, length);
@@ -220,11 +231,18 @@ pub fn simulate(hand: &Hand, body: &HandBody, scene: &Scene, start: &GraspStart,
                     qdot[d] = hand.dofs[d].closing_velocity;
                 }
                 let motion = Motion::closing(hand, root, q.clone(), qdot);
-                let moving: Vec<usize> = all.iter().copied().filter(|&l| body.link_dofs[l].iter().any(|d| active.contains(d))).collect();
+                let moving: Vec<usize> = all
+                    .iter()
+                    .copied()
+                    .filter(|&l| body.link_dofs[l].iter().any(|d| active.contains(d)))
+                    .collect();
                 // Other fingers' links are checked (finger-finger contacts); the palm is not:
                 // a finger closes onto its own palm only at its joint limits.
-                let fixed: Vec<usize> =
-                    all.iter().copied().filter(|l| body.link_finger[*l].is_some() && !moving.contains(l)).collect();
+                let fixed: Vec<usize> = all
+                    .iter()
+                    .copied()
+                    .filter(|l| body.link_finger[*l].is_some() && !moving.contains(l))
+                    .collect();
                 let toc = run(&mut adv, hand, body, scene, opts, &motion, &moving, &fixed);
                 count(&mut stats, &toc);
                 let mut qn = Vec::new();
@@ -241,7 +259,11 @@ pub fn simulate(hand: &Hand, body: &HandBody, scene: &Scene, start: &GraspStart,
                 for t in &toc.touches {
                     match t.what {
                         Touched::Object(_) => {}
-                        Touched::Obstacle(i) => obstacle_contacts.push(ObstacleContact { link: t.link, obstacle: i, distance: t.distance }),
+                        Touched::Obstacle(i) => obstacle_contacts.push(ObstacleContact {
+                            link: t.link,
+                            obstacle: i,
+                            distance: t.distance,
+                        }),
                         Touched::Link(o) => finger_contacts.push((t.link, o)),
                     }
                     for &d in &body.link_dofs[t.link] {
@@ -290,7 +312,16 @@ fn at_limit(hand: &Hand, q: &[f64], d: usize) -> bool {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run(adv: &mut Advancer, hand: &Hand, body: &HandBody, scene: &Scene, opts: &SimOptions, m: &Motion, moving: &[usize], fixed: &[usize]) -> Toc {
+fn run(
+    adv: &mut Advancer,
+    hand: &Hand,
+    body: &HandBody,
+    scene: &Scene,
+    opts: &SimOptions,
+    m: &Motion,
+    moving: &[usize],
+    fixed: &[usize],
+) -> Toc {
     match opts.engine {
         TocEngine::Advancement => adv.time_of_contact(m, moving, fixed),
         TocEngine::ParryCast => cast::time_of_contact(hand, body, scene, m, moving, fixed),

@@ -1,0 +1,139 @@
+//! One moving convex piece against static convex items: certified gaps, touches, and the
+//! step each item allows.
+//!
+//! In: the piece (shape, hull vertices, pose), its [`LinkBound`], the threshold τ. Out: for an
+//! item, a touch (gap under τ) or the largest step that keeps it beyond τ/2; bounding-sphere
+//! culling times ([`earliest`]).
+
+use super::convert;
+use super::distance::{Piece, gap};
+use super::motion::LinkBound;
+use super::object::Sphere;
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::Shape;
+
+/// One moving piece's distance evaluations.
+pub(super) struct Eval<'e> {
+    pub(super) tau: f64,
+    pub(super) bound: &'e LinkBound,
+    pub(super) geom_pose: &'e Isometry3<f64>,
+    pub(super) ppose: &'e Pose,
+    pub(super) shape: &'e dyn Shape,
+    pub(super) points: &'e [Point3<f64>],
+    pub(super) center: Point3<f64>,
+    pub(super) queries: u32,
+}
+
+impl Eval<'_> {
+    /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
+    pub(super) fn distance(&mut self, pose: &Pose, item: &dyn Shape) -> Option<(f64, f64, Vector3<f64>)> {
+        let piece = Piece { shape: self.shape, points: self.points, pose: self.geom_pose, ppose: self.ppose };
+        let (g, n) = gap(&piece, pose, item, 0.5 * self.tau);
+        self.queries += n;
+        g.map(|g| (g.lower, g.upper, g.normal))
+    }
+
+    /// Evaluates one pair: a touch when within τ, otherwise the step it allows. `slot` holds
+    /// the pair's last separation direction: when its plane already allows the whole `cap`,
+    /// GJK is skipped.
+    pub(super) fn pair(
+        &mut self,
+        slot: &mut Option<Vector3<f64>>,
+        pose: &Pose,
+        item: &dyn Shape,
+        cap: &mut f64,
+        touch: impl FnOnce(f64),
+    ) {
+        if let Some(n) = *slot
+            && self.plane_step(&n, pose, item, self.tau).is_some_and(|st| st >= *cap)
+        {
+            return;
+        }
+        match self.distance(pose, item) {
+            None => touch(0.0),
+            Some((_, d, n)) if d < self.tau => {
+                *slot = Some(n);
+                touch(d)
+            }
+            Some((lo, d, _)) if lo <= 0.5 * self.tau => touch(d),
+            Some((lo, _, n)) => {
+                *slot = Some(n);
+                self.allow(lo, &n, cap, pose, item)
+            }
+        }
+    }
+
+    /// The step the plane normal to `n` allows when the item's gap along it is at least
+    /// `least` (else `None`).
+    pub(super) fn plane_step(
+        &self,
+        n: &Vector3<f64>,
+        pose: &Pose,
+        item: &dyn Shape,
+        least: f64,
+    ) -> Option<f64> {
+        let sm = item.as_support_map()?;
+        let g = convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n) - self.support(n);
+        (g >= least).then(|| self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n))
+    }
+
+    /// Shrinks `cap` to the step a gap `d` along `n` allows. For a planar motion the item's
+    /// gap along the plane's axis is tried too: no point moves along it, so a positive gap
+    /// there keeps the item out of reach for the whole motion.
+    pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, pose: &Pose, item: &dyn Shape) {
+        let mut st = self.bound.step(d - 0.5 * self.tau, self.support_speed(n), n);
+        if let (Some(a), Some(sm)) = (self.bound.plane_axis, item.as_support_map()) {
+            for m in [a, -a] {
+                let far = convert::to_point(sm.support_point(pose, convert::vec(&-m))).coords.dot(&m);
+                let g = far - self.support(&m);
+                if g > 0.5 * self.tau {
+                    st = st.max(self.bound.step(g - 0.5 * self.tau, self.support_speed(&m), &m));
+                }
+            }
+        }
+        *cap = cap.min(st);
+    }
+
+    /// The piece's support along `m` (the largest `m·x` over its points).
+    pub(super) fn support(&self, m: &Vector3<f64>) -> f64 {
+        let local = self.geom_pose.rotation.inverse() * m;
+        self.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
+            + self.geom_pose.translation.vector.dot(m)
+    }
+
+    /// The largest speed of any point of the piece along `n`.
+    pub(super) fn support_speed(&self, n: &Vector3<f64>) -> f64 {
+        let w = self.geom_pose.rotation.inverse() * n.cross(&self.bound.omega);
+        let c_local = self.geom_pose.inverse_transform_point(&self.center);
+        let best = self.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
+        self.bound.velocity_at(&self.center).dot(n) + best
+    }
+}
+
+/// The earliest time the moving sphere can come within `tau` of `other`, and their current
+/// gap (a lower bound on the distance).
+pub(super) fn earliest(
+    moving: &Sphere,
+    other: &Sphere,
+    bound: &LinkBound,
+    translation: bool,
+    tau: f64,
+) -> (f64, f64) {
+    let w = moving.center - other.center;
+    let reach = moving.radius + other.radius + tau;
+    let lb = w.norm() - moving.radius - other.radius;
+    if lb <= tau {
+        return (0.0, lb);
+    }
+    if translation {
+        let v = bound.velocity;
+        let (vv, wv) = (v.norm_squared(), w.dot(&v));
+        let disc = wv * wv - vv * (w.norm_squared() - reach * reach);
+        if wv >= 0.0 || disc < 0.0 || vv == 0.0 {
+            return (f64::INFINITY, lb);
+        }
+        return ((-wv - disc.sqrt()) / vv, lb);
+    }
+    if bound.speed > 0.0 { ((lb - tau) / bound.speed, lb) } else { (f64::INFINITY, lb) }
+}
