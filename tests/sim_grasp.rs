@@ -28,19 +28,26 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
         .iter()
         .map(|&g| &body.geoms[g])
         .max_by(|a, b| {
-            let ymax = |g: &semgrasp::grasp::sim::body::LinkGeom| g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max);
+            let ymax = |g: &semgrasp::grasp::sim::body::LinkGeom| {
+                g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
+            };
             ymax(a).total_cmp(&ymax(b))
         })
         .unwrap();
     let pts: Vec<Point3<f64>> = pad.points.iter().map(|p| poses[right] * p).collect();
     let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
-    let zmid = 0.5 * (pts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min) + pts.iter().map(|p| p.z).fold(f64::MIN, f64::max));
+    let zmid = 0.5
+        * (pts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min)
+            + pts.iter().map(|p| p.z).fold(f64::MIN, f64::max));
     // The pad's inner face sits at |y| = q + (inner − 0.04): it meets the face |y| = 0.025 at
     // q = 0.025 − (inner − 0.04).
     for (rx, dx) in [(0.0, 0.0), (0.3, 0.002), (-0.2, -0.003)] {
         // The cube, in the hand's root frame, centred between the pads (turned about the
         // closing axis and shifted along x: the answer must not change).
-        let cube_pose = Isometry3::from_parts(Translation3::new(dx, 0.0, zmid), UnitQuaternion::from_axis_angle(&Vector3::y_axis(), rx));
+        let cube_pose = Isometry3::from_parts(
+            Translation3::new(dx, 0.0, zmid),
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), rx),
+        );
         let mut mesh = box_mesh(Point3::origin(), Vector3::repeat(0.025));
         for p in &mut mesh.positions {
             *p = cube_pose * *p;
@@ -70,14 +77,25 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
 }
 
 /// The SAH's palm frame for the soup-can tests: approach along world x, fingers along −y.
-fn sah_start(hand: &semgrasp::grasp::hand::Hand, center: Point3<f64>, at: Vector3<f64>, preshape: &str) -> GraspStart {
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-        Vector3::x(),
-        Vector3::z(),
-        -Vector3::y(),
-    ])));
+fn sah_start(
+    hand: &semgrasp::grasp::hand::Hand,
+    center: Point3<f64>,
+    at: Vector3<f64>,
+    preshape: &str,
+) -> GraspStart {
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ])));
     let palm = Isometry3::from_parts(Translation3::from(center.coords - rot * at), rot);
-    GraspStart { palm_pose: palm, dofs: hand.preshape(preshape).unwrap().dofs.clone(), approach: None, spin: None }
+    GraspStart {
+        palm_pose: palm,
+        dofs: hand.preshape(preshape).unwrap().dofs.clone(),
+        approach: None,
+        spin: None,
+    }
 }
 
 fn fingers(g: &SimulatedGrasp) -> Vec<usize> {
@@ -94,7 +112,14 @@ fn sah_gets_all_four_fingers_onto_the_soup_can_without_penetration() {
     let scene = Scene::new(ObjectShape::new(&ycb("ycb_005_tomato_soup_can")).unwrap());
     let c = scene.object.sphere.center;
     for at in [[0.12, 0.02, 0.17], [0.13, 0.02, 0.17], [0.13, 0.02, 0.16]] {
-        let g = simulate(&hand, &body, &scene, &sah_start(&hand, c, Vector3::from(at), "spherical"), &SimOptions::default()).unwrap();
+        let g = simulate(
+            &hand,
+            &body,
+            &scene,
+            &sah_start(&hand, c, Vector3::from(at), "spherical"),
+            &SimOptions::default(),
+        )
+        .unwrap();
         assert_eq!(g.failure, None, "{at:?}");
         assert_eq!(fingers(&g), vec![0, 1, 2, 3], "{at:?}: every finger on the can");
         let pen = penetration(&body, &scene.object, &g.link_poses);
@@ -125,7 +150,14 @@ fn fingers_never_pass_through_a_1mm_plate_or_the_scissors() {
         let plate = box_mesh(Point3::new(x, 0.058, 0.25), Vector3::new(0.0005, 0.03, 0.08));
         let plate = common::sim::moved(plate, &root);
         let scene = Scene::new(ObjectShape::new(&plate).unwrap());
-        let g = simulate(&hand, &body, &scene, &GraspStart { palm_pose: palm, dofs: pre.clone(), approach: None, spin: None }, &close_in_place()).unwrap();
+        let g = simulate(
+            &hand,
+            &body,
+            &scene,
+            &GraspStart { palm_pose: palm, dofs: pre.clone(), approach: None, spin: None },
+            &close_in_place(),
+        )
+        .unwrap();
         assert!(g.contacts.iter().any(|c| c.finger == Some(1)), "plate {k}: the index finger stops on it");
         let gap = link_clearance(&body, &scene.object, &g.link_poses, &index);
         assert!(gap > 0.0 && gap < TAU, "plate {k}: gap {gap}");
@@ -135,7 +167,11 @@ fn fingers_never_pass_through_a_1mm_plate_or_the_scissors() {
             for &gi in &body.link_geoms[l] {
                 for p in &body.geoms[gi].points {
                     let local = root.inverse() * (g.link_poses[l] * p);
-                    assert!(local.x < near_face + 1e-9 || local.y.abs() > 0.1, "plate {k}: {} passed it: {local}", hand.links[l].name);
+                    assert!(
+                        local.x < near_face + 1e-9 || local.y.abs() > 0.1,
+                        "plate {k}: {} passed it: {local}",
+                        hand.links[l].name
+                    );
                 }
             }
         }
@@ -144,7 +180,10 @@ fn fingers_never_pass_through_a_1mm_plate_or_the_scissors() {
     let scene = Scene::new(ObjectShape::new(&ycb("ycb_037_scissors")).unwrap());
     let c = scene.object.sphere.center;
     let mut touched = 0;
-    for (i, at) in [[0.05, 0.0, 0.2], [0.03, 0.03, 0.22], [0.04, -0.02, 0.25], [0.06, 0.01, 0.18]].into_iter().enumerate() {
+    for (i, at) in [[0.05, 0.0, 0.2], [0.03, 0.03, 0.22], [0.04, -0.02, 0.25], [0.06, 0.01, 0.18]]
+        .into_iter()
+        .enumerate()
+    {
         let start = sah_start(&hand, c, Vector3::from(at), "open");
         let g = simulate(&hand, &body, &scene, &start, &SimOptions::default()).unwrap();
         let pen = penetration(&body, &scene.object, &g.link_poses);
@@ -181,9 +220,40 @@ fn left_and_right_sah_give_mirror_grasps_on_a_mirrored_can() {
         let n = m * ca.normal.into_inner();
         let name = &right.links[ca.link].name;
         assert!(
-            gl.contacts.iter().any(|cb| &left.links[cb.link].name == name && (cb.point - p).norm() < 1e-3 && (cb.normal.into_inner() - n).norm() < 0.05),
+            gl.contacts.iter().any(|cb| &left.links[cb.link].name == name
+                && (cb.point - p).norm() < 1e-3
+                && (cb.normal.into_inner() - n).norm() < 0.05),
             "{name}: no mirror image of the contact at {}",
             ca.point
         );
+    }
+}
+
+#[test]
+fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
+    // `grasps/graspit_dlr_flask/dlr_flask.xml`: poses `(w x y z)[mm]`, DOFs in radians. The
+    // world's DOFs are a pre-grasp (fingertips 12–74 mm from the flask); closing from there
+    // must put every finger on it, as GraspIt!'s auto-grasp does.
+    let hand = builtin::load("dlr_hand_ii", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let path = semgrasp::data::require("objects/graspit_flask/flask.xml");
+    let opts = semgrasp::semantics::LoadOptions { decode_texture: false, ..Default::default() };
+    let model = semgrasp::semantics::ObjectModel::load(&path, &opts).unwrap();
+    let scene = Scene::new(ObjectShape::new(&model.mesh).unwrap());
+    let q = vec![-0.0605386, 0.0, 0.322379, 0.21407, 0.0, 0.0894097, 0.187575, 0.0, 0.0497547, 0.215765, 0.0, 0.0406351];
+    let rot = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.702043, -0.712135, 0.0, 0.0));
+    let flask = Isometry3::from_parts(Translation3::new(-0.124849, 0.145862, -0.000000865237), rot);
+    let robot = Isometry3::translation(0.00619415, 0.0205516, 0.0);
+    let start = GraspStart { palm_pose: flask.inverse() * robot * hand.palm, dofs: q.clone(), approach: None, spin: None };
+    let g = simulate(&hand, &body, &scene, &start, &close_in_place()).unwrap();
+    assert_eq!(g.failure, None);
+    assert_eq!(fingers(&g), vec![0, 1, 2, 3]);
+    assert!(penetration(&body, &scene.object, &g.link_poses) <= TAU);
+    for (k, (a, b)) in q.iter().zip(&g.dofs).enumerate() {
+        if hand.dofs[k].closing_velocity > 0.0 {
+            assert!(b >= a, "DOF {k} opened: {a} → {b}");
+        } else {
+            assert_eq!(a, b, "DOF {k} has no closing velocity");
+        }
     }
 }
