@@ -225,13 +225,18 @@ impl<'a> Advancer<'a> {
                     {
                         continue;
                     }
+                    // The box only clears the cluster (its bound is loose on curved patches);
+                    // a cluster that limits the step is measured on its hull.
                     if let Some(b) = &cl.obb
                         && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b)
                         && lo >= self.opts.switch_distance
                     {
-                        *slot = Some(n);
-                        eval.allow(lo, &n, cap, &Pose::IDENTITY, b);
-                        continue;
+                        let mut c2 = *cap;
+                        eval.allow(lo, &n, &mut c2, &Pose::IDENTITY, b);
+                        if c2 >= *cap {
+                            *slot = Some(n);
+                            continue;
+                        }
                     }
                     let hull = match &cl.hull {
                         None => None,
