@@ -41,7 +41,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Median seconds per candidate (each timed as the median of `reps` runs), and the mean
 /// iterations per query over the candidates.
-fn measure(hand: &Hand, body: &HandBody, scene: &Scene, starts: &[GraspStart], opts: &SimOptions, reps: usize) -> (f64, f64) {
+fn measure(
+    hand: &Hand,
+    body: &HandBody,
+    scene: &Scene,
+    starts: &[GraspStart],
+    opts: &SimOptions,
+    reps: usize,
+) -> (f64, f64) {
     let mut times = Vec::new();
     let (mut iterations, mut queries) = (0u64, 0u64);
     for s in starts {
@@ -63,7 +70,8 @@ fn bench(c: &mut Criterion) {
     let body = HandBody::new(&hand).unwrap();
     for name in ["ycb_006_mustard_bottle", "ycb_025_mug"] {
         let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
-        let model = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
+        let model =
+            ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
         let scene = Scene::new(ObjectShape::new(&model.mesh).unwrap());
         let starts = candidates(&hand, &scene.object);
         let ours = SimOptions::default();

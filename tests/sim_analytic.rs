@@ -20,7 +20,8 @@ fn plate_scene() -> Scene {
 
 #[test]
 fn sphere_translating_at_a_plane_needs_one_advancement_step() {
-    let hand = one_joint_hand("ball", "fixed", [1.0, 0.0, 0.0], (0.0, 0.0), r#"<sphere radius="0.01"/>"#, [0.0; 3]);
+    let hand =
+        one_joint_hand("ball", "fixed", [1.0, 0.0, 0.0], (0.0, 0.0), r#"<sphere radius="0.01"/>"#, [0.0; 3]);
     let body = HandBody::new(&hand).unwrap();
     let scene = plate_scene();
     let opts = SimOptions::default();
@@ -51,7 +52,8 @@ fn box_link_rotating_onto_a_plane_converges_within_the_derived_step_count() {
     let opts = SimOptions::default();
     for h in [0.02, 0.05, 0.075] {
         let geometry = format!(r#"<box size="{l} {w} {t}"/>"#);
-        let hand = one_joint_hand("rod", "revolute", [0.0, 1.0, 0.0], (-0.5, 1.5), &geometry, [0.5 * l, 0.0, 0.0]);
+        let hand =
+            one_joint_hand("rod", "revolute", [0.0, 1.0, 0.0], (-0.5, 1.5), &geometry, [0.5 * l, 0.0, 0.0]);
         let body = HandBody::new(&hand).unwrap();
         let root = Isometry3::translation(0.0, 0.0, h);
         let motion = Motion::closing(&hand, root, vec![0.0], vec![1.0]);
@@ -75,7 +77,10 @@ fn box_link_rotating_onto_a_plane_converges_within_the_derived_step_count() {
             theta += (corner_height(h, l, t, theta) - 0.5 * TAU) / reach;
             steps += 1;
         }
-        println!("h {h}: {} steps (directional bound), {steps} allowed by the speed bound", toc.iterations - 1);
+        println!(
+            "h {h}: {} steps (directional bound), {steps} allowed by the speed bound",
+            toc.iterations - 1
+        );
         assert!(toc.iterations - 1 <= steps, "h {h}: {} steps, the bound allows {steps}", toc.iterations - 1);
     }
 }

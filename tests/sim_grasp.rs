@@ -240,11 +240,19 @@ fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
     let opts = semgrasp::semantics::LoadOptions { decode_texture: false, ..Default::default() };
     let model = semgrasp::semantics::ObjectModel::load(&path, &opts).unwrap();
     let scene = Scene::new(ObjectShape::new(&model.mesh).unwrap());
-    let q = vec![-0.0605386, 0.0, 0.322379, 0.21407, 0.0, 0.0894097, 0.187575, 0.0, 0.0497547, 0.215765, 0.0, 0.0406351];
+    let q = vec![
+        -0.0605386, 0.0, 0.322379, 0.21407, 0.0, 0.0894097, 0.187575, 0.0, 0.0497547, 0.215765, 0.0,
+        0.0406351,
+    ];
     let rot = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.702043, -0.712135, 0.0, 0.0));
     let flask = Isometry3::from_parts(Translation3::new(-0.124849, 0.145862, -0.000000865237), rot);
     let robot = Isometry3::translation(0.00619415, 0.0205516, 0.0);
-    let start = GraspStart { palm_pose: flask.inverse() * robot * hand.palm, dofs: q.clone(), approach: None, spin: None };
+    let start = GraspStart {
+        palm_pose: flask.inverse() * robot * hand.palm,
+        dofs: q.clone(),
+        approach: None,
+        spin: None,
+    };
     let g = simulate(&hand, &body, &scene, &start, &close_in_place()).unwrap();
     assert_eq!(g.failure, None);
     assert_eq!(fingers(&g), vec![0, 1, 2, 3]);

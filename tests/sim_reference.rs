@@ -7,8 +7,8 @@ mod common;
 use common::Rng;
 use common::sim::{link_clearance_below, ycb};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::builtin;
 use semgrasp::grasp::hand::Hand;
+use semgrasp::grasp::hand::builtin;
 use semgrasp::grasp::sim::advance::Advancer;
 use semgrasp::grasp::sim::motion::Motion;
 use semgrasp::grasp::sim::{HandBody, ObjectShape, Scene, SimOptions, cast};
@@ -24,17 +24,26 @@ fn gap_at(hand: &Hand, body: &HandBody, object: &ObjectShape, m: &Motion, links:
 
 /// A random hand placement near the object (palm facing its centre from a random side, at
 /// 2–9 cm from its bounding sphere) with random DOFs, clear of it.
-fn random_start(rng: &mut Rng, hand: &Hand, body: &HandBody, object: &ObjectShape) -> Option<(Isometry3<f64>, Vec<f64>)> {
+fn random_start(
+    rng: &mut Rng,
+    hand: &Hand,
+    body: &HandBody,
+    object: &ObjectShape,
+) -> Option<(Isometry3<f64>, Vec<f64>)> {
     let c = object.sphere.center;
     let dir = rng.unit();
     let approach = -dir;
     let side = dir.cross(&rng.unit()).normalize();
     let rot = UnitQuaternion::from_basis_unchecked(&[approach, side, approach.cross(&side)]);
     let back = object.sphere.radius * 0.6 + 0.02 + 0.07 * rng.next();
-    let palm = Isometry3::from_parts(Translation3::from(c.coords + dir * back - rot * Vector3::new(0.0, 0.0, 0.12 + 0.1 * rng.next())), rot);
+    let palm = Isometry3::from_parts(
+        Translation3::from(c.coords + dir * back - rot * Vector3::new(0.0, 0.0, 0.12 + 0.1 * rng.next())),
+        rot,
+    );
     let root = palm * hand.palm.inverse();
     let q: Vec<f64> = hand.dofs.iter().map(|d| d.lower + (d.upper - d.lower) * 0.6 * rng.next()).collect();
-    let poses: Vec<Isometry3<f64>> = semgrasp::grasp::hand::kinematics::link_poses(hand, &q).into_iter().map(|p| root * p).collect();
+    let poses: Vec<Isometry3<f64>> =
+        semgrasp::grasp::hand::kinematics::link_poses(hand, &q).into_iter().map(|p| root * p).collect();
     let all: Vec<usize> = (0..hand.links.len()).collect();
     (link_clearance_below(body, object, &poses, &all, 2.0 * TAU) >= 2.0 * TAU).then_some((root, q))
 }
@@ -59,7 +68,11 @@ fn advancement_matches_a_sampled_reference_on_random_finger_motions() {
                     qdot[d] = hand.dofs[d].closing_velocity * (0.3 + 1.4 * rng.next());
                 }
             }
-            let moving: Vec<usize> = (0..hand.links.len()).filter(|&l| body.link_dofs[l].iter().any(|&d| qdot[d] != 0.0) && !body.link_geoms[l].is_empty()).collect();
+            let moving: Vec<usize> = (0..hand.links.len())
+                .filter(|&l| {
+                    body.link_dofs[l].iter().any(|&d| qdot[d] != 0.0) && !body.link_geoms[l].is_empty()
+                })
+                .collect();
             if moving.is_empty() {
                 continue;
             }
@@ -74,7 +87,11 @@ fn advancement_matches_a_sampled_reference_on_random_finger_motions() {
             for k in 0..=n {
                 let s = toc.time * f64::from(k) / f64::from(n);
                 let d = gap_at(&hand, &body, &scene.object, &m, &moving, s);
-                assert!(d >= 0.5 * TAU - 1e-9, "{name} motion {motions}: gap {d} at s = {s} before the contact time {}", toc.time);
+                assert!(
+                    d >= 0.5 * TAU - 1e-9,
+                    "{name} motion {motions}: gap {d} at s = {s} before the contact time {}",
+                    toc.time
+                );
             }
             if !toc.touches.is_empty() {
                 contacts += 1;
@@ -83,7 +100,10 @@ fn advancement_matches_a_sampled_reference_on_random_finger_motions() {
             }
         }
     }
-    println!("{motions} motions, {contacts} contacts, {:.2} iterations per query", f64::from(iterations) / f64::from(motions));
+    println!(
+        "{motions} motions, {contacts} contacts, {:.2} iterations per query",
+        f64::from(iterations) / f64::from(motions)
+    );
     assert!(motions >= 200 && contacts >= 100, "{motions} motions, {contacts} with contact");
 }
 
@@ -103,7 +123,8 @@ fn advancement_agrees_with_parry_nonlinear_cast_for_single_joint_motions() {
         let dof = hand.dof_index(&format!("{}_proximal", hand.fingers[finger].name)).unwrap();
         let mut qdot = vec![0.0; q.len()];
         qdot[dof] = hand.dofs[dof].closing_velocity;
-        let moving: Vec<usize> = body.dof_links[dof].iter().copied().filter(|&l| !body.link_geoms[l].is_empty()).collect();
+        let moving: Vec<usize> =
+            body.dof_links[dof].iter().copied().filter(|&l| !body.link_geoms[l].is_empty()).collect();
         let m = Motion::closing(&hand, root, q, qdot);
         let ours = Advancer::new(&hand, &body, &scene, &opts).time_of_contact(&m, &moving, &[]);
         let theirs = cast::time_of_contact(&hand, &body, &scene, &m, &moving, &[]);
@@ -112,7 +133,12 @@ fn advancement_agrees_with_parry_nonlinear_cast_for_single_joint_motions() {
             continue;
         }
         compared += 1;
-        assert!(ours.time <= theirs.time + 1e-9, "advancement passed parry's contact: {} vs {}", ours.time, theirs.time);
+        assert!(
+            ours.time <= theirs.time + 1e-9,
+            "advancement passed parry's contact: {} vs {}",
+            ours.time,
+            theirs.time
+        );
         let d = gap_at(&hand, &body, &scene.object, &m, &moving, ours.time);
         assert!(d < TAU, "gap {d} at our contact");
         let dp = gap_at(&hand, &body, &scene.object, &m, &moving, theirs.time);

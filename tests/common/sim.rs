@@ -18,7 +18,14 @@ pub fn urdf_hand(name: &str, text: &str) -> Hand {
 }
 
 /// A hand whose one link (`geometry`, URDF XML) hangs from `joint` (type, axis, limits).
-pub fn one_joint_hand(name: &str, kind: &str, axis: [f64; 3], limits: (f64, f64), geometry: &str, origin: [f64; 3]) -> Hand {
+pub fn one_joint_hand(
+    name: &str,
+    kind: &str,
+    axis: [f64; 3],
+    limits: (f64, f64),
+    geometry: &str,
+    origin: [f64; 3],
+) -> Hand {
     let text = format!(
         r#"<robot name="{name}">
   <link name="base"/>
@@ -67,7 +74,9 @@ pub fn clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>]
         .iter()
         .map(|g| {
             let p = convert::pose(&poses[g.link]);
-            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh).unwrap().distance
+            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh)
+                .unwrap()
+                .distance
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -94,25 +103,40 @@ pub fn mirrored_y(mut m: Mesh) -> Mesh {
 
 /// Smallest distance from the `links` of the hand at `poses` to the object (certified by
 /// parry's f64 queries against the whole mesh); 0 when overlapping.
-pub fn link_clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>], links: &[usize]) -> f64 {
+pub fn link_clearance(
+    body: &HandBody,
+    object: &ObjectShape,
+    poses: &[Isometry3<f64>],
+    links: &[usize],
+) -> f64 {
     body.geoms
         .iter()
         .filter(|g| links.contains(&g.link))
         .map(|g| {
             let p = convert::pose(&poses[g.link]);
-            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh).unwrap().distance
+            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh)
+                .unwrap()
+                .distance
         })
         .fold(f64::INFINITY, f64::min)
 }
 
 /// Like [`link_clearance`], but only resolved below `margin`: returns `margin` when every
 /// link is at least that far (parry's f64 queries early-out, so this is fast).
-pub fn link_clearance_below(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>], links: &[usize], margin: f64) -> f64 {
+pub fn link_clearance_below(
+    body: &HandBody,
+    object: &ObjectShape,
+    poses: &[Isometry3<f64>],
+    links: &[usize],
+    margin: f64,
+) -> f64 {
     use parry3d_f64::query::{ClosestPoints, closest_points};
     let mut best = margin;
     for g in body.geoms.iter().filter(|g| links.contains(&g.link)) {
         let p = convert::pose(&poses[g.link]);
-        match closest_points(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh, margin).unwrap() {
+        match closest_points(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh, margin)
+            .unwrap()
+        {
             ClosestPoints::Intersecting => return 0.0,
             ClosestPoints::WithinMargin(a, b) => best = best.min((a - b).length()),
             ClosestPoints::Disjoint => {}

@@ -82,7 +82,7 @@ impl Eval<'_> {
     /// gap along the plane's axis is tried too: no point moves along it, so a positive gap
     /// there keeps the item out of reach for the whole motion.
     pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, pose: &Pose, item: &dyn Shape) {
-        let mut st = self.bound.step(d - 0.5 * self.tau, self.support_speed(n), n);
+        let mut st = self.vertex_step(d, n, *cap);
         if let (Some(a), Some(sm)) = (self.bound.plane_axis, item.as_support_map()) {
             for m in [a, -a] {
                 let far = convert::to_point(sm.support_point(pose, convert::vec(&-m))).coords.dot(&m);
@@ -93,6 +93,32 @@ impl Eval<'_> {
             }
         }
         *cap = cap.min(st);
+    }
+
+    /// The step a plane normal to `n` at gap `d` from the piece allows, vertex by vertex: the
+    /// piece stays behind the plane while each hull vertex does, and a vertex trailing the
+    /// plane by more than `d` may move faster. The cheap whole-piece bound is tried first and
+    /// is enough when it already allows `cap`.
+    pub(super) fn vertex_step(&self, d: f64, n: &Vector3<f64>, cap: f64) -> f64 {
+        let half = 0.5 * self.tau;
+        let coarse = self.bound.step(d - half, self.support_speed(n), n);
+        if coarse >= cap {
+            return coarse;
+        }
+        let local_n = self.geom_pose.rotation.inverse() * n;
+        let w = self.geom_pose.rotation.inverse() * n.cross(&self.bound.omega);
+        let c_local = self.geom_pose.inverse_transform_point(&self.center);
+        let base = self.bound.velocity_at(&self.center).dot(n);
+        let top = self.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
+        let fine = self
+            .points
+            .iter()
+            .map(|p| {
+                let gap = d + (top - p.coords.dot(&local_n));
+                self.bound.step(gap - half, base + (p - c_local).dot(&w), n)
+            })
+            .fold(f64::INFINITY, f64::min);
+        fine.max(coarse)
     }
 
     /// The piece's support along `m` (the largest `m·x` over its points).
