@@ -22,6 +22,7 @@ pub mod distance;
 pub mod motion;
 pub mod object;
 mod pair;
+pub mod planar;
 pub mod scene;
 pub mod simulate;
 

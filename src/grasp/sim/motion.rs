@@ -20,6 +20,7 @@ use crate::grasp::hand::{Hand, JointKind};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::body::HandBody;
+use super::planar::Planar;
 
 /// A rotation of the whole hand about an axis while it translates (per unit of motion time).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +76,8 @@ pub struct LinkBound {
     /// For a planar motion (the root still, every moving joint revolute about one fixed axis
     /// direction): that axis. No point moves along it.
     pub plane_axis: Option<Vector3<f64>>,
+    /// The same planar motion as a chain, for exact plane-crossing times.
+    pub planar: Option<Planar>,
 }
 
 impl LinkBound {
@@ -301,6 +304,14 @@ impl Motion {
             && !chain.is_empty()
             && chain.iter().all(|&(a, _, _, _, rev)| rev && a.cross(&chain[0].0).norm() < 1e-9);
         let plane_axis = planar.then(|| chain[0].0.normalize());
-        LinkBound { origin, velocity, omega, speed, accel, terms, n_terms, plane_axis }
+        let planar = plane_axis.filter(|_| chain.len() <= 8).map(|axis| {
+            let mut p = Planar { axis, origins: [Point3::origin(); 8], rates: [0.0; 8], len: chain.len() };
+            for (k, &(a, o, w, _, _)) in chain.iter().enumerate() {
+                p.origins[k] = o;
+                p.rates[k] = w * a.dot(&axis).signum();
+            }
+            p
+        });
+        LinkBound { origin, velocity, omega, speed, accel, terms, n_terms, plane_axis, planar }
     }
 }

@@ -110,14 +110,42 @@ impl Eval<'_> {
         let c_local = self.geom_pose.inverse_transform_point(&self.center);
         let base = self.bound.velocity_at(&self.center).dot(n);
         let top = self.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
-        let fine = self
-            .points
-            .iter()
-            .map(|p| {
-                let gap = d + (top - p.coords.dot(&local_n));
-                self.bound.step(gap - half, base + (p - c_local).dot(&w), n)
-            })
-            .fold(f64::INFINITY, f64::min);
+        // Each vertex's quadratic bound is a lower bound on its exact crossing time (planar
+        // chains), so exact times are computed, nearest first, only where they could lower
+        // the minimum.
+        let quad = |p: &Point3<f64>| {
+            let gap = d + (top - p.coords.dot(&local_n));
+            (self.bound.step(gap - half, base + (p - c_local).dot(&w), n), gap)
+        };
+        let Some(chain) = &self.bound.planar else {
+            return self.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);
+        };
+        let mut buf = [(0.0, 0.0, 0usize); 16];
+        let mut heap: Vec<(f64, f64, usize)> = Vec::new();
+        let order: &mut [(f64, f64, usize)] = if self.points.len() <= buf.len() {
+            &mut buf[..self.points.len()]
+        } else {
+            heap.resize(self.points.len(), (0.0, 0.0, 0));
+            &mut heap
+        };
+        for (k, p) in self.points.iter().enumerate() {
+            let (q, g) = quad(p);
+            order[k] = (q, g, k);
+        }
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut fine = f64::INFINITY;
+        for &(q, gap, k) in order.iter() {
+            if q >= fine {
+                break;
+            }
+            if q >= cap {
+                fine = fine.min(q);
+                break;
+            }
+            let exact =
+                chain.first_crossing(&(self.geom_pose * self.points[k]), n, gap - half, cap, 0.25 * self.tau);
+            fine = fine.min(exact.max(q));
+        }
         fine.max(coarse)
     }
 

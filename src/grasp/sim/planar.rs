@@ -1,0 +1,116 @@
+//! Exact plane-crossing times for planar finger motions.
+//!
+//! In: a planar chain (revolute joints about parallel, fixed axes, constant rates: a finger
+//! closing with its palm still), a point carried by its last link, a plane direction n and the
+//! point's gap to the plane. Out: the first time the point can reach the plane.
+//!
+//! With parallel axes the rotations add: the point is `o₁ + Σ_k R(Θ_k t) d_k`, `d_k` the
+//! chain's joint-to-joint segments (the last one to the point) and `Θ_k = ω₁ + … + ω_k`. Its
+//! advance along n is exactly `D(t) = Σ_k A_k (cos Θ_k t − 1) + B_k sin Θ_k t` with
+//! `A_k = n·d_k⊥`, `B_k = n·(a × d_k)`. The first root of `D(t) = gap` is found by stepping
+//! with `D(t + h) ≤ D(t) + D'(t) h + ½ M h²`, `M = Σ_k Θ_k² √(A_k² + B_k²)`, on exact
+//! values of D and D', so it never overshoots.
+
+use nalgebra::{Point3, Vector3};
+
+/// A planar chain at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Planar {
+    /// The common axis (unit).
+    pub axis: Vector3<f64>,
+    /// Joint origins (object frame), root first.
+    pub origins: [Point3<f64>; 8],
+    /// Joint rates about `axis` (signed).
+    pub rates: [f64; 8],
+    /// Joints used.
+    pub len: usize,
+}
+
+impl Planar {
+    /// The first time in `(0, horizon]` at which `p`, carried by the chain's last link, has
+    /// advanced `gap` along the unit direction `n` (`horizon` when it does not), found to
+    /// within `tol` of advance, from below.
+    pub fn first_crossing(&self, p: &Point3<f64>, n: &Vector3<f64>, gap: f64, horizon: f64, tol: f64) -> f64 {
+        if gap <= 0.0 {
+            return 0.0;
+        }
+        let mut terms = [(0.0, 0.0, 0.0); 8];
+        let mut theta = 0.0;
+        let mut bound = 0.0;
+        for (k, term) in terms.iter_mut().enumerate().take(self.len) {
+            theta += self.rates[k];
+            let next = if k + 1 < self.len { self.origins[k + 1] } else { *p };
+            let d = next - self.origins[k];
+            let perp = d - self.axis * self.axis.dot(&d);
+            let (a, b) = (n.dot(&perp), n.dot(&self.axis.cross(&d)));
+            *term = (a, b, theta);
+            bound += theta * theta * (a * a + b * b).sqrt();
+        }
+        let terms = &terms[..self.len];
+        let eval = |t: f64| {
+            terms.iter().fold((0.0, 0.0), |(v, s), &(a, b, th)| {
+                let (sn, cs) = (th * t).sin_cos();
+                (v + a * (cs - 1.0) + b * sn, s + th * (b * cs - a * sn))
+            })
+        };
+        let mut t = 0.0;
+        for _ in 0..32 {
+            let (v, slope) = eval(t);
+            let left = gap - v;
+            if left <= tol.max(1e-12) {
+                return t;
+            }
+            let h = if bound > 0.0 {
+                2.0 * left / (slope + (slope * slope + 2.0 * bound * left).sqrt())
+            } else if slope > 0.0 {
+                left / slope
+            } else {
+                return horizon;
+            };
+            t += h;
+            if t >= horizon {
+                return horizon;
+            }
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_joint_point_reaches_a_plane_at_the_closed_form_angle() {
+        // A point 0.1 from a z axis at the origin, rotating at 2 rad/s, advancing along y: it
+        // has moved 0.1 sin(2t) along y, so a gap of 0.05 closes at sin(2t) = 0.5.
+        let mut origins = [Point3::origin(); 8];
+        origins[0] = Point3::origin();
+        let mut rates = [0.0; 8];
+        rates[0] = 2.0;
+        let chain = Planar { axis: Vector3::z(), origins, rates, len: 1 };
+        let t = chain.first_crossing(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), 0.05, 10.0, 0.0);
+        let exact = (0.5f64).asin() / 2.0;
+        assert!(t <= exact && exact - t < 1e-4 * exact, "{t} vs {exact}");
+        // Out of reach: the point never advances 0.2 along y.
+        assert_eq!(chain.first_crossing(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), 0.2, 10.0, 0.0), 10.0);
+    }
+
+    #[test]
+    fn two_parallel_joints_add_their_angles() {
+        // Joint 1 at the origin, joint 2 at (0.1, 0, 0), point at (0.15, 0, 0); rates 1 and 1:
+        // the point is R(t)(0.1, 0) + R(2t)(0.05, 0). Its y: 0.1 sin t + 0.05 sin 2t.
+        let mut origins = [Point3::origin(); 8];
+        origins[1] = Point3::new(0.1, 0.0, 0.0);
+        let mut rates = [0.0; 8];
+        rates[0] = 1.0;
+        rates[1] = 1.0;
+        let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
+        let y = |t: f64| 0.1 * t.sin() + 0.05 * (2.0 * t).sin();
+        let t = chain.first_crossing(&Point3::new(0.15, 0.0, 0.0), &Vector3::y(), 0.08, 10.0, 0.0);
+        assert!(y(t) <= 0.08 + 1e-12 && 0.08 - y(t) < 1e-5, "y({t}) = {}", y(t));
+        for k in 0..100 {
+            assert!(y(t * f64::from(k) / 100.0) <= 0.08 + 1e-12);
+        }
+    }
+}
