@@ -77,10 +77,10 @@ fn box_link_rotating_onto_a_plane_converges_within_the_derived_step_count() {
             theta += (corner_height(h, l, t, theta) - 0.5 * TAU) / reach;
             steps += 1;
         }
-        println!(
-            "h {h}: {} steps (directional bound), {steps} allowed by the speed bound",
-            toc.iterations - 1
-        );
+        println!("h {h}: {} steps, {steps} allowed by the speed bound", toc.iterations - 1);
         assert!(toc.iterations - 1 <= steps, "h {h}: {} steps, the bound allows {steps}", toc.iterations - 1);
+        // A one-joint motion is a planar chain: each hull vertex's plane-crossing time is
+        // exact, and the plate is flat, so one step lands within the threshold.
+        assert_eq!(toc.iterations, 2, "h {h}: one step, then the round that finds the contact");
     }
 }
