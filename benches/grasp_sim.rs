@@ -84,7 +84,7 @@ fn bench(c: &mut Criterion) {
             })
         });
         let (t_ours, ipq) = measure(&hand, &body, &scene, &starts, &ours, 15);
-        let (t_parry, ipq_parry) = measure(&hand, &body, &scene, &starts, &parry, 3);
+        let (t_parry, ipq_parry) = measure(&hand, &body, &scene, &starts, &parry, 1);
         println!(
             "grasp_sim {name}: median {:.3} ms per candidate (goal < 1 ms), {ipq:.2} iterations per query (goal ≤ 3); \
              parry nonlinear cast {:.2} ms ({ipq_parry:.2} casts per query): ratio {:.1}x",

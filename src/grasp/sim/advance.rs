@@ -276,6 +276,11 @@ impl<'a> Advancer<'a> {
                             nd += 1;
                         }
                     }
+                    // Triangles a plane clears need no GJK: the lateral planes of a planar
+                    // motion clear them outright; the others behind the main plane are
+                    // gathered into one plane at their smallest gap, stepped exactly once.
+                    let lateral = if n.is_some() { 1 } else { 0 };
+                    let mut behind = f64::INFINITY;
                     for &tri in &cl.triangles {
                         let (t, lb) = earliest(&self.scene.object.spheres[tri as usize]);
                         if t >= *cap && lb >= tau {
@@ -283,20 +288,22 @@ impl<'a> Advancer<'a> {
                         }
                         let shape = &self.scene.object.triangles[tri as usize];
                         let v = shape.vertices();
-                        // The best step any of these planes allows, if they show no touch.
-                        let mut best: Option<f64> = None;
-                        for (m, sup, rho) in &dirs[..nd] {
-                            let far =
-                                v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min);
-                            let g = far - sup;
-                            if g >= tau {
-                                let st = eval.bound.step(g - 0.5 * tau, *rho, m);
-                                best = Some(best.map_or(st, |b: f64| b.max(st)));
-                            }
-                        }
-                        if let Some(st) = best {
-                            *cap = cap.min(st);
+                        let gap = |m: &Vector3<f64>, sup: f64| {
+                            v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min) - sup
+                        };
+                        let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
+                            let g = gap(m, *sup);
+                            g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap
+                        });
+                        if cleared {
                             continue;
+                        }
+                        if lateral == 1 {
+                            let g = gap(&dirs[0].0, dirs[0].1);
+                            if g >= tau {
+                                behind = behind.min(g);
+                                continue;
+                            }
                         }
                         eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
                             toc.touches.push(Touch {
@@ -305,6 +312,10 @@ impl<'a> Advancer<'a> {
                                 distance: d,
                             })
                         });
+                    }
+                    if behind.is_finite() {
+                        let st = eval.vertex_step(behind, &dirs[0].0, *cap);
+                        *cap = cap.min(st);
                     }
                 }
             }
