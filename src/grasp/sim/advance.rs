@@ -216,6 +216,11 @@ impl<'a> Advancer<'a> {
                     });
                 }
                 Item::Cluster(c) => {
+                    // One object touch per link is all the closing rule needs (contacts are
+                    // collected afterwards).
+                    if toc.touches.iter().any(|t| t.link == geom.link && matches!(t.what, Touched::Object(_))) {
+                        continue;
+                    }
                     let cl = &self.scene.object.clusters[c];
                     let slot = &mut dirs[c];
                     if let (Some(n), Some(b)) = (*slot, &cl.obb)
@@ -281,7 +286,11 @@ impl<'a> Advancer<'a> {
                     // gathered into one plane at their smallest gap, stepped exactly once.
                     let lateral = if n.is_some() { 1 } else { 0 };
                     let mut behind = f64::INFINITY;
+                    let before = toc.touches.len();
                     for &tri in &cl.triangles {
+                        if toc.touches.len() > before {
+                            break;
+                        }
                         let (t, lb) = earliest(&self.scene.object.spheres[tri as usize]);
                         if t >= *cap && lb >= tau {
                             continue;

@@ -73,7 +73,7 @@ pub struct ObjectShape {
 }
 
 /// Triangles per cluster at most.
-pub const CLUSTER_SIZE: usize = 256;
+pub const CLUSTER_SIZE: usize = 512;
 
 impl ObjectShape {
     /// Builds the collision geometry of `mesh`; degenerate triangles are skipped.
