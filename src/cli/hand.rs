@@ -89,7 +89,7 @@ struct ShowJson<'a> {
     preshapes: Vec<&'a semgrasp::grasp::hand::Preshape>,
 }
 
-fn matrix(m: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+pub(crate) fn matrix(m: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
     let h = m.to_homogeneous();
     [0, 1, 2, 3].map(|r| [h[(r, 0)], h[(r, 1)], h[(r, 2)], h[(r, 3)]])
 }

@@ -4,6 +4,7 @@
 mod analyze;
 mod hand;
 mod inspect;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +27,8 @@ enum Command {
     /// Robot hands: list the built-in ones, show one.
     #[command(subcommand)]
     Hand(hand::HandCommand),
+    /// Simulate one grasp: approach the object, close the fingers, report the contacts.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Parses the command line and runs it.
@@ -35,6 +38,7 @@ pub fn run() -> ExitCode {
         Some(Command::Inspect(args)) => inspect::run(&args),
         Some(Command::Hand(cmd)) => hand::run(&cmd),
         Some(Command::Analyze(args)) => analyze::run(&args),
+        Some(Command::Simulate(args)) => simulate::run(&args),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

@@ -218,7 +218,8 @@ impl<'a> Advancer<'a> {
                 Item::Cluster(c) => {
                     // One object touch per link is all the closing rule needs (contacts are
                     // collected afterwards).
-                    if toc.touches.iter().any(|t| t.link == geom.link && matches!(t.what, Touched::Object(_))) {
+                    if toc.touches.iter().any(|t| t.link == geom.link && matches!(t.what, Touched::Object(_)))
+                    {
                         continue;
                     }
                     let cl = &self.scene.object.clusters[c];

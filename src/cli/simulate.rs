@@ -1,0 +1,194 @@
+//! `semgrasp simulate [OBJECT] [--hand NAME] [--preshape NAME] [--palm POSE] [--approach X,Y,Z]
+//! [--threshold M] [--json]`: one grasp candidate, approached and closed.
+//!
+//! In: an object file (or none: the embedded default mug), a hand (built-in name or sidecar
+//! path), a preshape, the palm pose in the object frame (`{"translation": [...], "rotation":
+//! [w, x, y, z]}`; default: the hand's approach direction along +x, the palm centre 5 cm
+//! outside the object's bounding sphere, on the line through its centre). Out: the contacts (points, normals into the
+//! object, links, fingers, gaps), obstacle and finger contacts, final DOFs and palm pose, a
+//! failure reason and the counts, as a summary or the JSON of `docs/cli.md`.
+
+use super::hand::matrix;
+use anyhow::{Context, bail};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use semgrasp::grasp::hand::{Hand, builtin};
+use semgrasp::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate};
+use semgrasp::semantics::{LoadOptions, ObjectModel, default_object};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// The object's mesh file; the embedded default mug if absent.
+    pub object: Option<PathBuf>,
+    /// A built-in hand (`semgrasp hand list`) or a sidecar file.
+    #[arg(long, default_value = "sah_right")]
+    pub hand: String,
+    /// The preshape (default: `power` if the hand has one, else its first, else all zeros).
+    #[arg(long)]
+    pub preshape: Option<String>,
+    /// The palm pose in the object frame, JSON `{"translation": [x,y,z], "rotation": [w,x,y,z]}`.
+    #[arg(long)]
+    pub palm: Option<String>,
+    /// Approach direction in the object frame (default: the hand's, through the palm pose).
+    #[arg(long, value_delimiter = ',', num_args = 3)]
+    pub approach: Option<Vec<f64>>,
+    /// Contact threshold in metres.
+    #[arg(long, default_value_t = 1e-4)]
+    pub threshold: f64,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PoseJson {
+    translation: [f64; 3],
+    rotation: [f64; 4],
+}
+
+#[derive(Serialize)]
+struct ContactJson {
+    point: [f64; 3],
+    normal: [f64; 3],
+    link: String,
+    finger: Option<String>,
+    distance: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    hand: String,
+    object: String,
+    palm_pose: [[f64; 4]; 4],
+    dofs: Vec<f64>,
+    contacts: Vec<ContactJson>,
+    obstacle_contacts: Vec<String>,
+    finger_contacts: Vec<[String; 2]>,
+    failure: Option<String>,
+    toc_queries: u32,
+    iterations: u32,
+    iterations_per_query: f64,
+    distance_queries: u32,
+    backoff: f64,
+    seconds: f64,
+}
+
+fn palm_pose(args: &SimulateArgs, hand: &Hand, object: &ObjectShape) -> anyhow::Result<Isometry3<f64>> {
+    if let Some(text) = &args.palm {
+        let p: PoseJson = serde_json::from_str(text)
+            .context("--palm is not {\"translation\": [x,y,z], \"rotation\": [w,x,y,z]}")?;
+        let q = Quaternion::new(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]);
+        if p.translation.iter().chain(&p.rotation).any(|v| !v.is_finite()) || q.norm() < 1e-9 {
+            bail!("--palm needs finite numbers and a non-zero quaternion");
+        }
+        return Ok(Isometry3::from_parts(
+            Translation3::from(Vector3::from(p.translation)),
+            UnitQuaternion::from_quaternion(q),
+        ));
+    }
+    let rot = UnitQuaternion::rotation_between(&hand.approach, &Vector3::x())
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+    // The palm centre on the line through the object's centre along the approach.
+    let s = object.sphere;
+    let at = s.center - Vector3::x() * (s.radius + 0.05) - rot * Vector3::from(hand.palm_center);
+    Ok(Isometry3::from_parts(Translation3::from(at.coords), rot))
+}
+
+fn report(hand: &Hand, object: &str, g: &SimulatedGrasp) -> Report {
+    let name = |l: usize| hand.links[l].name.clone();
+    Report {
+        hand: hand.name.clone(),
+        object: object.to_string(),
+        palm_pose: matrix(&g.palm_pose),
+        dofs: g.dofs.clone(),
+        contacts: g
+            .contacts
+            .iter()
+            .map(|c| ContactJson {
+                point: c.point.coords.into(),
+                normal: c.normal.into_inner().into(),
+                link: name(c.link),
+                finger: c.finger.map(|f| hand.fingers[f].name.clone()),
+                distance: c.distance,
+            })
+            .collect(),
+        obstacle_contacts: g.obstacle_contacts.iter().map(|o| name(o.link)).collect(),
+        finger_contacts: g.finger_contacts.iter().map(|&(a, b)| [name(a), name(b)]).collect(),
+        failure: g.failure.as_ref().map(ToString::to_string),
+        toc_queries: g.stats.toc_queries,
+        iterations: g.stats.iterations,
+        iterations_per_query: g.stats.iterations_per_query(),
+        distance_queries: g.stats.distance_queries,
+        backoff: g.stats.backoff,
+        seconds: g.stats.elapsed.as_secs_f64(),
+    }
+}
+
+pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    if !(args.threshold.is_finite() && args.threshold > 0.0) {
+        bail!("--threshold must be a positive length in metres, not {}", args.threshold);
+    }
+    let opts = LoadOptions { decode_texture: false, ..Default::default() };
+    let (model, object) = match &args.object {
+        Some(p) => (
+            ObjectModel::load(p, &opts).with_context(|| format!("loading {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            default_object::default_model(&opts).context("building the default object")?,
+            "default mug".into(),
+        ),
+    };
+    let hand = builtin::load(&args.hand, &Default::default())
+        .with_context(|| format!("loading hand {}", args.hand))?;
+    let dofs = match &args.preshape {
+        Some(n) => hand
+            .preshape(n)
+            .with_context(|| format!("hand {} has no preshape {n:?}", hand.name))?
+            .dofs
+            .clone(),
+        None => hand
+            .preshape("power")
+            .or(hand.preshapes.first())
+            .map_or(vec![0.0; hand.dofs.len()], |p| p.dofs.clone()),
+    };
+    let shape = ObjectShape::new(&model.mesh).with_context(|| format!("object {object}"))?;
+    let palm = palm_pose(args, &hand, &shape)?;
+    let body = HandBody::new(&hand)?;
+    let scene = Scene::new(shape);
+    let approach = args.approach.as_ref().map(|v| Vector3::new(v[0], v[1], v[2]));
+    let start = GraspStart { palm_pose: palm, dofs, approach, spin: None };
+    let sim = SimOptions { threshold: args.threshold, ..Default::default() };
+    let g = simulate(&hand, &body, &scene, &start, &sim)?;
+    let r = report(&hand, &object, &g);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    match &r.failure {
+        Some(f) => println!("{} on {}: rejected: {f}", r.hand, r.object),
+        None => {
+            let mut fingers: Vec<&str> = r.contacts.iter().filter_map(|c| c.finger.as_deref()).collect();
+            fingers.dedup();
+            fingers.sort_unstable();
+            fingers.dedup();
+            println!(
+                "{} on {}: {} contacts, fingers {}",
+                r.hand,
+                r.object,
+                r.contacts.len(),
+                fingers.join(", ")
+            );
+        }
+    }
+    println!(
+        "{} queries, {:.2} iterations per query, {} distance queries, {:.2} ms",
+        r.toc_queries,
+        r.iterations_per_query,
+        r.distance_queries,
+        r.seconds * 1e3
+    );
+    Ok(())
+}
