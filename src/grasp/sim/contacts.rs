@@ -60,6 +60,13 @@ pub fn object_contacts(
             };
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
+                if let Some(b) = &cl.obb {
+                    let (g, n) = gap(&piece, &parry3d_f64::math::Pose::IDENTITY, b, tau);
+                    *queries += n;
+                    if g.is_some_and(|g| g.lower >= tau) {
+                        continue;
+                    }
+                }
                 let plane = match &cl.hull {
                     Some(h) => {
                         let (g, n) = gap(&piece, &parry3d_f64::math::Pose::IDENTITY, h, tau);

@@ -118,7 +118,10 @@ impl ObjectShape {
 impl ObjectShape {
     /// Whether `p` lies inside the (closed, outward-wound) surface.
     pub fn contains(&self, p: &Point3<f64>) -> bool {
-        self.trimesh.contains_point(&parry3d_f64::math::Pose::IDENTITY, convert::point(p))
+        let aabb = self.trimesh.local_aabb();
+        let v = convert::point(p);
+        (aabb.mins.cmple(v) & v.cmple(aabb.maxs)).all()
+            && self.trimesh.contains_point(&parry3d_f64::math::Pose::IDENTITY, v)
     }
 }
 
