@@ -244,6 +244,16 @@ impl<'a> Advancer<'a> {
                             continue;
                         }
                     }
+                    // The last direction's plane against the hull itself: one support
+                    // evaluation instead of a GJK, enough when the hull hardly moved relative
+                    // to the piece.
+                    if let (Some(n), Some(h)) = (*slot, &cl.hull)
+                        && eval
+                            .plane_step(&n, &Pose::IDENTITY, h, self.opts.switch_distance)
+                            .is_some_and(|st| st >= *cap)
+                    {
+                        continue;
+                    }
                     let hull = match &cl.hull {
                         None => None,
                         Some(h) => match eval.distance(&Pose::IDENTITY, h) {
