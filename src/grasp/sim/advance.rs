@@ -80,6 +80,8 @@ pub struct Advancer<'a> {
     /// Last separation direction per (moving piece, item): any direction gives a valid plane
     /// bound, and last iteration's is usually tight, so most pairs need no GJK.
     dirs: Vec<Option<Vector3<f64>>>,
+    /// Triangles behind a cluster's plane, with their gaps (reused buffer).
+    deferred: Vec<(f64, u32)>,
 }
 
 struct Static<'s> {
@@ -100,6 +102,7 @@ impl<'a> Advancer<'a> {
             rates: Vec::new(),
             candidates: Vec::new(),
             dirs: vec![None; items * body.geoms.len()],
+            deferred: Vec::new(),
         }
     }
 
@@ -190,6 +193,7 @@ impl<'a> Advancer<'a> {
             queries: 0,
         };
         let candidates = std::mem::take(&mut self.candidates);
+        let mut deferred = std::mem::take(&mut self.deferred);
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
         let (n_clusters, n_obstacles) = (self.scene.object.clusters.len(), self.scene.obstacles.len());
         let dirs = &mut self.dirs[g * n_items..(g + 1) * n_items];
@@ -297,6 +301,7 @@ impl<'a> Advancer<'a> {
                     // gathered into one plane at their smallest gap, stepped exactly once.
                     let lateral = if n.is_some() { 1 } else { 0 };
                     let mut behind = f64::INFINITY;
+                    deferred.clear();
                     let before = toc.touches.len();
                     for &tri in &cl.triangles {
                         if toc.touches.len() > before {
@@ -322,6 +327,7 @@ impl<'a> Advancer<'a> {
                             let g = gap(&dirs[0].0, dirs[0].1);
                             if g >= tau {
                                 behind = behind.min(g);
+                                deferred.push((g, tri));
                                 continue;
                             }
                         }
@@ -333,14 +339,31 @@ impl<'a> Advancer<'a> {
                             })
                         });
                     }
-                    if behind.is_finite() {
-                        let st = eval.vertex_step(behind, &dirs[0].0, *cap);
-                        *cap = cap.min(st);
+                    if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
+                        // The nearest few limit: their own separation planes are tighter than
+                        // the cluster's; the rest stay behind the cluster plane.
+                        deferred.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+                        let own = deferred.iter().take_while(|(g, _)| *g <= 2.0 * behind).take(6).count();
+                        for &(_, tri) in &deferred[..own] {
+                            let shape = &self.scene.object.triangles[tri as usize];
+                            eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
+                                toc.touches.push(Touch {
+                                    link: geom.link,
+                                    what: Touched::Object(tri),
+                                    distance: d,
+                                })
+                            });
+                        }
+                        if let Some(&(rest, _)) = deferred.get(own) {
+                            let st = eval.vertex_step(rest, &dirs[0].0, *cap);
+                            *cap = cap.min(st);
+                        }
                     }
                 }
             }
         }
         toc.distance_queries += eval.queries;
         self.candidates = candidates;
+        self.deferred = deferred;
     }
 }
