@@ -5,13 +5,15 @@
 //! threshold τ of the object, an obstacle or a static link (or the end of the motion), what it
 //! touches, and the counts.
 //!
-//! Each iteration evaluates, for every convex piece of every moving link, the distance d and
-//! separation direction n to the static convex items it could reach before the current step
-//! ends (bounding spheres cull the rest; object clusters are replaced by their triangles once
-//! within the switch distance). The supporting plane between two convex sets stays a lower
-//! bound on their distance however the piece moves, so the item cannot come within τ/2 before
-//! the displacement bound along n (`ρ₀Δ + ½CΔ²`, or `μΔ` in any direction) reaches d − τ/2.
-//! The step is the smallest such Δ over all pairs; the loop ends when some d < τ.
+//! Each iteration evaluates, for every convex piece of every moving link, the certified gap d
+//! and separation direction n to the static convex items it could reach before the current
+//! step ends. Bounding spheres cull items first; an object cluster is tried on its oriented
+//! box, then on its hull, and replaced by its triangles within the switch distance; a pair's
+//! last direction is tried before any GJK. The supporting plane between two convex sets
+//! bounds their distance however the piece moves, so the item cannot come within τ/2 before
+//! some hull vertex crosses the plane: `ρ₀Δ + ½CΔ²` (or `μΔ`) bounds each vertex's advance,
+//! and for a planar finger chain the crossing time is exact (`planar`). The step is the
+//! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
 use super::motion::{LinkBound, Motion};
