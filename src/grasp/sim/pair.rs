@@ -83,6 +83,11 @@ impl Eval<'_> {
     /// there keeps the item out of reach for the whole motion.
     pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, pose: &Pose, item: &dyn Shape) {
         let mut st = self.vertex_step(d, n, *cap);
+        if st < *cap
+            && let Some(other) = self.link_plane_step(n, pose, item, *cap)
+        {
+            st = st.max(other);
+        }
         if let (Some(a), Some(sm)) = (self.bound.plane_axis, item.as_support_map()) {
             for m in [a, -a] {
                 let far = convert::to_point(sm.support_point(pose, convert::vec(&-m))).coords.dot(&m);
@@ -147,6 +152,29 @@ impl Eval<'_> {
             fine = fine.min(exact.max(q));
         }
         fine.max(coarse)
+    }
+
+    /// The other separating plane: the one through the piece's support point along `n`,
+    /// carried by the piece. The item cannot touch the piece before one of its vertices reaches
+    /// that plane; for a small item (a triangle, a box) beside a long link this is the tighter
+    /// bound. Planar chains and items of at most 8 vertices only; `None` otherwise.
+    fn link_plane_step(&self, n: &Vector3<f64>, pose: &Pose, item: &dyn Shape, cap: f64) -> Option<f64> {
+        let chain = self.bound.planar.as_ref()?;
+        let local_n = self.geom_pose.rotation.inverse() * n;
+        let top =
+            self.points.iter().max_by(|a, b| a.coords.dot(&local_n).total_cmp(&b.coords.dot(&local_n)))?;
+        let anchor = self.geom_pose * top;
+        let half = 0.5 * self.tau;
+        let reach = |v: parry3d_f64::math::Vector| {
+            let p = convert::to_point(pose.transform_point(v));
+            chain.plane_reaches(&anchor, n, &p, n.dot(&(p - anchor)) - half, cap, 0.25 * self.tau)
+        };
+        if let Some(t) = item.as_shape::<parry3d_f64::shape::Triangle>() {
+            return Some(t.vertices().iter().map(|&v| reach(v)).fold(f64::INFINITY, f64::min));
+        }
+        let poly =
+            item.as_shape::<parry3d_f64::shape::ConvexPolyhedron>().filter(|c| c.points().len() <= 8)?;
+        Some(poly.points().iter().map(|&v| reach(v)).fold(f64::INFINITY, f64::min))
     }
 
     /// The piece's support along `m` (the largest `m·x` over its points).

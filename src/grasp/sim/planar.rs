@@ -31,49 +31,85 @@ impl Planar {
     /// advanced `gap` along the unit direction `n` (`horizon` when it does not), found to
     /// within `tol` of advance, from below.
     pub fn first_crossing(&self, p: &Point3<f64>, n: &Vector3<f64>, gap: f64, horizon: f64, tol: f64) -> f64 {
-        if gap <= 0.0 {
-            return 0.0;
-        }
         let mut terms = [(0.0, 0.0, 0.0); 8];
         let mut theta = 0.0;
-        let mut bound = 0.0;
         for (k, term) in terms.iter_mut().enumerate().take(self.len) {
             theta += self.rates[k];
             let next = if k + 1 < self.len { self.origins[k + 1] } else { *p };
             let d = next - self.origins[k];
-            let perp = d - self.axis * self.axis.dot(&d);
-            let (a, b) = (n.dot(&perp), n.dot(&self.axis.cross(&d)));
-            *term = (a, b, theta);
-            bound += theta * theta * (a * a + b * b).sqrt();
+            *term = (n.dot(&(d - self.axis * self.axis.dot(&d))), n.dot(&self.axis.cross(&d)), theta);
         }
-        let terms = &terms[..self.len];
-        let eval = |t: f64| {
-            terms.iter().fold((0.0, 0.0), |(v, s), &(a, b, th)| {
-                let (sn, cs) = (th * t).sin_cos();
-                (v + a * (cs - 1.0) + b * sn, s + th * (b * cs - a * sn))
-            })
-        };
-        let mut t = 0.0;
-        for _ in 0..32 {
-            let (v, slope) = eval(t);
-            let left = gap - v;
-            if left <= tol.max(1e-12) {
-                return t;
-            }
-            let h = if bound > 0.0 {
-                2.0 * left / (slope + (slope * slope + 2.0 * bound * left).sqrt())
-            } else if slope > 0.0 {
-                left / slope
-            } else {
-                return horizon;
-            };
-            t += h;
-            if t >= horizon {
-                return horizon;
-            }
-        }
-        t
+        first_root(&terms[..self.len], gap, horizon, tol)
     }
+
+    /// The first time at which the static point `p` has closed `gap` of its distance to the
+    /// plane through `anchor` with normal `n` (pointing towards `p`), both carried by the
+    /// chain's last link; `horizon` when it does not.
+    ///
+    /// In the link's frame the point turns the other way: `n(t)·(p − x(t))` is again a sum of
+    /// sinusoids, with frequency `−Θ_m` for `p − o₁` and `Θ_k − Θ_m` for each segment.
+    pub fn plane_reaches(
+        &self,
+        anchor: &Point3<f64>,
+        n: &Vector3<f64>,
+        p: &Point3<f64>,
+        gap: f64,
+        horizon: f64,
+        tol: f64,
+    ) -> f64 {
+        let mut terms = [(0.0, 0.0, 0.0); 9];
+        let total: f64 = self.rates[..self.len].iter().sum();
+        let comps =
+            |v: Vector3<f64>| (n.dot(&(v - self.axis * self.axis.dot(&v))), n.dot(&self.axis.cross(&v)));
+        // n(t)·(p − x(t)) = Σ_j P_j cos ω_j t + Q_j sin ω_j t + const; its decrease from t = 0
+        // is Σ_j (−P_j)(cos ω_j t − 1) + (−Q_j) sin ω_j t (segments enter with a minus sign).
+        let (p0, q0) = comps(p - self.origins[0]);
+        terms[0] = (-p0, -q0, -total);
+        let mut theta = 0.0;
+        for k in 0..self.len {
+            theta += self.rates[k];
+            let next = if k + 1 < self.len { self.origins[k + 1] } else { *anchor };
+            let (pk, qk) = comps(next - self.origins[k]);
+            terms[k + 1] = (pk, qk, theta - total);
+        }
+        first_root(&terms[..=self.len], gap, horizon, tol)
+    }
+}
+
+/// The first `t` in `(0, horizon]` with `Σ_j A_j (cos ω_j t − 1) + B_j sin ω_j t ≥ gap`, from
+/// below to within `tol`: steps with `D(t + h) ≤ D(t) + D'(t) h + ½ M h²`,
+/// `M = Σ_j ω_j² √(A_j² + B_j²)`, on exact values of D and D'.
+fn first_root(terms: &[(f64, f64, f64)], gap: f64, horizon: f64, tol: f64) -> f64 {
+    if gap <= 0.0 {
+        return 0.0;
+    }
+    let bound: f64 = terms.iter().map(|&(a, b, w)| w * w * (a * a + b * b).sqrt()).sum();
+    let eval = |t: f64| {
+        terms.iter().fold((0.0, 0.0), |(v, s), &(a, b, w)| {
+            let (sn, cs) = (w * t).sin_cos();
+            (v + a * (cs - 1.0) + b * sn, s + w * (b * cs - a * sn))
+        })
+    };
+    let mut t = 0.0;
+    for _ in 0..32 {
+        let (v, slope) = eval(t);
+        let left = gap - v;
+        if left <= tol.max(1e-12) {
+            return t;
+        }
+        let h = if bound > 0.0 {
+            2.0 * left / (slope + (slope * slope + 2.0 * bound * left).sqrt())
+        } else if slope > 0.0 {
+            left / slope
+        } else {
+            return horizon;
+        };
+        t += h;
+        if t >= horizon {
+            return horizon;
+        }
+    }
+    t
 }
 
 #[cfg(test)]
@@ -111,6 +147,37 @@ mod tests {
         assert!(y(t) <= 0.08 + 1e-12 && 0.08 - y(t) < 1e-5, "y({t}) = {}", y(t));
         for k in 0..100 {
             assert!(y(t * f64::from(k) / 100.0) <= 0.08 + 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_turning_plane_reaches_a_static_point_at_the_closed_form_angle() {
+        // The plane y = 0 turns about z at 1 rad/s: its signed distance to (0.1, 0.05) is
+        // 0.05 cos t − 0.1 sin t, zero at tan t = 1/2.
+        let mut rates = [0.0; 8];
+        rates[0] = 1.0;
+        let chain = Planar { axis: Vector3::z(), origins: [Point3::origin(); 8], rates, len: 1 };
+        let p = Point3::new(0.1, 0.05, 0.0);
+        let t = chain.plane_reaches(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), &p, 0.05, 10.0, 0.0);
+        let exact = 0.5f64.atan();
+        assert!(t <= exact && exact - t < 1e-6, "{t} vs {exact}");
+        // Two joints: the plane rides on the second link; checked against sampling.
+        rates[1] = 0.5;
+        let mut origins = [Point3::origin(); 8];
+        origins[1] = Point3::new(0.05, 0.0, 0.0);
+        let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
+        let anchor = Point3::new(0.1, 0.0, 0.0);
+        let f = |t: f64| {
+            let r = |a: f64, v: Vector3<f64>| {
+                Vector3::new(v.x * a.cos() - v.y * a.sin(), v.x * a.sin() + v.y * a.cos(), v.z)
+            };
+            let x = r(t, Vector3::new(0.05, 0.0, 0.0)) + r(1.5 * t, anchor - origins[1]);
+            r(1.5 * t, Vector3::y()).dot(&(p.coords - x))
+        };
+        let t = chain.plane_reaches(&anchor, &Vector3::y(), &p, f(0.0), 10.0, 0.0);
+        assert!(f(t).abs() < 1e-7, "f({t}) = {}", f(t));
+        for k in 0..100 {
+            assert!(f(t * f64::from(k) / 100.0) >= -1e-12);
         }
     }
 }
