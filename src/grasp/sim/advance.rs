@@ -345,7 +345,7 @@ impl<'a> Advancer<'a> {
                         // The nearest few limit: their own separation planes are tighter than
                         // the cluster's; the rest stay behind the cluster plane.
                         deferred.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                        let own = deferred.iter().take_while(|(g, _)| *g <= 2.0 * behind).take(6).count();
+                        let own = deferred.iter().take_while(|(g, _)| *g <= 6.0 * behind).take(32).count();
                         for &(_, tri) in &deferred[..own] {
                             let shape = &self.scene.object.triangles[tri as usize];
                             eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
