@@ -265,3 +265,66 @@ fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
         }
     }
 }
+
+#[test]
+fn obstacles_reject_the_approach_or_stop_the_finger_that_touches_them() {
+    use semgrasp::grasp::sim::{Failure, Obstacle};
+    use semgrasp::semantics::primitive::PrimitiveShape;
+    let hand = builtin::load("franka_hand", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let cube = box_mesh(Point3::new(0.0, 0.0, 0.2), Vector3::repeat(0.02));
+    // The approach (+z) meets a plate 3 cm below the cube first: rejected, with its name.
+    let plate = PrimitiveShape::Box { half_extents: [0.1, 0.1, 0.002] };
+    let scene = Scene::new(ObjectShape::new(&cube).unwrap())
+        .with(Obstacle::primitive("shelf", &plate, &Isometry3::translation(0.0, 0.0, 0.15)).unwrap());
+    let start = GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None };
+    let g = simulate(&hand, &body, &scene, &start, &SimOptions::default()).unwrap();
+    match &g.failure {
+        Some(Failure::ObstacleFirst { obstacle, .. }) => assert_eq!(obstacle, "shelf"),
+        other => panic!("expected the shelf to reject the approach, got {other:?}"),
+    }
+    // From above, with a table under the cube (its stable plane: normal from the object
+    // down to the table), the approach reaches the cube and never the table.
+    // A 16 cm tall block, taller than the fingers are long, standing on the table at z = 0.18.
+    let block = box_mesh(Point3::new(0.0, 0.0, 0.26), Vector3::new(0.02, 0.02, 0.08));
+    let table =
+        Obstacle::half_space("table", Point3::new(0.0, 0.0, 0.18), Vector3::new(0.0, 0.0, -1.0)).unwrap();
+    let scene = Scene::new(ObjectShape::new(&block).unwrap()).with(table);
+    let down = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 0.5),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let from_above = GraspStart { palm_pose: down * hand.palm, ..start.clone() };
+    let g = simulate(&hand, &body, &scene, &from_above, &SimOptions::default()).unwrap();
+    assert_eq!(g.failure, None);
+    assert!(g.obstacle_contacts.is_empty() && !g.contacts.is_empty(), "{:?}", g.obstacle_contacts);
+    // A short cube on the same table: the open fingers straddle it and meet the table first.
+    let table =
+        Obstacle::half_space("table", Point3::new(0.0, 0.0, 0.18), Vector3::new(0.0, 0.0, -1.0)).unwrap();
+    let short = box_mesh(Point3::new(0.0, 0.0, 0.2), Vector3::repeat(0.02));
+    let scene = Scene::new(ObjectShape::new(&short).unwrap()).with(table);
+    let g = simulate(&hand, &body, &scene, &from_above, &SimOptions::default()).unwrap();
+    assert!(
+        matches!(&g.failure, Some(Failure::ObstacleFirst { obstacle, .. }) if obstacle == "table"),
+        "{:?}",
+        g.failure
+    );
+    // Closing in place: a post between the left pad and the cube stops the (shared) finger
+    // DOF; the contact is reported as an obstacle contact, and nothing enters the post.
+    let zmid = 0.1036;
+    let cube = box_mesh(Point3::new(0.0, 0.0, zmid), Vector3::new(0.02, 0.01, 0.02));
+    let post = PrimitiveShape::Cylinder { radius: 0.003, half_height: 0.03 };
+    let scene = Scene::new(ObjectShape::new(&cube).unwrap())
+        .with(Obstacle::primitive("post", &post, &Isometry3::translation(0.0, 0.025, zmid)).unwrap());
+    let g = simulate(&hand, &body, &scene, &start, &close_in_place()).unwrap();
+    assert_eq!(g.failure, None);
+    let left = hand.link_index("panda_leftfinger").unwrap();
+    assert!(
+        g.obstacle_contacts.iter().any(|o| o.link == left && o.obstacle == 0 && o.distance < TAU),
+        "{:?}",
+        g.obstacle_contacts
+    );
+    // The pad stopped at the post: 0.028 − (pad offset) away from the centre, not on the cube.
+    assert!(g.dofs[0] > 0.026 && g.dofs[0] < 0.04, "q {}", g.dofs[0]);
+    assert!(g.contacts.is_empty(), "no finger reached the cube: {:?}", g.contacts);
+}
