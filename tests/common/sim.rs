@@ -67,20 +67,6 @@ pub fn penetration(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64
     worst
 }
 
-/// The smallest distance of any link piece of `hand` at `poses` to the object's mesh (0 when
-/// overlapping).
-pub fn clearance(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64>]) -> f64 {
-    body.geoms
-        .iter()
-        .map(|g| {
-            let p = convert::pose(&poses[g.link]);
-            parry3d_f64::query::distance(&p, &g.shape, &parry3d_f64::math::Pose::IDENTITY, &object.trimesh)
-                .unwrap()
-                .distance
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// A YCB object's mesh (no texture) from the shared data.
 pub fn ycb(name: &str) -> Mesh {
     let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));

@@ -16,6 +16,7 @@
 //! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
+use super::distance::Piece;
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
 use super::pair::{Eval, earliest};
@@ -184,16 +185,8 @@ impl<'a> Advancer<'a> {
         }
         self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ppose = convert::pose(&pose);
-        let mut eval = Eval {
-            tau,
-            bound,
-            geom_pose: &pose,
-            ppose: &ppose,
-            shape: &geom.shape,
-            points: &geom.points,
-            center: sphere.center,
-            queries: 0,
-        };
+        let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
+        let mut eval = Eval { tau, bound, piece, center: sphere.center, queries: 0 };
         let candidates = std::mem::take(&mut self.candidates);
         let mut deferred = std::mem::take(&mut self.deferred);
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
@@ -292,7 +285,7 @@ impl<'a> Advancer<'a> {
                         dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
                         nd = 1;
                     }
-                    if let Some(a) = eval.bound.plane_axis {
+                    if let Some(a) = eval.bound.plane_axis() {
                         for m in [a, -a] {
                             dirs[nd] = (m, eval.support(&m), eval.support_speed(&m));
                             nd += 1;

@@ -53,11 +53,6 @@ pub fn object_contacts(
             let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
             let near = |s: &Sphere| (s.center - sphere.center).norm() - s.radius - sphere.radius < tau;
             let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
-            let support = |m: &Vector3<f64>| {
-                let local = pose.rotation.inverse() * m;
-                geom.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
-                    + pose.translation.vector.dot(m)
-            };
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
@@ -73,7 +68,7 @@ pub fn object_contacts(
                         *queries += n;
                         match g {
                             Some(g) if g.lower >= tau => continue,
-                            Some(g) => Some((g.normal, support(&g.normal))),
+                            Some(g) => Some((g.normal, piece.support(&g.normal))),
                             None => None,
                         }
                     }

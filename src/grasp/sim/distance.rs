@@ -26,6 +26,22 @@ pub struct Piece<'a> {
     pub ppose: &'a Pose,
 }
 
+impl Piece<'_> {
+    /// The piece's support along `m`: the largest `m·x` over its points.
+    pub fn support(&self, m: &Vector3<f64>) -> f64 {
+        let local = self.pose.rotation.inverse() * m;
+        self.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
+            + self.pose.translation.vector.dot(m)
+    }
+}
+
+/// The smallest `n·x` over the item at `pose` (`None` for a shape without a support map, a
+/// half-space).
+pub fn lowest(pose: &Pose, item: &dyn Shape, n: &Vector3<f64>) -> Option<f64> {
+    let sm = item.as_support_map()?;
+    Some(convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n))
+}
+
 /// A certified gap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gap {
@@ -35,10 +51,6 @@ pub struct Gap {
     pub upper: f64,
     /// Unit direction from the piece to the item along which `lower` holds.
     pub normal: Vector3<f64>,
-    /// The witness point on the piece.
-    pub on_piece: Point3<f64>,
-    /// The witness point on the item.
-    pub on_item: Point3<f64>,
 }
 
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
@@ -72,16 +84,10 @@ fn certify(piece: &Piece, pose: &Pose, item: &dyn Shape, a: Point3<f64>, b: Poin
     let v = b - a;
     let upper = v.norm();
     let normal = if upper > 0.0 { v / upper } else { Vector3::z() };
-    let lower = match item.as_support_map() {
-        Some(sm) if upper > 0.0 => {
-            let far = convert::to_point(sm.support_point(pose, convert::vec(&-normal)));
-            let local_n = piece.pose.rotation.inverse() * normal;
-            let near = piece.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max)
-                + piece.pose.translation.vector.dot(&normal);
-            (far.coords.dot(&normal) - near).min(upper)
-        }
+    let lower = match lowest(pose, item, &normal) {
+        Some(far) if upper > 0.0 => (far - piece.support(&normal)).min(upper),
         // Half-spaces: parry's distance to them is exact.
         _ => upper,
     };
-    Gap { lower, upper, normal, on_piece: a, on_item: b }
+    Gap { lower, upper, normal }
 }

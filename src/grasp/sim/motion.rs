@@ -20,7 +20,7 @@ use crate::grasp::hand::{Hand, JointKind};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::body::HandBody;
-use super::planar::Planar;
+use super::planar::{CHAIN, Planar};
 
 /// A rotation of the whole hand about an axis while it translates (per unit of motion time).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,9 +74,7 @@ pub struct LinkBound {
     terms: [(Vector3<f64>, f64, bool); 8],
     n_terms: usize,
     /// For a planar motion (the root still, every moving joint revolute about one fixed axis
-    /// direction): that axis. No point moves along it.
-    pub plane_axis: Option<Vector3<f64>>,
-    /// The same planar motion as a chain, for exact plane-crossing times.
+    /// direction): the chain, for exact plane-crossing times.
     pub planar: Option<Planar>,
 }
 
@@ -84,6 +82,11 @@ impl LinkBound {
     /// Velocity of the point `p` (object frame).
     pub fn velocity_at(&self, p: &Point3<f64>) -> Vector3<f64> {
         self.velocity + self.omega.cross(&(p - self.origin))
+    }
+
+    /// For a planar motion, the common joint axis: no point moves along it.
+    pub fn plane_axis(&self) -> Option<Vector3<f64>> {
+        self.planar.map(|p| p.axis)
     }
 
     /// The bound on the rate of change of any point's velocity along the unit direction `n`.
@@ -218,7 +221,7 @@ impl Motion {
     ) -> LinkBound {
         let origin = Point3::from(poses[link].translation.vector);
         // (axis, origin, rate, reach, revolute) per moving entry, the spin first.
-        let mut chain: [Entry; 16] = [(Vector3::zeros(), Point3::origin(), 0.0, 0.0, true); 16];
+        let mut chain: [Entry; CHAIN] = [(Vector3::zeros(), Point3::origin(), 0.0, 0.0, true); CHAIN];
         let mut n = 0;
         if let Some(sp) = self.spin {
             let c = sp.center + self.velocity * s;
@@ -303,15 +306,16 @@ impl Motion {
             && self.velocity == Vector3::zeros()
             && !chain.is_empty()
             && chain.iter().all(|&(a, _, _, _, rev)| rev && a.cross(&chain[0].0).norm() < 1e-9);
-        let plane_axis = planar.then(|| chain[0].0.normalize());
-        let planar = plane_axis.filter(|_| chain.len() <= 8).map(|axis| {
-            let mut p = Planar { axis, origins: [Point3::origin(); 8], rates: [0.0; 8], len: chain.len() };
+        let planar = planar.then(|| {
+            let axis = chain[0].0.normalize();
+            let mut p =
+                Planar { axis, origins: [Point3::origin(); CHAIN], rates: [0.0; CHAIN], len: chain.len() };
             for (k, &(a, o, w, _, _)) in chain.iter().enumerate() {
                 p.origins[k] = o;
                 p.rates[k] = w * a.dot(&axis).signum();
             }
             p
         });
-        LinkBound { origin, velocity, omega, speed, accel, terms, n_terms, plane_axis, planar }
+        LinkBound { origin, velocity, omega, speed, accel, terms, n_terms, planar }
     }
 }

@@ -6,10 +6,10 @@
 //! culling times ([`earliest`]).
 
 use super::convert;
-use super::distance::{Piece, gap};
+use super::distance::{Piece, gap, lowest};
 use super::motion::LinkBound;
 use super::object::Sphere;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Pose;
 use parry3d_f64::shape::Shape;
 
@@ -17,10 +17,8 @@ use parry3d_f64::shape::Shape;
 pub(super) struct Eval<'e> {
     pub(super) tau: f64,
     pub(super) bound: &'e LinkBound,
-    pub(super) geom_pose: &'e Isometry3<f64>,
-    pub(super) ppose: &'e Pose,
-    pub(super) shape: &'e dyn Shape,
-    pub(super) points: &'e [Point3<f64>],
+    pub(super) piece: Piece<'e>,
+    /// The piece's bounding-sphere centre (object frame): the reference point for speeds.
     pub(super) center: Point3<f64>,
     pub(super) queries: u32,
 }
@@ -28,8 +26,7 @@ pub(super) struct Eval<'e> {
 impl Eval<'_> {
     /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
     pub(super) fn distance(&mut self, pose: &Pose, item: &dyn Shape) -> Option<(f64, f64, Vector3<f64>)> {
-        let piece = Piece { shape: self.shape, points: self.points, pose: self.geom_pose, ppose: self.ppose };
-        let (g, n) = gap(&piece, pose, item, 0.5 * self.tau);
+        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau);
         self.queries += n;
         g.map(|g| (g.lower, g.upper, g.normal))
     }
@@ -73,8 +70,7 @@ impl Eval<'_> {
         item: &dyn Shape,
         least: f64,
     ) -> Option<f64> {
-        let sm = item.as_support_map()?;
-        let g = convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n) - self.support(n);
+        let g = lowest(pose, item, n)? - self.support(n);
         (g >= least).then(|| self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n))
     }
 
@@ -88,12 +84,10 @@ impl Eval<'_> {
         {
             st = st.max(other);
         }
-        if let (Some(a), Some(sm)) = (self.bound.plane_axis, item.as_support_map()) {
+        if let Some(a) = self.bound.plane_axis() {
             for m in [a, -a] {
-                let far = convert::to_point(sm.support_point(pose, convert::vec(&-m))).coords.dot(&m);
-                let g = far - self.support(&m);
-                if g > 0.5 * self.tau {
-                    st = st.max(self.bound.step(g - 0.5 * self.tau, self.support_speed(&m), &m));
+                if let Some(lateral) = self.plane_step(&m, pose, item, 0.5 * self.tau) {
+                    st = st.max(lateral);
                 }
             }
         }
@@ -110,11 +104,11 @@ impl Eval<'_> {
         if coarse >= cap {
             return coarse;
         }
-        let local_n = self.geom_pose.rotation.inverse() * n;
-        let w = self.geom_pose.rotation.inverse() * n.cross(&self.bound.omega);
-        let c_local = self.geom_pose.inverse_transform_point(&self.center);
+        let local_n = self.piece.pose.rotation.inverse() * n;
+        let w = self.piece.pose.rotation.inverse() * n.cross(&self.bound.omega);
+        let c_local = self.piece.pose.inverse_transform_point(&self.center);
         let base = self.bound.velocity_at(&self.center).dot(n);
-        let top = self.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
+        let top = self.piece.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
         // Each vertex's quadratic bound is a lower bound on its exact crossing time (planar
         // chains), so exact times are computed, nearest first, only where they could lower
         // the minimum.
@@ -123,17 +117,17 @@ impl Eval<'_> {
             (self.bound.step(gap - half, base + (p - c_local).dot(&w), n), gap)
         };
         let Some(chain) = &self.bound.planar else {
-            return self.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);
+            return self.piece.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);
         };
         let mut buf = [(0.0, 0.0, 0usize); 16];
         let mut heap: Vec<(f64, f64, usize)> = Vec::new();
-        let order: &mut [(f64, f64, usize)] = if self.points.len() <= buf.len() {
-            &mut buf[..self.points.len()]
+        let order: &mut [(f64, f64, usize)] = if self.piece.points.len() <= buf.len() {
+            &mut buf[..self.piece.points.len()]
         } else {
-            heap.resize(self.points.len(), (0.0, 0.0, 0));
+            heap.resize(self.piece.points.len(), (0.0, 0.0, 0));
             &mut heap
         };
-        for (k, p) in self.points.iter().enumerate() {
+        for (k, p) in self.piece.points.iter().enumerate() {
             let (q, g) = quad(p);
             order[k] = (q, g, k);
         }
@@ -147,8 +141,13 @@ impl Eval<'_> {
                 fine = fine.min(q);
                 break;
             }
-            let exact =
-                chain.first_crossing(&(self.geom_pose * self.points[k]), n, gap - half, cap, 0.25 * self.tau);
+            let exact = chain.first_crossing(
+                &(self.piece.pose * self.piece.points[k]),
+                n,
+                gap - half,
+                cap,
+                0.25 * self.tau,
+            );
             fine = fine.min(exact.max(q));
         }
         fine.max(coarse)
@@ -160,10 +159,13 @@ impl Eval<'_> {
     /// bound. Planar chains and items of at most 8 vertices only; `None` otherwise.
     fn link_plane_step(&self, n: &Vector3<f64>, pose: &Pose, item: &dyn Shape, cap: f64) -> Option<f64> {
         let chain = self.bound.planar.as_ref()?;
-        let local_n = self.geom_pose.rotation.inverse() * n;
-        let top =
-            self.points.iter().max_by(|a, b| a.coords.dot(&local_n).total_cmp(&b.coords.dot(&local_n)))?;
-        let anchor = self.geom_pose * top;
+        let local_n = self.piece.pose.rotation.inverse() * n;
+        let top = self
+            .piece
+            .points
+            .iter()
+            .max_by(|a, b| a.coords.dot(&local_n).total_cmp(&b.coords.dot(&local_n)))?;
+        let anchor = self.piece.pose * top;
         let half = 0.5 * self.tau;
         let reach = |v: parry3d_f64::math::Vector| {
             let p = convert::to_point(pose.transform_point(v));
@@ -179,16 +181,14 @@ impl Eval<'_> {
 
     /// The piece's support along `m` (the largest `m·x` over its points).
     pub(super) fn support(&self, m: &Vector3<f64>) -> f64 {
-        let local = self.geom_pose.rotation.inverse() * m;
-        self.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
-            + self.geom_pose.translation.vector.dot(m)
+        self.piece.support(m)
     }
 
     /// The largest speed of any point of the piece along `n`.
     pub(super) fn support_speed(&self, n: &Vector3<f64>) -> f64 {
-        let w = self.geom_pose.rotation.inverse() * n.cross(&self.bound.omega);
-        let c_local = self.geom_pose.inverse_transform_point(&self.center);
-        let best = self.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
+        let w = self.piece.pose.rotation.inverse() * n.cross(&self.bound.omega);
+        let c_local = self.piece.pose.inverse_transform_point(&self.center);
+        let best = self.piece.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
         self.bound.velocity_at(&self.center).dot(n) + best
     }
 }

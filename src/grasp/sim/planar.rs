@@ -13,15 +13,18 @@
 
 use nalgebra::{Point3, Vector3};
 
+/// Moving joints on one link's path at most (the motion bound's chain has the same room).
+pub const CHAIN: usize = 16;
+
 /// A planar chain at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Planar {
     /// The common axis (unit).
     pub axis: Vector3<f64>,
     /// Joint origins (object frame), root first.
-    pub origins: [Point3<f64>; 8],
+    pub origins: [Point3<f64>; CHAIN],
     /// Joint rates about `axis` (signed).
-    pub rates: [f64; 8],
+    pub rates: [f64; CHAIN],
     /// Joints used.
     pub len: usize,
 }
@@ -31,7 +34,7 @@ impl Planar {
     /// advanced `gap` along the unit direction `n` (`horizon` when it does not), found to
     /// within `tol` of advance, from below.
     pub fn first_crossing(&self, p: &Point3<f64>, n: &Vector3<f64>, gap: f64, horizon: f64, tol: f64) -> f64 {
-        let mut terms = [(0.0, 0.0, 0.0); 8];
+        let mut terms = [(0.0, 0.0, 0.0); CHAIN];
         let mut theta = 0.0;
         for (k, term) in terms.iter_mut().enumerate().take(self.len) {
             theta += self.rates[k];
@@ -57,7 +60,7 @@ impl Planar {
         horizon: f64,
         tol: f64,
     ) -> f64 {
-        let mut terms = [(0.0, 0.0, 0.0); 9];
+        let mut terms = [(0.0, 0.0, 0.0); CHAIN + 1];
         let total: f64 = self.rates[..self.len].iter().sum();
         let comps =
             |v: Vector3<f64>| (n.dot(&(v - self.axis * self.axis.dot(&v))), n.dot(&self.axis.cross(&v)));
@@ -120,9 +123,9 @@ mod tests {
     fn one_joint_point_reaches_a_plane_at_the_closed_form_angle() {
         // A point 0.1 from a z axis at the origin, rotating at 2 rad/s, advancing along y: it
         // has moved 0.1 sin(2t) along y, so a gap of 0.05 closes at sin(2t) = 0.5.
-        let mut origins = [Point3::origin(); 8];
+        let mut origins = [Point3::origin(); CHAIN];
         origins[0] = Point3::origin();
-        let mut rates = [0.0; 8];
+        let mut rates = [0.0; CHAIN];
         rates[0] = 2.0;
         let chain = Planar { axis: Vector3::z(), origins, rates, len: 1 };
         let t = chain.first_crossing(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), 0.05, 10.0, 0.0);
@@ -136,9 +139,9 @@ mod tests {
     fn two_parallel_joints_add_their_angles() {
         // Joint 1 at the origin, joint 2 at (0.1, 0, 0), point at (0.15, 0, 0); rates 1 and 1:
         // the point is R(t)(0.1, 0) + R(2t)(0.05, 0). Its y: 0.1 sin t + 0.05 sin 2t.
-        let mut origins = [Point3::origin(); 8];
+        let mut origins = [Point3::origin(); CHAIN];
         origins[1] = Point3::new(0.1, 0.0, 0.0);
-        let mut rates = [0.0; 8];
+        let mut rates = [0.0; CHAIN];
         rates[0] = 1.0;
         rates[1] = 1.0;
         let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
@@ -154,16 +157,16 @@ mod tests {
     fn a_turning_plane_reaches_a_static_point_at_the_closed_form_angle() {
         // The plane y = 0 turns about z at 1 rad/s: its signed distance to (0.1, 0.05) is
         // 0.05 cos t − 0.1 sin t, zero at tan t = 1/2.
-        let mut rates = [0.0; 8];
+        let mut rates = [0.0; CHAIN];
         rates[0] = 1.0;
-        let chain = Planar { axis: Vector3::z(), origins: [Point3::origin(); 8], rates, len: 1 };
+        let chain = Planar { axis: Vector3::z(), origins: [Point3::origin(); CHAIN], rates, len: 1 };
         let p = Point3::new(0.1, 0.05, 0.0);
         let t = chain.plane_reaches(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), &p, 0.05, 10.0, 0.0);
         let exact = 0.5f64.atan();
         assert!(t <= exact && exact - t < 1e-6, "{t} vs {exact}");
         // Two joints: the plane rides on the second link; checked against sampling.
         rates[1] = 0.5;
-        let mut origins = [Point3::origin(); 8];
+        let mut origins = [Point3::origin(); CHAIN];
         origins[1] = Point3::new(0.05, 0.0, 0.0);
         let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
         let anchor = Point3::new(0.1, 0.0, 0.0);
