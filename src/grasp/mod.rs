@@ -1,10 +1,12 @@
 //! Grasping: hand models and kinematics, grasp simulation (collision, approach and closing),
-//! grasp analysis (quality, forces, torques), and, in a later layer, the planner.
+//! grasp analysis (quality, forces, torques), superquadric decomposition, and the planner.
 //!
 //! In: hand descriptions (URDF + sidecar, GraspIt! XML) and object models from
 //! [`crate::semantics`]. Out: hands with forward kinematics and Jacobians, simulated grasps
-//! with their contacts, and their quality and forces.
+//! with their contacts, their quality and forces, and planned grasp sets.
 
 pub mod analysis;
 pub mod hand;
+pub mod rng;
 pub mod sim;
+pub mod superquadric;

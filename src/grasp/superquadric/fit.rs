@@ -1,0 +1,365 @@
+//! Fitting one superquadric to a point cloud: Levenberg–Marquardt on the Solina–Bajcsy
+//! volume-weighted objective, robust to outliers.
+//!
+//! In: points (object frame, metres) and [`FitOptions`]. Out: a [`Fit`]: the superquadric, the
+//! mean and median radial distance of the points to its surface, how well its surface is
+//! covered by points, and the work done.
+//!
+//! The residual of point i is `√(a₁a₂a₃)·(F(pᵢ)^ε₁ − 1)`, with analytic derivatives for the 11
+//! parameters (3 sizes, 2 exponents, translation, a rotation increment applied on the right).
+//! Robustness: every point carries a Cauchy weight from its radial distance, scaled by the
+//! median distance and recomputed between rounds, with a width floor that shrinks each round
+//! (far from the answer every point counts; near it the outliers drop out). Initialisations: the principal axes of the
+//! points, each one as the local z axis, with round (ε = 1), square (ε = 0.3) and mixed (a cylinder,
+//! a rounded box) exponents; a few iterations each, then the two best (by the mean radial distance of the
+//! nearest 85 % of the points) run to convergence. No half size may exceed the
+//! extent of the (weighted) points along its axis by more than 5 % plus 1 % of their radius (a
+//! patch of points must not be explained by a surface that runs far past it).
+
+use super::shape::{EPS_RANGE, Superquadric};
+use nalgebra::{
+    Isometry3, Matrix3, Point3, Rotation3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3,
+};
+use rayon::prelude::*;
+
+type V11 = SVector<f64, 11>;
+type M11 = SMatrix<f64, 11, 11>;
+
+/// Fitting settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    /// Points used by the optimiser at most (an even subsample); the error uses all of them.
+    pub max_points: usize,
+    /// Iterations of the final run at most.
+    pub max_iterations: usize,
+    /// Iterations given to each initialisation before the best is chosen.
+    pub probe_iterations: usize,
+    /// Reweighting rounds (0: plain least squares).
+    pub robust_rounds: usize,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions { max_points: 200, max_iterations: 40, probe_iterations: 6, robust_rounds: 2 }
+    }
+}
+
+/// A fitted superquadric.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// The superquadric.
+    pub sq: Superquadric,
+    /// Mean radial distance (m) of all the given points to its surface.
+    pub error: f64,
+    /// Median radial distance (m).
+    pub median: f64,
+    /// Coverage (m): the mean distance from evenly spread points of its surface to the nearest
+    /// given point. Large when the surface runs where there are no points.
+    pub coverage: f64,
+    /// Levenberg–Marquardt iterations, all initialisations and rounds together.
+    pub iterations: usize,
+}
+
+impl Fit {
+    /// The two-way error (m): the mean of `error` and `coverage`.
+    pub fn two_way(&self) -> f64 {
+        (self.error + self.coverage) / 2.0
+    }
+}
+
+/// Why a fit failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// Too few points to fit 11 parameters.
+    #[error("{0} points are too few to fit a superquadric (at least 12)")]
+    TooFewPoints(usize),
+    /// Non-finite coordinates.
+    #[error("point {0} is not finite")]
+    NotFinite(usize),
+    /// All points (nearly) coincide, or the optimiser left the valid range.
+    #[error("the points are degenerate (they span no volume)")]
+    Degenerate,
+}
+
+/// The residual of one point and, if asked, its gradient with respect to the 11 parameters.
+fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
+    let p = sq.local(q);
+    let [a1, a2, a3] = sq.size;
+    let (e1, e2) = (sq.eps1, sq.eps2);
+    let (ax, ay, az) = ((p.x / a1).abs(), (p.y / a2).abs(), (p.z / a3).abs());
+    // Every power through one logarithm, reused by the derivatives.
+    let (lax, lay, laz) = (ax.ln(), ay.ln(), az.ln());
+    let pw = |l: f64, e: f64| if l == f64::NEG_INFINITY { 0.0 } else { (e * l).exp() };
+    let u = pw(lax, 2.0 / e2);
+    let v = pw(lay, 2.0 / e2);
+    let s = u + v;
+    let ls = s.ln();
+    let a = pw(ls, e2 / e1);
+    let b = pw(laz, 2.0 / e1);
+    let f = (a + b).max(1e-300);
+    let lf = f.ln();
+    let g = (e1 * lf).exp();
+    let k = (a1 * a2 * a3).sqrt();
+    let r = k * (g - 1.0);
+    let Some(j) = jac else { return r };
+    let dgdf = e1 * g / f;
+    let dads = if s > 0.0 { (e2 / e1) * a / s } else { 0.0 };
+    let ratio = |w: f64, c: f64| if c != 0.0 { w / c } else { 0.0 };
+    let grad = Vector3::new(
+        dads * (2.0 / e2) * ratio(u, p.x),
+        dads * (2.0 / e2) * ratio(v, p.y),
+        (2.0 / e1) * ratio(b, p.z),
+    );
+    let dfda = [-dads * (2.0 / e2) * u / a1, -dads * (2.0 / e2) * v / a2, -(2.0 / e1) * b / a3];
+    let ln = |w: f64, l: f64| if w > 0.0 { w * l } else { 0.0 };
+    let (lu, lv) = (ln(u, lax), ln(v, lay));
+    let dfde2 = if s > 0.0 { a * ls / e1 + dads * (-2.0 / (e2 * e2)) * (lu + lv) } else { 0.0 };
+    let dfde1 = if s > 0.0 { a * ls * (-e2 / (e1 * e1)) } else { 0.0 } + ln(b, laz) * (-2.0 / (e1 * e1));
+    for i in 0..3 {
+        j[i] = k / (2.0 * sq.size[i]) * (g - 1.0) + k * dgdf * dfda[i];
+    }
+    j[3] = k * (g * lf + dgdf * dfde1);
+    j[4] = k * dgdf * dfde2;
+    let dt = -(sq.pose.rotation * grad) * (k * dgdf);
+    let dw = grad.cross(&p.coords) * (k * dgdf);
+    for i in 0..3 {
+        j[5 + i] = dt[i];
+        j[8 + i] = dw[i];
+    }
+    r
+}
+
+fn cost(sq: &Superquadric, pts: &[Point3<f64>], w: &[f64]) -> f64 {
+    pts.iter().zip(w).map(|(p, w)| w * residual(sq, p, None).powi(2)).sum()
+}
+
+/// Applies a step; half sizes stay in `[lo, hi[i]]`.
+fn apply(sq: &Superquadric, d: &V11, lo: f64, hi: [f64; 3]) -> Superquadric {
+    let mut size = sq.size;
+    for (i, s) in size.iter_mut().enumerate() {
+        *s = (*s + d[i]).clamp(lo, hi[i].max(lo));
+    }
+    let eps = |e: f64, de: f64| (e + de).clamp(EPS_RANGE.0, EPS_RANGE.1);
+    let t = sq.pose.translation.vector + Vector3::new(d[5], d[6], d[7]);
+    let r = sq.pose.rotation * UnitQuaternion::from_scaled_axis(Vector3::new(d[8], d[9], d[10]));
+    Superquadric {
+        size,
+        eps1: eps(sq.eps1, d[3]),
+        eps2: eps(sq.eps2, d[4]),
+        pose: Isometry3::from_parts(Translation3::from(t), r),
+    }
+}
+
+/// Levenberg–Marquardt from `sq` for `iters` iterations at most; returns the result and the
+/// iterations used.
+fn lm(
+    mut sq: Superquadric,
+    pts: &[Point3<f64>],
+    w: &[f64],
+    iters: usize,
+    scale: f64,
+) -> (Superquadric, usize) {
+    let mut c = cost(&sq, pts, w);
+    let mut lambda = 1e-3;
+    let mut jac = V11::zeros();
+    for it in 0..iters {
+        // No half size beyond the (weighted) points' own extent along that axis, plus a
+        // little: a patch of points must not be explained by a surface that runs far past it.
+        let mut hi = [0.0f64; 3];
+        for (p, &wi) in pts.iter().zip(w) {
+            if wi > 0.1 {
+                let l = sq.local(p);
+                for k in 0..3 {
+                    hi[k] = hi[k].max(l[k].abs());
+                }
+            }
+        }
+        let hi = hi.map(|h| if h > 0.0 { 1.05 * h + 0.01 * scale } else { 1.5 * scale });
+        let mut h = M11::zeros();
+        let mut g = V11::zeros();
+        for (p, &wi) in pts.iter().zip(w) {
+            if wi <= 0.0 {
+                continue;
+            }
+            let r = residual(&sq, p, Some(&mut jac));
+            h.syger(wi, &jac, &jac, 1.0);
+            g += jac * (wi * r);
+        }
+        let mut improved = false;
+        while lambda < 1e12 {
+            let mut a = h;
+            for i in 0..11 {
+                a[(i, i)] += lambda * h[(i, i)].max(1e-12);
+            }
+            let Some(ch) = a.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let cand = apply(&sq, &(-ch.solve(&g)), 1e-3 * scale, hi);
+            let cc = cost(&cand, pts, w);
+            if cc.is_finite() && cc < c {
+                let rel = (c - cc) / c.max(1e-300);
+                sq = cand;
+                c = cc;
+                lambda = (lambda * 0.3).max(1e-9);
+                improved = rel > 1e-4;
+                break;
+            }
+            lambda *= 5.0;
+        }
+        if !improved {
+            return (sq, it + 1);
+        }
+    }
+    (sq, iters)
+}
+
+fn percentile(mut v: Vec<f64>, q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Initial superquadrics from the principal axes.
+fn initial(pts: &[Point3<f64>]) -> Result<Vec<Superquadric>, FitError> {
+    let n = pts.len() as f64;
+    let c = pts.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let cov = pts.iter().fold(Matrix3::zeros(), |a, p| a + (p.coords - c) * (p.coords - c).transpose()) / n;
+    let eig = cov.symmetric_eigen();
+    let mut out = Vec::new();
+    for k in 0..3 {
+        let z = eig.eigenvectors.column(k).into_owned();
+        let x = eig.eigenvectors.column((k + 1) % 3).into_owned();
+        let y = z.cross(&x);
+        let rot = Rotation3::from_basis_unchecked(&[x, y, z]);
+        let mut center = c;
+        let mut size = [0.0; 3];
+        for (i, axis) in [x, y, z].iter().enumerate() {
+            let coords: Vec<f64> = pts.iter().map(|p| (p.coords - c).dot(axis)).collect();
+            let (lo, hi) = (percentile(coords.clone(), 0.05), percentile(coords, 0.95));
+            center += axis * ((lo + hi) / 2.0);
+            size[i] = (hi - lo) / 2.0 / 0.9;
+        }
+        if size.iter().any(|s| !(s.is_finite() && *s > 1e-9)) {
+            return Err(FitError::Degenerate);
+        }
+        let pose =
+            Isometry3::from_parts(Translation3::from(center), UnitQuaternion::from_rotation_matrix(&rot));
+        for (eps1, eps2) in [(1.0, 1.0), (0.3, 0.3), (0.3, 1.0), (1.0, 0.3)] {
+            out.push(Superquadric { size, eps1, eps2, pose });
+        }
+    }
+    Ok(out)
+}
+
+/// The mean radial distance of the nearest 85 % of the points (the rest may be outliers).
+fn trimmed_distance(sq: &Superquadric, pts: &[Point3<f64>]) -> f64 {
+    let mut d: Vec<f64> = pts.iter().map(|p| sq.radial_distance(p)).collect();
+    d.sort_by(f64::total_cmp);
+    let keep = (d.len() * 85).div_ceil(100).max(1);
+    d[..keep].iter().sum::<f64>() / keep as f64
+}
+
+/// Cauchy weights from the radial distances, scaled by their median.
+/// The Cauchy width is never below `floor`: early rounds, far from the answer, keep every
+/// point in play (graduated non-convexity), later ones shut the outliers out.
+fn weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, floor: f64) -> Vec<f64> {
+    let d: Vec<f64> = pts.iter().map(|p| sq.radial_distance(p)).collect();
+    let sigma = 1.4826 * percentile(d.clone(), 0.5) + 1e-4 * scale;
+    let c = (2.385 * sigma).max(floor);
+    d.iter().map(|d| 1.0 / (1.0 + (d / c).powi(2))).collect()
+}
+
+/// Fits one superquadric to the points.
+pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
+    if points.len() < 12 {
+        return Err(FitError::TooFewPoints(points.len()));
+    }
+    if let Some(i) = points.iter().position(|p| !p.coords.iter().all(|v| v.is_finite())) {
+        return Err(FitError::NotFinite(i));
+    }
+    let stride = points.len().div_ceil(opts.max_points.max(12));
+    let pts: Vec<Point3<f64>> = points.iter().step_by(stride).copied().collect();
+    let inits = initial(&pts)?;
+    let centroid = pts.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / pts.len() as f64;
+    let scale = pts.iter().map(|p| (p.coords - centroid).norm()).fold(0.0, f64::max);
+    // Every initialisation gets a few iterations; the two best (by trimmed mean distance)
+    // run to convergence, and the best of those wins.
+    let mut probes: Vec<(f64, Superquadric, Vec<f64>, usize)> = inits
+        .into_par_iter()
+        .map(|init| {
+            let w = if opts.robust_rounds > 0 {
+                weights(&init, &pts, scale, 0.03 * scale)
+            } else {
+                vec![1.0; pts.len()]
+            };
+            let (sq, it) = lm(init, &pts, &w, opts.probe_iterations, scale);
+            (trimmed_distance(&sq, &pts), sq, w, it)
+        })
+        .collect();
+    probes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut iterations: usize = probes.iter().map(|p| p.3).sum();
+    probes.truncate(5);
+    let finals: Vec<(f64, Superquadric, usize)> = probes
+        .into_par_iter()
+        .map(|(_, mut sq, mut w, _)| {
+            let mut it = 0;
+            for round in 0..=opts.robust_rounds {
+                let (s, k) = lm(sq, &pts, &w, opts.max_iterations, scale);
+                sq = s;
+                it += k;
+                if round < opts.robust_rounds {
+                    let floor = 0.03 * scale * 0.25f64.powi(round as i32 + 1);
+                    w = weights(&sq, &pts, scale, if round + 1 == opts.robust_rounds { 0.0 } else { floor });
+                }
+            }
+            (trimmed_distance(&sq, &pts), sq, it)
+        })
+        .collect();
+    iterations += finals.iter().map(|f| f.2).sum::<usize>();
+    let sq = finals
+        .into_iter()
+        .filter(|f| f.1.is_valid())
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|f| f.1)
+        .ok_or(FitError::Degenerate)?;
+    let d: Vec<f64> = points.iter().map(|p| sq.radial_distance(p)).collect();
+    let error = d.iter().sum::<f64>() / d.len() as f64;
+    let stride = points.len().div_ceil(2000);
+    let cloud: Vec<&Point3<f64>> = points.iter().step_by(stride).collect();
+    let samples = super::sample::even_surface(&sq, 100, &[], 0);
+    let coverage = samples
+        .iter()
+        .map(|(s, _)| cloud.iter().map(|p| (*p - s).norm_squared()).fold(f64::INFINITY, f64::min).sqrt())
+        .sum::<f64>()
+        / samples.len().max(1) as f64;
+    Ok(Fit { sq, error, median: percentile(d, 0.5), coverage, iterations })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn analytic_gradient_matches_finite_differences() {
+        let sq = Superquadric {
+            size: [0.04, 0.06, 0.09],
+            eps1: 0.7,
+            eps2: 1.3,
+            pose: Isometry3::new(Vector3::new(0.01, 0.02, -0.03), Vector3::new(0.2, 0.4, -0.1)),
+        };
+        for q in [Point3::new(0.05, 0.03, 0.02), Point3::new(-0.02, 0.07, -0.09)] {
+            let mut j = V11::zeros();
+            residual(&sq, &q, Some(&mut j));
+            for i in 0..11 {
+                let h = 1e-7;
+                let mut d = V11::zeros();
+                d[i] = h;
+                let plus = residual(&apply(&sq, &d, 1e-3, [1.0; 3]), &q, None);
+                d[i] = -h;
+                let minus = residual(&apply(&sq, &d, 1e-3, [1.0; 3]), &q, None);
+                let fd = (plus - minus) / (2.0 * h);
+                assert!((fd - j[i]).abs() <= 1e-5 * (1.0 + fd.abs()), "param {i}: {fd} vs {}", j[i]);
+            }
+        }
+    }
+}

@@ -1,0 +1,99 @@
+//! Point sampling: area-weighted points on a mesh (the cloud superquadrics are fitted to) and
+//! evenly spaced points on a superquadric's surface (where the planner's approaches start).
+//!
+//! In: a mesh or a superquadric, a count, a seed. Out: points (and outward normals), the same
+//! for the same seed.
+
+use super::shape::Superquadric;
+use crate::grasp::rng::Rng;
+use crate::semantics::Mesh;
+use nalgebra::{Point3, Unit, Vector3};
+
+/// `n` points on the mesh surface, uniform by area.
+pub fn mesh_points(mesh: &Mesh, n: usize, seed: u64) -> Vec<Point3<f64>> {
+    let mut cum = Vec::with_capacity(mesh.triangles.len());
+    let mut total = 0.0;
+    for t in 0..mesh.triangles.len() {
+        let [a, b, c] = mesh.triangle_points(t);
+        total += (b - a).cross(&(c - a)).norm() / 2.0;
+        cum.push(total);
+    }
+    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return Vec::new();
+    }
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            let x = rng.uniform() * total;
+            let t = cum.partition_point(|&c| c < x).min(cum.len() - 1);
+            let [a, b, c] = mesh.triangle_points(t);
+            let (mut u, mut v) = (rng.uniform(), rng.uniform());
+            if u + v > 1.0 {
+                (u, v) = (1.0 - u, 1.0 - v);
+            }
+            a + (b - a) * u + (c - a) * v
+        })
+        .collect()
+}
+
+/// About `n` evenly spaced points on the superquadric's surface, with outward normals,
+/// leaving out points inside any of `others` (the other parts of a decomposition). A dense
+/// parametric grid is thinned by farthest-point sampling, starting from a point the seed picks.
+pub fn even_surface(
+    sq: &Superquadric,
+    n: usize,
+    others: &[&Superquadric],
+    seed: u64,
+) -> Vec<(Point3<f64>, Unit<Vector3<f64>>)> {
+    let rows = ((n as f64 * 5.0).sqrt() as usize).clamp(16, 96);
+    let dense: Vec<_> =
+        sq.grid(rows).into_iter().filter(|(p, _)| others.iter().all(|o| !o.contains(p))).collect();
+    if dense.is_empty() || n == 0 {
+        return Vec::new();
+    }
+    let mut rng = Rng::new(seed);
+    let mut picked = vec![rng.below(dense.len())];
+    let mut nearest: Vec<f64> = dense.iter().map(|(p, _)| (p - dense[picked[0]].0).norm_squared()).collect();
+    while picked.len() < n.min(dense.len()) {
+        let (i, d) = nearest
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+            .map(|(i, d)| (i, *d))
+            .unwrap_or((0, 0.0));
+        if d <= 0.0 {
+            break;
+        }
+        picked.push(i);
+        for (k, (p, _)) in dense.iter().enumerate() {
+            nearest[k] = nearest[k].min((p - dense[i].0).norm_squared());
+        }
+    }
+    picked.into_iter().map(|i| dense[i]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Isometry3;
+
+    #[test]
+    fn even_points_on_a_sphere_are_evenly_spread() {
+        let s = Superquadric { size: [0.05; 3], eps1: 1.0, eps2: 1.0, pose: Isometry3::identity() };
+        let pts = even_surface(&s, 100, &[], 1);
+        assert_eq!(pts.len(), 100);
+        // Nearest-neighbour distances of well-spread points on a sphere vary little; an area
+        // per point of 4πr²/100 gives a spacing near r·√(4π/100) ≈ 17.7 mm.
+        let nn: Vec<f64> = pts
+            .iter()
+            .map(|(p, _)| {
+                pts.iter().map(|(q, _)| (p - q).norm()).filter(|d| *d > 0.0).fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let (lo, hi) = nn.iter().fold((f64::INFINITY, 0.0f64), |(a, b), d| (a.min(*d), b.max(*d)));
+        assert!(lo > 0.010 && hi < 0.024, "spacing {lo} .. {hi}");
+        // The centroid of even points is near the centre.
+        let c = pts.iter().fold(Vector3::zeros(), |a, (p, _)| a + p.coords) / pts.len() as f64;
+        assert!(c.norm() < 0.004, "{c}");
+    }
+}
