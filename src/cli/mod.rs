@@ -4,6 +4,7 @@
 mod analyze;
 mod hand;
 mod inspect;
+mod plan;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,8 @@ enum Command {
     Hand(hand::HandCommand),
     /// Simulate one grasp: approach the object, close the fingers, report the contacts.
     Simulate(simulate::SimulateArgs),
+    /// Plan grasps automatically: superquadric approaches, simulation, constraints, quality.
+    Plan(plan::PlanArgs),
 }
 
 /// Parses the command line and runs it.
@@ -39,6 +42,7 @@ pub fn run() -> ExitCode {
         Some(Command::Hand(cmd)) => hand::run(&cmd),
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
+        Some(Command::Plan(args)) => plan::run(&args),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod hand;
+pub mod planner;
 pub mod rng;
 pub mod sim;
 pub mod superquadric;

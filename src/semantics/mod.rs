@@ -6,6 +6,7 @@
 //! [`PhysicalProperties`]: mass properties, convex hull, stable planes, bounding box and
 //! middle planes. Conventions: `docs/conventions.md`.
 
+pub mod annotation;
 pub mod cleanup;
 pub mod default_object;
 pub mod distance;

@@ -12,6 +12,7 @@ use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Pose;
 use parry3d_f64::shape::SharedShape;
 use std::f64::consts::FRAC_PI_2;
+use std::sync::Arc;
 
 /// A static obstacle.
 #[derive(Clone)]
@@ -85,16 +86,16 @@ impl Obstacle {
 /// The object and the obstacles around it.
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// The object's collision geometry.
-    pub object: ObjectShape,
+    /// The object's collision geometry (shared by the scenes a planner builds around it).
+    pub object: Arc<ObjectShape>,
     /// Static obstacles.
     pub obstacles: Vec<Obstacle>,
 }
 
 impl Scene {
     /// A scene with the object alone.
-    pub fn new(object: ObjectShape) -> Scene {
-        Scene { object, obstacles: Vec::new() }
+    pub fn new(object: impl Into<Arc<ObjectShape>>) -> Scene {
+        Scene { object: object.into(), obstacles: Vec::new() }
     }
 
     /// Adds an obstacle.

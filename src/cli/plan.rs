@@ -1,0 +1,354 @@
+//! `semgrasp plan [OBJECT] [--hand sah] [--side right|left|both] [--annotations F]
+//! [--stable-planes] [--bimanual] ... [--json]`: the automatic planner on one object.
+//!
+//! In: an object file (or the embedded default mug), a hand family or hand, planner options.
+//! Out: a summary, or the JSON of `docs/cli.md` (counts, timings, rejections and every kept
+//! grasp with its contacts, quality, forces, torques, θ_ref, stable planes, regrasp and
+//! bimanual partners). A progress bar on a terminal, none with `--json` or off a terminal.
+
+use super::hand::matrix;
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::Vector3;
+use semgrasp::grasp::hand::{Hand, Side, builtin};
+use semgrasp::grasp::planner::{
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan,
+};
+use semgrasp::grasp::superquadric::DecomposeOptions;
+use semgrasp::semantics::annotation::{self, Annotation};
+use semgrasp::semantics::{LoadOptions, ObjectModel, default_object};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SideArg {
+    Right,
+    Left,
+    Both,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// The object's mesh file; the embedded default mug if absent.
+    pub object: Option<PathBuf>,
+    /// A hand family (`sah` → `sah_right`, `sah_left`), a built-in hand, or a hand file.
+    #[arg(long, default_value = "sah")]
+    pub hand: String,
+    /// Which hands of the family.
+    #[arg(long, value_enum, default_value = "right")]
+    pub side: SideArg,
+    /// The teacher's primitives (`docs/cli.md`).
+    #[arg(long)]
+    pub annotations: Option<PathBuf>,
+    /// Record the stable planes (tables) each grasp is feasible on, and regrasp pairs.
+    #[arg(long)]
+    pub stable_planes: bool,
+    /// Bimanual: a middle plane is an obstacle, left hands on one side, right on the other
+    /// (implies `--side both`).
+    #[arg(long)]
+    pub bimanual: bool,
+    /// The middle plane for `--bimanual` (0: across the longest axis).
+    #[arg(long, default_value_t = 0)]
+    pub middle_plane: usize,
+    /// Grasps kept per hand (and side) at most.
+    #[arg(long, default_value_t = 300)]
+    pub max_grasps: usize,
+    /// Candidates per hand (and side).
+    #[arg(long, default_value_t = 2000)]
+    pub candidates: usize,
+    /// Preshapes to try (default: all of the hand's).
+    #[arg(long, value_delimiter = ',')]
+    pub preshapes: Vec<String>,
+    /// Roll angles per start point.
+    #[arg(long, default_value_t = 4)]
+    pub rolls: usize,
+    /// Palm-centre distance (m) from the superquadric surface at the start.
+    #[arg(long, default_value_t = 0.05)]
+    pub standoff: f64,
+    /// Friction coefficient (default: from the hand's and object's materials).
+    #[arg(long)]
+    pub friction: Option<f64>,
+    /// Grasps with epsilon at or below this are dropped.
+    #[arg(long, default_value_t = 1e-3)]
+    pub min_epsilon: f64,
+    /// Object mass (kg; default: the object model's).
+    #[arg(long)]
+    pub mass: Option<f64>,
+    /// Gravity (m/s², object frame).
+    #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
+    pub gravity: Option<Vec<f64>>,
+    /// Seed of the candidate sampling.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct ContactJson {
+    point: [f64; 3],
+    normal: [f64; 3],
+    link: String,
+}
+
+#[derive(Serialize)]
+struct GraspJson {
+    hand: String,
+    side: &'static str,
+    preshape: String,
+    palm_pose: [[f64; 4]; 4],
+    start_palm_pose: [[f64; 4]; 4],
+    start_dofs: Vec<f64>,
+    approach: [f64; 3],
+    dofs: Vec<f64>,
+    contacts: Vec<ContactJson>,
+    epsilon: f64,
+    epsilon_upper: f64,
+    volume: f64,
+    forces: Vec<[f64; 3]>,
+    torques: Vec<f64>,
+    theta_ref: Vec<f64>,
+    stable_planes: Vec<usize>,
+    regrasp_pairs: Vec<[usize; 2]>,
+    bimanual_pairs: Vec<usize>,
+}
+
+#[derive(Serialize)]
+struct StatsJson {
+    per_candidate_ms: f64,
+    toc_queries: u64,
+    ca_iterations_mean: f64,
+    rejections: BTreeMap<String, usize>,
+    first_grasp_seconds: Option<f64>,
+    grasp_300_seconds: Option<f64>,
+    superquadrics: usize,
+    decomposition_seconds: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    object: String,
+    hands: Vec<String>,
+    candidates: usize,
+    force_closure: usize,
+    seconds: f64,
+    threads: usize,
+    torque_radius: f64,
+    friction: Vec<f64>,
+    mass: f64,
+    gravity: [f64; 3],
+    seed: u64,
+    cancelled: bool,
+    stats: StatsJson,
+    grasps: Vec<GraspJson>,
+}
+
+/// The hands for a family name and side.
+fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
+    let known: Vec<String> = builtin::builtin().into_iter().map(|(n, _)| n).collect();
+    let sides: &[&str] = match side {
+        SideArg::Right => &["right"],
+        SideArg::Left => &["left"],
+        SideArg::Both => &["left", "right"],
+    };
+    let family: Vec<String> =
+        sides.iter().map(|s| format!("{name}_{s}")).filter(|n| known.contains(n)).collect();
+    if family.len() == sides.len() {
+        return family
+            .iter()
+            .map(|n| builtin::load(n, &Default::default()).with_context(|| format!("loading hand {n}")))
+            .collect();
+    }
+    let hand = builtin::load(name, &Default::default()).with_context(|| format!("loading hand {name}"))?;
+    if side == SideArg::Both && hand.side != Side::None {
+        bail!(
+            "--side both needs a left and a right hand: {name}_left and {name}_right are not both built in"
+        );
+    }
+    Ok(vec![hand])
+}
+
+fn report(
+    object: &str,
+    hands: &[PlanHand],
+    r: &PlanResult,
+    opts: &PlanOptions,
+    mass: f64,
+    decomposition_seconds: f64,
+) -> Report {
+    let grasps = r
+        .grasps
+        .iter()
+        .map(|g| {
+            let hand = &hands[g.hand].hand;
+            GraspJson {
+                hand: hand.name.clone(),
+                side: g.side.name(),
+                preshape: g.preshape.clone(),
+                palm_pose: matrix(&g.palm_pose),
+                start_palm_pose: matrix(&g.start_pose),
+                start_dofs: g.start_dofs.clone(),
+                approach: g.approach.into(),
+                dofs: g.dofs.clone(),
+                contacts: g
+                    .contacts
+                    .iter()
+                    .map(|c| ContactJson {
+                        point: c.point.coords.into(),
+                        normal: c.normal.into(),
+                        link: hand.links[c.link].name.clone(),
+                    })
+                    .collect(),
+                epsilon: g.epsilon,
+                epsilon_upper: g.epsilon_upper,
+                volume: g.volume,
+                forces: g.forces.clone(),
+                torques: g.torques.clone(),
+                theta_ref: g.theta_ref.clone(),
+                stable_planes: g.stable_planes.clone(),
+                regrasp_pairs: g.regrasp_pairs.clone(),
+                bimanual_pairs: g.bimanual_pairs.clone(),
+            }
+        })
+        .collect();
+    Report {
+        object: object.to_string(),
+        hands: hands.iter().map(|h| h.hand.name.clone()).collect(),
+        candidates: r.candidates,
+        force_closure: r.force_closure,
+        seconds: r.seconds,
+        threads: rayon::current_num_threads(),
+        torque_radius: r.torque_radius,
+        friction: r.friction.clone(),
+        mass,
+        gravity: opts.gravity.into(),
+        seed: opts.seed,
+        cancelled: r.cancelled,
+        stats: StatsJson {
+            per_candidate_ms: r.stats.per_candidate_ms,
+            toc_queries: r.stats.toc_queries,
+            ca_iterations_mean: r.stats.ca_iterations_mean,
+            rejections: r.stats.rejections.clone(),
+            first_grasp_seconds: r.stats.first_grasp_seconds,
+            grasp_300_seconds: r.stats.grasp_300_seconds,
+            superquadrics: r.stats.superquadrics,
+            decomposition_seconds,
+        },
+        grasps,
+    }
+}
+
+pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
+    let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
+    let (model, object) = match &args.object {
+        Some(p) => (
+            ObjectModel::load(p, &load).with_context(|| format!("loading {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            default_object::default_model(&load).context("building the default object")?,
+            "default mug".into(),
+        ),
+    };
+    let annotations: Vec<Annotation> = match &args.annotations {
+        Some(p) => annotation::load(p)?,
+        None => Vec::new(),
+    };
+    let side = if args.bimanual { SideArg::Both } else { args.side };
+    let hands: Vec<PlanHand> =
+        hands(&args.hand, side)?.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
+    let gravity = match &args.gravity {
+        Some(g) => Vector3::new(g[0], g[1], g[2]),
+        None => Vector3::new(0.0, 0.0, -9.81),
+    };
+    let opts = PlanOptions {
+        candidates: args.candidates,
+        preshapes: args.preshapes.clone(),
+        rolls: args.rolls,
+        standoff: args.standoff,
+        max_grasps: args.max_grasps,
+        min_epsilon: args.min_epsilon,
+        friction: args.friction,
+        mass: args.mass,
+        gravity,
+        seed: args.seed,
+        stable_planes: args.stable_planes,
+        bimanual: args.bimanual.then_some(args.middle_plane),
+        ..Default::default()
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
+    if let Some(t) = args.threads {
+        if t == 0 {
+            bail!("--threads must be at least 1");
+        }
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().context("starting the planner threads")?;
+    let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::new(0);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} candidates, {msg} [{elapsed} < {eta}]")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let (result, plan_object) = pool.install(|| -> anyhow::Result<_> {
+        let po = PlanObject::new(&object, &model, &DecomposeOptions::default())
+            .with_context(|| format!("preparing {object}"))?;
+        let problem =
+            Problem { object: &po, hands: &hands, annotations: &annotations, options: opts.clone() };
+        let r = plan(&problem, &CancelToken::new(), |e| {
+            if let (Some(b), PlanEvent::Progress { done, total, force_closure }) = (&bar, &e) {
+                b.set_length(*total as u64);
+                b.set_position(*done as u64);
+                b.set_message(format!("{force_closure} force closure"));
+            }
+        })?;
+        Ok((r, po))
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let mass = args.mass.unwrap_or(model.properties.mass);
+    let r = pool.install(|| report(&object, &hands, &result, &opts, mass, plan_object.decomposition.seconds));
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} candidates in {:.2} s on {} threads ({:.2} ms each), {} force closure, {} kept",
+        r.object,
+        r.candidates,
+        r.seconds,
+        r.threads,
+        r.stats.per_candidate_ms,
+        r.force_closure,
+        r.grasps.len()
+    );
+    println!(
+        "  {} superquadrics, {:.2} iterations per query, first grasp after {:.2} s",
+        r.stats.superquadrics,
+        r.stats.ca_iterations_mean,
+        r.stats.first_grasp_seconds.unwrap_or(f64::NAN)
+    );
+    for (why, n) in &r.stats.rejections {
+        println!("  rejected {n}: {why}");
+    }
+    for g in r.grasps.iter().take(5) {
+        println!(
+            "  {} {} {}: epsilon {:.4}, {} contacts",
+            g.hand,
+            g.side,
+            g.preshape,
+            g.epsilon,
+            g.contacts.len()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,136 @@
+//! One candidate: simulate it, check the teacher's constraints, measure its quality.
+//!
+//! In: a [`Candidate`], the scenes of its hand run, the must-touch primitives, friction. Out:
+//! an [`Evaluated`]: accepted (contacts, epsilon and its upper bound, the simulated grasp) or
+//! rejected with a reason, and the counts (CPU time, queries, iterations).
+
+use super::Problem;
+use super::candidates::Candidate;
+use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+use crate::grasp::sim::{Failure, Obstacle, Scene, SimulatedGrasp, simulate};
+use std::time::{Duration, Instant};
+
+/// Rejection reasons, as reported in `stats.rejections`.
+pub mod reason {
+    /// The hand collides at its start even after backing off.
+    pub const STARTS_IN_COLLISION: &str = "starts_in_collision";
+    /// The approach touched an obstacle before the object.
+    pub const OBSTACLE_FIRST: &str = "obstacle_first";
+    /// The approach passed the object.
+    pub const MISSED_OBJECT: &str = "missed_object";
+    /// A time-of-contact query did not converge.
+    pub const STALLED: &str = "stalled";
+    /// A link touched an obstacle while closing.
+    pub const OBSTACLE_CONTACT: &str = "obstacle_contact";
+    /// A must-touch primitive holds none of the contacts.
+    pub const MUST_TOUCH_MISSED: &str = "must_touch_missed";
+    /// Epsilon is zero.
+    pub const NO_FORCE_CLOSURE: &str = "no_force_closure";
+    /// Epsilon is positive but at most the minimum.
+    pub const LOW_EPSILON: &str = "epsilon_below_minimum";
+    /// The wrench set was numerically degenerate.
+    pub const DEGENERATE: &str = "degenerate_wrenches";
+    /// The simulation refused the input.
+    pub const SIM_ERROR: &str = "simulation_error";
+    /// Skipped because the run was cancelled.
+    pub const CANCELLED: &str = "cancelled";
+}
+
+/// An accepted candidate.
+#[derive(Debug, Clone)]
+pub struct Accepted {
+    /// The simulated grasp.
+    pub sim: SimulatedGrasp,
+    /// Its contacts for the analysis.
+    pub contacts: Vec<Contact>,
+    /// Epsilon.
+    pub epsilon: f64,
+    /// Exact-cone upper bound.
+    pub epsilon_upper: f64,
+}
+
+/// The verdict on a candidate and what it cost.
+#[derive(Debug, Clone)]
+pub struct Evaluated {
+    /// `Ok`: accepted; `Err`: the rejection reason.
+    pub outcome: Result<Accepted, &'static str>,
+    /// CPU time of simulation and analysis.
+    pub cpu: Duration,
+    /// Time-of-contact queries.
+    pub toc_queries: u32,
+    /// Advancement iterations.
+    pub iterations: u32,
+}
+
+/// Whether some contact lies in the primitive or within `tol` of it.
+pub fn touches(primitive: &Obstacle, contacts: &[Contact], tol: f64) -> bool {
+    contacts.iter().any(|c| {
+        let p = parry3d_f64::math::Vector::new(c.point.x, c.point.y, c.point.z);
+        primitive.shape.distance_to_point(&primitive.pose, p, true) <= tol
+    })
+}
+
+/// Evaluates one candidate in `scene`.
+pub fn evaluate(
+    problem: &Problem,
+    scene: &Scene,
+    must_touch: &[Obstacle],
+    friction: f64,
+    cand: &Candidate,
+) -> Evaluated {
+    let t0 = Instant::now();
+    let h = &problem.hands[cand.run.hand];
+    let opts = &problem.options;
+    let reject = |r: &'static str, q: u32, it: u32| Evaluated {
+        outcome: Err(r),
+        cpu: t0.elapsed(),
+        toc_queries: q,
+        iterations: it,
+    };
+    let sim = match simulate(&h.hand, &h.body, scene, &cand.start, &opts.sim) {
+        Ok(s) => s,
+        Err(_) => return reject(reason::SIM_ERROR, 0, 0),
+    };
+    let (q, it) = (sim.stats.toc_queries, sim.stats.iterations);
+    if let Some(f) = &sim.failure {
+        let r = match f {
+            Failure::StartsInCollision { .. } => reason::STARTS_IN_COLLISION,
+            Failure::ObstacleFirst { .. } => reason::OBSTACLE_FIRST,
+            Failure::MissedObject => reason::MISSED_OBJECT,
+            Failure::Stalled => reason::STALLED,
+        };
+        return reject(r, q, it);
+    }
+    if !sim.obstacle_contacts.is_empty() {
+        return reject(reason::OBSTACLE_CONTACT, q, it);
+    }
+    let contacts: Vec<Contact> =
+        sim.contacts.iter().map(|c| Contact { point: c.point, normal: c.normal }).collect();
+    if !must_touch.iter().all(|m| touches(m, &contacts, opts.sim.threshold)) {
+        return reject(reason::MUST_TOUCH_MISSED, q, it);
+    }
+    let space = WrenchSpace {
+        center_of_mass: problem.object.center_of_mass,
+        torque_radius: problem.object.torque_radius,
+        friction,
+        cone_edges: opts.cone_edges,
+        model: ContactModel::Point,
+        torsional_friction: 0.0,
+    };
+    let w = space.wrenches(&contacts);
+    let Ok(quality) = epsilon(&w) else { return reject(reason::DEGENERATE, q, it) };
+    if quality.epsilon <= 0.0 {
+        return reject(reason::NO_FORCE_CLOSURE, q, it);
+    }
+    if quality.epsilon <= opts.min_epsilon {
+        return reject(reason::LOW_EPSILON, q, it);
+    }
+    let upper =
+        quality.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
+    Evaluated {
+        outcome: Ok(Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper }),
+        cpu: t0.elapsed(),
+        toc_queries: q,
+        iterations: it,
+    }
+}

@@ -1,0 +1,250 @@
+//! The planner's run: candidates in chunks, evaluated in parallel, merged in candidate order,
+//! the best set streamed to the sink after every chunk.
+//!
+//! In: a [`Problem`], a [`CancelToken`], a sink. Out: [`PlanEvent`]s and the [`PlanResult`].
+//! Determinism: every candidate's verdict depends on the candidate alone, the selection on the
+//! set of verdicts (ranked by epsilon, ties by id), so the final set is the same for any thread
+//! count. Cancellation is checked before every candidate and every finishing step.
+
+use super::candidates::{Candidate, HandRun, generate, hand_runs};
+use super::evaluate::{Accepted, evaluate, reason};
+use super::finish::finish;
+use super::select::{Entry, select};
+use super::{CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem};
+use crate::grasp::analysis::contact::friction as material_friction;
+use crate::grasp::sim::{Obstacle, Scene};
+use crate::semantics::annotation::Role;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The static geometry of one hand run: its scene, and that scene with each table.
+struct RunScenes {
+    scene: Scene,
+    tables: Vec<Scene>,
+}
+
+fn check(problem: &Problem) -> Result<(), PlanError> {
+    let o = &problem.options;
+    let bad = |m: String| Err(PlanError::Input(m));
+    if problem.hands.is_empty() {
+        return bad("no hand to plan with".into());
+    }
+    if o.candidates == 0 {
+        return bad("--candidates must be at least 1".into());
+    }
+    if !(o.standoff.is_finite() && o.standoff >= 0.0) {
+        return bad(format!("the standoff must be a non-negative length, not {}", o.standoff));
+    }
+    if o.cone_edges < 3 {
+        return bad(format!("cone edges must be at least 3, not {}", o.cone_edges));
+    }
+    if !(o.min_epsilon.is_finite() && o.min_epsilon >= 0.0) {
+        return bad(format!("the minimum epsilon must be a non-negative number, not {}", o.min_epsilon));
+    }
+    if o.gravity.iter().any(|g| !g.is_finite()) {
+        return bad("--gravity must be finite".into());
+    }
+    if let Some(m) = o.mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
+        return bad(format!("--mass must be a positive number of kg, not {m}"));
+    }
+    if let Some(f) = o.friction.filter(|f| !(f.is_finite() && *f > 0.0)) {
+        return bad(format!("the friction coefficient must be positive, not {f}"));
+    }
+    if let Some(i) = o.bimanual.filter(|i| *i > 2) {
+        return bad(format!("middle plane {i} does not exist (0, 1 or 2)"));
+    }
+    Ok(())
+}
+
+fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Obstacle>), PlanError> {
+    let err = |e: crate::grasp::sim::SimError| PlanError::Input(e.to_string());
+    let mut base = Scene::new(problem.object.shape.clone());
+    let mut must_touch = Vec::new();
+    for a in problem.annotations {
+        let o = Obstacle::primitive(&a.name, &a.shape, &a.pose).map_err(err)?;
+        match a.role {
+            Role::Obstacle => base.obstacles.push(o),
+            Role::MustTouch => must_touch.push(o),
+        }
+    }
+    let mut out = Vec::new();
+    for &run in runs {
+        let mut scene = base.clone();
+        if let (Some(half), Some(i)) = (run.half, problem.options.bimanual) {
+            let m = &problem.object.middle_planes[i];
+            // The other half is solid.
+            let n = if half == Half::Positive { -m.normal } else { m.normal };
+            scene
+                .obstacles
+                .push(Obstacle::half_space(&format!("middle plane {i}"), m.point, n).map_err(err)?);
+        }
+        let mut tables = Vec::new();
+        if problem.options.stable_planes {
+            for (k, p) in problem.object.stable_planes.iter().enumerate() {
+                let mut s = scene.clone();
+                s.obstacles
+                    .push(Obstacle::half_space(&format!("table {k}"), p.point, p.normal).map_err(err)?);
+                tables.push(s);
+            }
+        }
+        out.push(RunScenes { scene, tables });
+    }
+    Ok((out, must_touch))
+}
+
+fn frictions(problem: &Problem) -> Result<Vec<f64>, PlanError> {
+    let object = problem.object.material.as_deref().unwrap_or(&problem.options.default_material);
+    problem
+        .hands
+        .iter()
+        .map(|h| match problem.options.friction {
+            Some(f) => Ok(f),
+            None => material_friction(&h.hand.material, object).map_err(|e| {
+                PlanError::Input(format!("hand {}: {e}; give a friction coefficient", h.hand.name))
+            }),
+        })
+        .collect()
+}
+
+/// Plans grasps. The sink hears every change of the best set, after each chunk.
+pub fn plan(
+    problem: &Problem,
+    cancel: &CancelToken,
+    mut sink: impl FnMut(PlanEvent),
+) -> Result<PlanResult, PlanError> {
+    let t0 = Instant::now();
+    check(problem)?;
+    let opts = &problem.options;
+    let mu = frictions(problem)?;
+    let mass = opts.mass.unwrap_or(problem.object.mass);
+    let runs = hand_runs(problem);
+    let (run_scenes, must_touch) = scenes(problem, &runs)?;
+    // Candidates of all runs, interleaved (index within its run first, then run).
+    let mut per_run = Vec::new();
+    let mut next = 0u64;
+    for &run in &runs {
+        let c = generate(problem, run, next)?;
+        next += c.len() as u64;
+        per_run.push(c);
+    }
+    let mut all: Vec<(usize, usize, Candidate)> = Vec::new();
+    for (r, list) in per_run.into_iter().enumerate() {
+        all.extend(list.into_iter().enumerate().map(|(i, c)| (i, r, c)));
+    }
+    all.sort_by_key(|(i, r, _)| (*i, *r));
+    let cands: Vec<(usize, Candidate)> = all.into_iter().map(|(_, r, c)| (r, c)).collect();
+    let total = cands.len();
+
+    let mut stats =
+        PlanStats { superquadrics: problem.object.decomposition.parts.len(), ..Default::default() };
+    let mut cpu = 0.0;
+    let mut iterations = 0u64;
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut accepted: HashMap<u64, (usize, Accepted)> = HashMap::new();
+    let mut finished: HashMap<u64, Arc<PlannedGrasp>> = HashMap::new();
+    let mut current: Vec<u64> = Vec::new();
+    let mut done = 0;
+    let mut cancelled = false;
+    let index_of: HashMap<u64, usize> = cands.iter().enumerate().map(|(i, (_, c))| (c.id, i)).collect();
+    for chunk in cands.chunks(opts.chunk.max(1)) {
+        if cancel.is_cancelled() {
+            cancelled = true;
+            break;
+        }
+        let results: Vec<_> = chunk
+            .par_iter()
+            .map(|(r, c)| {
+                if cancel.is_cancelled() {
+                    return None;
+                }
+                let rs = &run_scenes[*r];
+                Some(evaluate(problem, &rs.scene, &must_touch, mu[c.run.hand], c))
+            })
+            .collect();
+        for ((r, c), e) in chunk.iter().zip(results) {
+            let Some(e) = e else {
+                cancelled = true;
+                *stats.rejections.entry(reason::CANCELLED.into()).or_default() += 1;
+                continue;
+            };
+            done += 1;
+            cpu += e.cpu.as_secs_f64();
+            stats.toc_queries += u64::from(e.toc_queries);
+            iterations += u64::from(e.iterations);
+            match e.outcome {
+                Ok(a) => {
+                    entries.push(Entry {
+                        id: c.id,
+                        run: c.run,
+                        epsilon: a.epsilon,
+                        palm_pose: a.sim.palm_pose,
+                        dofs: a.sim.dofs.clone(),
+                    });
+                    accepted.insert(c.id, (*r, a));
+                    if entries.len() == 1 {
+                        stats.first_grasp_seconds = Some(t0.elapsed().as_secs_f64());
+                    }
+                    if entries.len() == 300 {
+                        stats.grasp_300_seconds = Some(t0.elapsed().as_secs_f64());
+                    }
+                }
+                Err(why) => *stats.rejections.entry(why.into()).or_default() += 1,
+            }
+        }
+        // The new best set; finish the grasps that joined it (in parallel), then report.
+        let kept: Vec<u64> =
+            select(&entries, &opts.dedup, opts.max_grasps).iter().map(|&i| entries[i].id).collect();
+        let fresh: Vec<u64> = kept.iter().filter(|id| !finished.contains_key(id)).copied().collect();
+        let made: Vec<Option<PlannedGrasp>> = fresh
+            .par_iter()
+            .map(|id| {
+                if cancel.is_cancelled() {
+                    return None;
+                }
+                let (r, a) = &accepted[id];
+                let (_, c) = &cands[index_of[id]];
+                Some(finish(problem, c, a, mu[c.run.hand], mass, &run_scenes[*r].tables))
+            })
+            .collect();
+        if made.iter().any(Option::is_none) {
+            cancelled = true;
+            break;
+        }
+        for g in made.into_iter().flatten() {
+            finished.insert(g.id, Arc::new(g));
+        }
+        for id in current.iter().filter(|id| !kept.contains(id)) {
+            sink(PlanEvent::Removed(*id));
+        }
+        for id in kept.iter().filter(|id| !current.contains(id)) {
+            sink(PlanEvent::Added(finished[id].clone()));
+        }
+        current = kept;
+        sink(PlanEvent::Progress { done, total, force_closure: entries.len() });
+    }
+    let mut grasps: Vec<PlannedGrasp> = current.iter().map(|id| (*finished[id]).clone()).collect();
+    // Bimanual partners: every grasp on the other half.
+    if opts.bimanual.is_some() {
+        let halves: Vec<Option<Half>> = grasps.iter().map(|g| g.half).collect();
+        for (i, g) in grasps.iter_mut().enumerate() {
+            g.bimanual_pairs = (0..halves.len())
+                .filter(|&j| j != i && halves[j].is_some() && halves[j] != halves[i])
+                .collect();
+        }
+    }
+    stats.per_candidate_ms = if done > 0 { cpu * 1e3 / done as f64 } else { 0.0 };
+    stats.ca_iterations_mean =
+        if stats.toc_queries > 0 { iterations as f64 / stats.toc_queries as f64 } else { 0.0 };
+    Ok(PlanResult {
+        candidates: done,
+        force_closure: entries.len(),
+        seconds: t0.elapsed().as_secs_f64(),
+        torque_radius: problem.object.torque_radius,
+        friction: mu,
+        stats,
+        grasps,
+        cancelled,
+    })
+}
