@@ -26,12 +26,13 @@ pub struct Entry {
     pub dofs: Vec<f64>,
 }
 
-/// Whether two grasps are near-duplicates.
+/// Whether two grasps are near-duplicates. The rotation angle between unit quaternions is
+/// `2·acos(|q₁·q₂|)`, so it is within `θ` exactly when `|q₁·q₂| ≥ cos(θ/2)`.
 pub fn duplicate(a: &Entry, b: &Entry, d: &Dedup) -> bool {
     a.run == b.run
         && (a.palm_pose.translation.vector - b.palm_pose.translation.vector).norm() <= d.position
-        && a.palm_pose.rotation.angle_to(&b.palm_pose.rotation) <= d.angle
         && a.dofs.iter().zip(&b.dofs).all(|(x, y)| (x - y).abs() <= d.dofs)
+        && a.palm_pose.rotation.coords.dot(&b.palm_pose.rotation.coords).abs() >= (d.angle / 2.0).cos()
 }
 
 /// The kept entries (indices into `entries`), best first.

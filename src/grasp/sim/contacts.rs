@@ -151,13 +151,15 @@ fn inside(c: &[Point3<f64>; 3], n: &Vector3<f64>, p: &Point3<f64>, margin: f64) 
 
 /// Merges near-duplicates and keeps the outline of flat patches.
 fn reduce(found: Vec<(Point3<f64>, Vector3<f64>, f64)>) -> Vec<(Point3<f64>, Vector3<f64>, f64)> {
-    let same_n = |a: &Vector3<f64>, b: &Vector3<f64>| a.angle(b) < SAME_NORMAL;
+    // Unit normals: an angle below SAME_NORMAL is a cosine above its cosine (no acos).
+    let cos_same = SAME_NORMAL.cos();
+    let same_n = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b) > cos_same;
     let mut kept: Vec<(Point3<f64>, Vector3<f64>, f64)> = Vec::new();
     let mut sorted = found;
     sorted.sort_by(|a, b| a.2.total_cmp(&b.2));
     for c in sorted {
         let c = (c.0, c.1.normalize(), c.2);
-        if !kept.iter().any(|k| same_n(&k.1, &c.1) && (k.0 - c.0).norm() < SAME_POINT) {
+        if !kept.iter().any(|k| (k.0 - c.0).norm() < SAME_POINT && same_n(&k.1, &c.1)) {
             kept.push(c);
         }
     }
