@@ -170,9 +170,16 @@ pub fn simulate(
     //    is the back-off found with no step size.
     let collides = |adv: &mut Advancer, root: Isometry3<f64>, stats: &mut SimStats| {
         let probe = Motion::rigid(hand, root, q.clone(), u, None, 0.0);
+        // Deep starts first: parry's BVH intersection test stops at the first crossing
+        // triangle, where the certified gaps below would measure every nearby triangle.
+        // Then a piece wholly inside (one point each); only then the certified gaps, which
+        // also see obstacles and other fingers.
+        if crosses_object(hand, body, scene, &probe, stats) || inside(hand, body, scene, &probe) {
+            return true;
+        }
         let toc = adv.time_of_contact(&probe, &all, &[]);
         stats.distance_queries += toc.distance_queries;
-        toc.touches.iter().any(|t| t.distance <= 0.0) || inside(hand, body, scene, &probe)
+        toc.touches.iter().any(|t| t.distance <= 0.0)
     };
     let mut extra = 0.0;
     if collides(&mut adv, root, &mut stats) {
@@ -283,7 +290,13 @@ pub fn simulate(
 
     let link_poses: Vec<Isometry3<f64>> = link_poses(hand, &q).into_iter().map(|p| root * p).collect();
     let mut queries = 0;
-    let contacts = object_contacts(body, &scene.object, &link_poses, opts.threshold, &mut queries);
+    // A rejected start never reached the object: its pose may be deep inside, where contacts
+    // would mean nothing (and cost every nearby triangle).
+    let contacts = if matches!(failure, Some(Failure::StartsInCollision { .. })) {
+        Vec::new()
+    } else {
+        object_contacts(body, &scene.object, &link_poses, opts.threshold, &mut queries)
+    };
     stats.distance_queries += queries;
     stats.elapsed = t0.elapsed();
     Ok(SimulatedGrasp {
@@ -295,6 +308,24 @@ pub fn simulate(
         finger_contacts,
         failure,
         stats,
+    })
+}
+
+/// Whether some link piece crosses the object's surface (parry's exact intersection test on
+/// the triangle mesh's BVH).
+fn crosses_object(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion, stats: &mut SimStats) -> bool {
+    let (mut q, mut poses) = (Vec::new(), Vec::new());
+    m.poses_at(hand, 0.0, &mut q, &mut poses);
+    body.geoms.iter().any(|g| {
+        stats.distance_queries += 1;
+        let pose = super::convert::pose(&poses[g.link]);
+        parry3d_f64::query::intersection_test(
+            &pose,
+            &g.shape,
+            &parry3d_f64::math::Pose::IDENTITY,
+            &scene.object.trimesh,
+        )
+        .is_ok_and(|i| i.intersecting)
     })
 }
 
