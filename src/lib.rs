@@ -8,3 +8,4 @@
 pub mod data;
 pub mod grasp;
 pub mod semantics;
+pub mod store;

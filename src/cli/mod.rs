@@ -2,9 +2,11 @@
 //! exit code 1; warnings go to stderr.
 
 mod analyze;
+mod db;
 mod hand;
 mod inspect;
 mod plan;
+mod plan_db;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -32,6 +34,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Plan grasps automatically: superquadric approaches, simulation, constraints, quality.
     Plan(plan::PlanArgs),
+    /// The object database: add, list, show, export, remove objects.
+    #[command(subcommand)]
+    Db(db::DbCommand),
 }
 
 /// Parses the command line and runs it.
@@ -43,6 +48,7 @@ pub fn run() -> ExitCode {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
         Some(Command::Plan(args)) => plan::run(&args),
+        Some(Command::Db(cmd)) => db::run(&cmd),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

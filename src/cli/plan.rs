@@ -29,7 +29,7 @@ pub enum SideArg {
     Both,
 }
 
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
     /// The object's mesh file; the embedded default mug if absent.
     pub object: Option<PathBuf>,
@@ -88,6 +88,18 @@ pub struct PlanArgs {
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
+    /// Batch mode: plan objects of this database and store their grasps.
+    #[arg(long)]
+    pub db: Option<PathBuf>,
+    /// With `--db`: the object to plan.
+    #[arg(long = "object", conflicts_with = "all")]
+    pub object_name: Option<String>,
+    /// With `--db`: plan every object.
+    #[arg(long)]
+    pub all: bool,
+    /// Worker threads (same as `--threads`).
+    #[arg(long)]
+    pub jobs: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -245,6 +257,18 @@ fn report(
 }
 
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
+    if args.threads == Some(0) || args.jobs == Some(0) {
+        bail!("--threads and --jobs must be at least 1");
+    }
+    if let Some(db) = &args.db {
+        if args.object.is_some() {
+            bail!("with --db, name the object with --object NAME (or --all), not a mesh file");
+        }
+        let side = if args.bimanual { SideArg::Both } else { args.side };
+        let mut a = PlanArgs { threads: args.threads.or(args.jobs), ..args.clone() };
+        a.side = side;
+        return super::plan_db::run(db, &a, hands(&args.hand, side)?, options(&a));
+    }
     let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
     let (model, object) = match &args.object {
         Some(p) => (
@@ -263,11 +287,21 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let side = if args.bimanual { SideArg::Both } else { args.side };
     let hands: Vec<PlanHand> =
         hands(&args.hand, side)?.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
+    let opts = options(args);
+    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
+    if let Some(t) = args.threads.or(args.jobs) {
+        pool = pool.num_threads(t);
+    }
+    run_single(args, model, object, annotations, hands, opts, pool)
+}
+
+/// The planner options of the command line.
+fn options(args: &PlanArgs) -> PlanOptions {
     let gravity = match &args.gravity {
         Some(g) => Vector3::new(g[0], g[1], g[2]),
         None => Vector3::new(0.0, 0.0, -9.81),
     };
-    let opts = PlanOptions {
+    PlanOptions {
         candidates: args.candidates,
         preshapes: args.preshapes.clone(),
         rolls: args.rolls,
@@ -281,14 +315,18 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         stable_planes: args.stable_planes,
         bimanual: args.bimanual.then_some(args.middle_plane),
         ..Default::default()
-    };
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
-    if let Some(t) = args.threads {
-        if t == 0 {
-            bail!("--threads must be at least 1");
-        }
-        pool = pool.num_threads(t);
     }
+}
+
+fn run_single(
+    args: &PlanArgs,
+    model: ObjectModel,
+    object: String,
+    annotations: Vec<Annotation>,
+    hands: Vec<PlanHand>,
+    opts: PlanOptions,
+    pool: rayon::ThreadPoolBuilder,
+) -> anyhow::Result<()> {
     let pool = pool.build().context("starting the planner threads")?;
     let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(0);

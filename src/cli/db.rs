@@ -1,0 +1,345 @@
+//! `semgrasp db add|list|show|export|remove`: the object database from the command line.
+//!
+//! In: a database file (`--db`), mesh files, annotation files, object names. Out: objects
+//! added (mesh, texture, derived properties, superquadrics, annotations) or removed, listings,
+//! and the JSON export of an object with its grasps (`docs/database.md`).
+
+use super::hand::matrix;
+use anyhow::{Context, bail};
+use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp::semantics::annotation;
+use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp::store::{ObjectRecord, Store, StoredGrasp};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Subcommand)]
+pub enum DbCommand {
+    /// Add an object (mesh, texture, derived properties, superquadrics, annotations).
+    Add {
+        /// The mesh file.
+        mesh: PathBuf,
+        /// The database file (created if missing).
+        #[arg(long)]
+        db: PathBuf,
+        /// Its name (default: the file's stem, or its folder's name for `textured.obj` and the like).
+        #[arg(long)]
+        name: Option<String>,
+        /// Mass in kg (default: the file's, else from the volume at 1000 kg/m³).
+        #[arg(long)]
+        mass: Option<f64>,
+        /// Material (for friction; default: the file's, else none).
+        #[arg(long)]
+        material: Option<String>,
+        /// The teacher's primitives (`docs/cli.md`).
+        #[arg(long)]
+        annotations: Option<PathBuf>,
+    },
+    /// List the objects.
+    List {
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Show one object.
+    Show {
+        /// Its name.
+        name: String,
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+    },
+    /// Export one object, its annotations and grasps.
+    Export {
+        /// Its name.
+        name: String,
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+        /// The format.
+        #[arg(long, value_enum, default_value = "json")]
+        format: Format,
+    },
+    /// Remove an object with its annotations and grasps.
+    Remove {
+        /// Its name.
+        name: String,
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Format {
+    Json,
+}
+
+/// The default name of an object file.
+pub fn default_name(mesh: &Path) -> String {
+    let stem = mesh.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let generic = ["textured", "model", "mesh", "nontextured", "google_16k"];
+    match mesh.parent().and_then(|p| p.file_name()) {
+        Some(dir) if generic.contains(&stem.as_str()) => dir.to_string_lossy().into_owned(),
+        _ => stem,
+    }
+}
+
+fn open(db: &Path) -> anyhow::Result<Store> {
+    Store::open(db).with_context(|| format!("database {}", db.display()))
+}
+
+fn open_read(db: &Path) -> anyhow::Result<Store> {
+    Store::open_read_only(db).with_context(|| format!("database {}", db.display()))
+}
+
+const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/// Standard base64 with padding (RFC 4648).
+pub fn base64(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n = (u32::from(c[0]) << 16)
+            | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
+            | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(B64[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+#[derive(Serialize)]
+struct TextureJson {
+    name: String,
+    base64: String,
+}
+
+#[derive(Serialize)]
+struct ContactJson<'a> {
+    point: [f64; 3],
+    normal: [f64; 3],
+    link: &'a str,
+}
+
+#[derive(Serialize)]
+struct GraspJson<'a> {
+    rank: usize,
+    hand: &'a str,
+    hand_hash: &'a str,
+    side: &'a str,
+    half: Option<&'a str>,
+    preshape: &'a str,
+    palm_pose: [[f64; 4]; 4],
+    start_palm_pose: [[f64; 4]; 4],
+    start_dofs: &'a [f64],
+    approach: [f64; 3],
+    dofs: &'a [f64],
+    theta_ref: &'a [f64],
+    torques: &'a [f64],
+    forces: &'a [[f64; 3]],
+    contacts: Vec<ContactJson<'a>>,
+    epsilon: f64,
+    epsilon_upper: f64,
+    volume: f64,
+    stable_planes: &'a [usize],
+    regrasp_pairs: &'a [[usize; 2]],
+}
+
+fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
+    GraspJson {
+        rank: g.rank,
+        hand: &g.hand,
+        hand_hash: &g.hand_hash,
+        side: &g.side,
+        half: g.half.as_deref(),
+        preshape: &g.preshape,
+        palm_pose: matrix(&g.palm_pose),
+        start_palm_pose: matrix(&g.start_pose),
+        start_dofs: &g.start_dofs,
+        approach: g.approach.into(),
+        dofs: &g.dofs,
+        theta_ref: &g.theta_ref,
+        torques: &g.torques,
+        forces: &g.forces,
+        contacts: g
+            .contacts
+            .iter()
+            .map(|c| ContactJson { point: c.point.coords.into(), normal: c.normal.into(), link: &c.link })
+            .collect(),
+        epsilon: g.epsilon,
+        epsilon_upper: g.epsilon_upper,
+        volume: g.volume,
+        stable_planes: &g.stable_planes,
+        regrasp_pairs: &g.regrasp_pairs,
+    }
+}
+
+/// The export JSON of an object record and its grasps.
+fn export(
+    o: &ObjectRecord,
+    grasps: Option<&(semgrasp::store::StoredRun, Vec<StoredGrasp>)>,
+) -> serde_json::Value {
+    let m = &o.mesh;
+    serde_json::json!({
+        "name": o.name,
+        "source": o.source,
+        "source_hash": o.source_hash,
+        "units": o.units,
+        "unit_source": o.unit_source,
+        "mass": o.mass,
+        "material": o.material,
+        "created": o.created,
+        "updated": o.updated,
+        "mesh": {
+            "positions": m.positions.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>(),
+            "triangles": m.triangles,
+            "uvs": m.uvs,
+            "normals": m.normals,
+        },
+        "texture": o.texture.as_ref().map(|(n, b)| TextureJson { name: n.clone(), base64: base64(b) }),
+        "properties": o.properties,
+        "superquadrics": o.superquadrics,
+        "annotations": annotation::to_json(&o.annotations)["primitives"],
+        "run": grasps.map(|(r, _)| serde_json::json!({
+            "params": r.params, "seed": r.seed, "version": r.version, "constraints": r.constraints,
+            "started": r.started, "seconds": r.seconds, "candidates": r.candidates,
+            "force_closure": r.force_closure, "stats": r.stats,
+        })),
+        "grasps": grasps.map_or_else(Vec::new, |(_, g)| g.iter().map(grasp_json).collect::<Vec<_>>()),
+    })
+}
+
+pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
+    match cmd {
+        DbCommand::Add { mesh, db, name, mass, material, annotations } => {
+            if let Some(m) = mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
+                bail!("--mass must be a positive number of kg, not {m}");
+            }
+            // Everything that can fail on the input happens before the database is opened.
+            let opts = LoadOptions { decode_texture: false, mass: *mass, ..Default::default() };
+            let mut model =
+                ObjectModel::load(mesh, &opts).with_context(|| format!("loading {}", mesh.display()))?;
+            if let Some(m) = material {
+                model.material = Some(m.clone());
+            }
+            let prims = match annotations {
+                Some(p) => annotation::load(p)?,
+                None => Vec::new(),
+            };
+            let d = decompose_mesh(&model.mesh, &DecomposeOptions::default())
+                .with_context(|| format!("decomposing {} into superquadrics", mesh.display()))?;
+            let name = name.clone().unwrap_or_else(|| default_name(mesh));
+            let mut store = open(db)?;
+            store
+                .add_object(&name, &model, mesh, Some(&d), &prims)
+                .with_context(|| format!("adding {} to {}", mesh.display(), db.display()))?;
+            println!(
+                "added {name}: {} triangles, {:.3} kg, {} stable planes, {} superquadrics, {} annotations",
+                model.mesh.triangles.len(),
+                model.properties.mass,
+                model.properties.stable_planes.len(),
+                d.parts.len(),
+                prims.len()
+            );
+        }
+        DbCommand::List { db, json } => {
+            let store = open_read(db)?;
+            let list = store.objects()?;
+            if *json {
+                let v: Vec<serde_json::Value> = list
+                    .iter()
+                    .map(|o| {
+                        serde_json::json!({"name": o.name, "source": o.source, "mass": o.mass,
+                            "triangles": o.triangles, "annotations": o.annotations, "grasps": o.grasps,
+                            "updated": o.updated})
+                    })
+                    .collect();
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                for o in list {
+                    println!(
+                        "{}\t{} triangles\t{:.3} kg\t{} annotations\t{} grasps\t{}",
+                        o.name, o.triangles, o.mass, o.annotations, o.grasps, o.source
+                    );
+                }
+            }
+        }
+        DbCommand::Show { name, db } => {
+            let store = open_read(db)?;
+            let o = store.object(name)?;
+            let g = store.grasps(name)?;
+            println!("{}  ({})", o.name, o.source);
+            println!(
+                "  {} vertices, {} triangles, {} ({})",
+                o.mesh.positions.len(),
+                o.mesh.triangles.len(),
+                o.units,
+                o.unit_source
+            );
+            println!("  mass {:.4} kg, material {}", o.mass, o.material.as_deref().unwrap_or("-"));
+            println!(
+                "  texture {}",
+                o.texture.as_ref().map_or("none".into(), |(n, b)| format!("{n} ({} bytes)", b.len()))
+            );
+            println!(
+                "  {} stable planes, {} superquadrics",
+                o.properties.stable_planes.len(),
+                o.superquadrics.as_ref().map_or(0, Vec::len)
+            );
+            for a in &o.annotations {
+                println!("  annotation {} ({:?}, tag {:?})", a.name, a.role, a.tag);
+            }
+            match g {
+                Some((r, gs)) => println!(
+                    "  {} grasps from a run of {} candidates ({} force closure) in {:.1} s, semgrasp {}",
+                    gs.len(),
+                    r.candidates,
+                    r.force_closure,
+                    r.seconds,
+                    r.version
+                ),
+                None => println!("  not planned"),
+            }
+        }
+        DbCommand::Export { name, db, format: Format::Json } => {
+            let store = open_read(db)?;
+            let o = store.object(name)?;
+            let g = store.grasps(name)?;
+            println!("{}", serde_json::to_string_pretty(&export(&o, g.as_ref()))?);
+        }
+        DbCommand::Remove { name, db } => {
+            let mut store = open(db)?;
+            store.remove_object(name)?;
+            println!("removed {name}");
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        for (i, o) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(i.as_bytes()), o);
+        }
+    }
+}

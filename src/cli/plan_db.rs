@@ -1,0 +1,179 @@
+//! `semgrasp plan --db DB [--object NAME | --all] [planner options] [--jobs N]`: batch
+//! planning into the object database.
+//!
+//! In: a database, object names, planner options. Out: each object's grasp set replaced in one
+//! transaction. Resumable: an object whose current run has the same fingerprint (object
+//! content, annotations, options, hands, semgrasp version) is skipped, so a rerun after a kill
+//! completes only the rest. A progress bar with ETA on a terminal.
+
+use super::plan::PlanArgs;
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::{Point3, Vector3};
+use semgrasp::grasp::hand::Hand;
+use semgrasp::grasp::planner::{CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp::grasp::sim::ObjectShape;
+use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp::semantics::annotation;
+use semgrasp::semantics::obb::Plane;
+use semgrasp::semantics::stable::{PlaneKind, StablePlane};
+use semgrasp::store::grasps::{NewRun, hand_files};
+use semgrasp::store::{ObjectRecord, Store, codec, now};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::sync::Arc;
+
+fn p3(v: &[f64; 3]) -> Point3<f64> {
+    Point3::new(v[0], v[1], v[2])
+}
+
+fn v3(v: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
+}
+
+/// The planner's view of a stored object (its stored properties; the decomposition is
+/// recomputed, deterministically, from the stored mesh).
+fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
+    let p = &o.properties;
+    let stable_planes = p
+        .stable_planes
+        .iter()
+        .map(|s| StablePlane {
+            kind: if s.kind == "rolling" { PlaneKind::Rolling } else { PlaneKind::Facet },
+            normal: v3(&s.normal),
+            point: p3(&s.point),
+            probability: s.probability,
+            margin: s.margin,
+            axis: s.axis.as_ref().map(v3),
+            members: s.members,
+            first_triangle: 0,
+        })
+        .collect();
+    let middle: Vec<Plane> =
+        p.middle_planes.iter().map(|m| Plane { point: p3(&m.point), normal: v3(&m.normal) }).collect();
+    let middle_planes: [Plane; 3] = middle
+        .try_into()
+        .map_err(|_| anyhow::anyhow!("object {}: the database holds no 3 middle planes", o.name))?;
+    Ok(PlanObject {
+        name: o.name.clone(),
+        shape: Arc::new(ObjectShape::new(&o.mesh).with_context(|| format!("object {}", o.name))?),
+        decomposition: decompose_mesh(&o.mesh, &DecomposeOptions::default())
+            .with_context(|| format!("object {}: superquadrics", o.name))?,
+        center_of_mass: p3(&p.center_of_mass),
+        torque_radius: p.torque_radius,
+        mass: o.mass,
+        material: o.material.clone(),
+        stable_planes,
+        middle_planes,
+    })
+}
+
+fn params_json(opts: &PlanOptions) -> serde_json::Value {
+    serde_json::json!({
+        "candidates": opts.candidates, "preshapes": opts.preshapes, "rolls": opts.rolls,
+        "standoff": opts.standoff, "max_grasps": opts.max_grasps, "min_epsilon": opts.min_epsilon,
+        "friction": opts.friction, "default_material": opts.default_material, "cone_edges": opts.cone_edges,
+        "mass": opts.mass, "gravity": [opts.gravity.x, opts.gravity.y, opts.gravity.z], "seed": opts.seed,
+        "stable_planes": opts.stable_planes, "bimanual": opts.bimanual,
+        "dedup": [opts.dedup.position, opts.dedup.angle, opts.dedup.dofs],
+        "threshold": opts.sim.threshold,
+    })
+}
+
+/// Runs the batch.
+pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> anyhow::Result<()> {
+    let mut store = Store::open(db).with_context(|| format!("database {}", db.display()))?;
+    let names: Vec<String> = match (&args.object_name, args.all) {
+        (Some(n), false) => vec![n.clone()],
+        (None, true) => store.objects()?.into_iter().map(|o| o.name).collect(),
+        _ => bail!("with --db, name one --object or give --all"),
+    };
+    let hand_hashes: Vec<String> = hands
+        .iter()
+        .map(|h| {
+            let files = hand_files(h)?;
+            let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
+            Ok(codec::hash(&parts))
+        })
+        .collect::<Result<_, semgrasp::store::StoreError>>()?;
+    let plan_hands: Vec<PlanHand> = hands.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
+    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
+    if let Some(t) = args.threads {
+        pool = pool.num_threads(t.max(1));
+    }
+    let pool = pool.build().context("starting the planner threads")?;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new((names.len() * opts.candidates * plan_hands.len()) as u64);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} candidates, {msg} [{elapsed} < {eta}]")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let (mut planned, mut skipped) = (0, 0);
+    for (k, name) in names.iter().enumerate() {
+        let o = store.object(name)?;
+        let constraints = annotation::to_json(&o.annotations);
+        let mut params = params_json(&opts);
+        let fingerprint = codec::hash(&[
+            o.source_hash.as_bytes(),
+            constraints.to_string().as_bytes(),
+            params.to_string().as_bytes(),
+            hand_hashes.join(",").as_bytes(),
+            env!("CARGO_PKG_VERSION").as_bytes(),
+        ]);
+        params["fingerprint"] = fingerprint.clone().into();
+        let current =
+            store.grasps(name)?.is_some_and(|(r, _)| r.params["fingerprint"] == fingerprint.as_str());
+        if current {
+            skipped += 1;
+            if let Some(b) = &bar {
+                b.inc((opts.candidates * plan_hands.len()) as u64);
+            }
+            continue;
+        }
+        let po = plan_object(&o)?;
+        let started = now();
+        let base = (k * opts.candidates * plan_hands.len()) as u64;
+        let problem =
+            Problem { object: &po, hands: &plan_hands, annotations: &o.annotations, options: opts.clone() };
+        let r = pool.install(|| {
+            plan(&problem, &CancelToken::new(), |e| {
+                if let (Some(b), PlanEvent::Progress { done, force_closure, .. }) = (&bar, &e) {
+                    b.set_position(base + *done as u64);
+                    b.set_message(format!("{name}: {force_closure} force closure"));
+                }
+            })
+        })?;
+        let run = NewRun {
+            params,
+            seed: opts.seed,
+            constraints,
+            started,
+            seconds: r.seconds,
+            candidates: r.candidates,
+            force_closure: r.force_closure,
+            stats: serde_json::json!({
+                "per_candidate_ms": r.stats.per_candidate_ms, "toc_queries": r.stats.toc_queries,
+                "ca_iterations_mean": r.stats.ca_iterations_mean, "rejections": r.stats.rejections,
+                "kept": r.grasps.len(),
+            }),
+        };
+        let refs: Vec<&Hand> = plan_hands.iter().map(|h| h.hand.as_ref()).collect();
+        store.replace_grasps(name, &run, &refs, &r.grasps)?;
+        planned += 1;
+        if bar.is_none() {
+            eprintln!(
+                "{name}: {} grasps of {} candidates in {:.1} s",
+                r.grasps.len(),
+                r.candidates,
+                r.seconds
+            );
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    println!("planned {planned} objects, {skipped} already current");
+    Ok(())
+}
