@@ -21,7 +21,7 @@ pub fn u32s(v: &[u32]) -> Vec<u8> {
 }
 
 fn chunks<const N: usize>(b: &[u8], column: &str) -> Result<Vec<[u8; N]>, StoreError> {
-    if b.len() % N != 0 {
+    if !b.len().is_multiple_of(N) {
         return Err(StoreError::Corrupt(format!(
             "column {column}: {} bytes is not a multiple of {N}",
             b.len()

@@ -194,6 +194,7 @@ impl Store {
                     ))
                 },
             )?;
+        #[allow(clippy::type_complexity)]
         let (texture, texture_name, props, sq, created, updated): (
             Option<Vec<u8>>,
             Option<String>,
