@@ -260,3 +260,132 @@ fn export_json_round_trips_every_float() {
     assert_eq!(v["mass"].as_f64().unwrap().to_bits(), o.mass.to_bits());
     assert!(v["texture"]["base64"].as_str().unwrap().len() >= o.texture.as_ref().unwrap().1.len() * 4 / 3);
 }
+
+#[test]
+fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
+    use semgrasp::grasp::hand::kinematics::link_poses;
+    use semgrasp::grasp::sim::{HandBody, Obstacle};
+    use semgrasp::store::query::{Query, answer};
+    let dir = temp("query");
+    let db = dir.join("q.db");
+    let path = mesh_path("ycb_005_tomato_soup_can");
+    let m = load(&path);
+    let po = PlanObject::new("can", &m, &DecomposeOptions::default()).unwrap();
+    let sah = builtin::load("sah_right", &Default::default()).unwrap();
+    let hands = vec![PlanHand::new(sah).unwrap()];
+    let problem = Problem {
+        object: &po,
+        hands: &hands,
+        annotations: &[],
+        options: PlanOptions { candidates: 400, ..Default::default() },
+    };
+    let r = plan(&problem, &CancelToken::new(), |_| {}).unwrap();
+    let mut store = Store::open(&db).unwrap();
+    store.add_object("can", &m, &path, None, &[]).unwrap();
+    let run = NewRun {
+        params: serde_json::json!({}),
+        seed: 1,
+        constraints: serde_json::json!({}),
+        started: 0.0,
+        seconds: 0.0,
+        candidates: r.candidates,
+        force_closure: r.force_closure,
+        stats: serde_json::json!({}),
+    };
+    store.replace_grasps("can", &run, &[&hands[0].hand], &r.grasps).unwrap();
+    let (_, grasps) = store.grasps("can").unwrap().unwrap();
+    // The hand comes back from the database's own copy of its files.
+    let hand = store.load_hand(&grasps[0].hand_hash, &dir.join("hands")).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    // A 1 cm wall 5.5 cm beside the can (+x), object frame = world.
+    let xs = m.mesh.positions.iter().map(|p| p.x);
+    let x_max = xs.fold(f64::NEG_INFINITY, f64::max);
+    let c = m.properties.center_of_mass;
+    let (wx, half) = (x_max + 0.06, [0.005, 0.3, 0.3]);
+    let wall = Obstacle::primitive(
+        "wall",
+        &PrimitiveShape::Box { half_extents: half },
+        &Isometry3::translation(wx, c.y, c.z),
+    )
+    .unwrap();
+    let q = Query {
+        pose: Isometry3::identity(),
+        obstacles: std::slice::from_ref(&wall),
+        avoid: Vec::new(),
+        place: None,
+        regrasp: None,
+        hand: None,
+        side: None,
+        limit: usize::MAX,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        mass: m.properties.mass,
+        center_of_mass: c,
+        friction: 0.8,
+        threshold: 1e-4,
+    };
+    let kept: std::collections::HashSet<usize> =
+        answer(&q, &grasps, &[(hand.clone(), body)]).iter().map(|a| a.rank).collect();
+    // Brute force: dense points of every link hull (vertices and many convex combinations) at
+    // the grasp, at the start, and at 40 steps of the approach; the distance of the nearest
+    // to the wall box.
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let box_dist = |p: &nalgebra::Point3<f64>| {
+        let d = [(p.x - wx).abs() - half[0], (p.y - c.y).abs() - half[1], (p.z - c.z).abs() - half[2]];
+        let out = Vector3::new(d[0].max(0.0), d[1].max(0.0), d[2].max(0.0)).norm();
+        out + d[0].max(d[1]).max(d[2]).min(0.0)
+    };
+    let mut removed = 0;
+    for g in &grasps {
+        let mut nearest = f64::INFINITY;
+        let configs: Vec<(Isometry3<f64>, &[f64])> = std::iter::once((g.palm_pose, g.dofs.as_slice()))
+            .chain((0..=40).map(|k| {
+                let t = f64::from(k) / 40.0;
+                let tr = g.start_pose.translation.vector * (1.0 - t) + g.palm_pose.translation.vector * t;
+                (Isometry3::from_parts(Translation3::from(tr), g.palm_pose.rotation), g.start_dofs.as_slice())
+            }))
+            .collect();
+        for (palm, q) in configs {
+            let root = palm * hand.palm.inverse();
+            let poses = link_poses(&hand, q);
+            for (l, link) in hand.links.iter().enumerate() {
+                for hull in &link.convex {
+                    if hull.is_empty() {
+                        continue;
+                    }
+                    for k in 0..(hull.len() + 60) {
+                        let p = if k < hull.len() {
+                            hull[k]
+                        } else {
+                            let (a, b, w) = (
+                                hull[(rnd() * hull.len() as f64) as usize % hull.len()],
+                                hull[(rnd() * hull.len() as f64) as usize % hull.len()],
+                                rnd(),
+                            );
+                            nalgebra::Point3::from(a.coords * w + b.coords * (1.0 - w))
+                        };
+                        nearest = nearest.min(box_dist(&(root * (poses[l] * p))));
+                    }
+                }
+            }
+        }
+        let hit = nearest <= 1e-4;
+        if !kept.contains(&g.rank) {
+            removed += 1;
+            // Removed: the brute force finds the hand at the wall, up to its sampling (3 mm).
+            assert!(nearest < 3e-3, "rank {}: removed but {:.1} mm from the wall", g.rank, nearest * 1e3);
+        } else {
+            assert!(
+                !hit,
+                "rank {}: kept but a sampled point is {:.2} mm into the wall",
+                g.rank,
+                -nearest * 1e3
+            );
+        }
+    }
+    assert!(removed > 0 && removed < grasps.len(), "{removed} of {} removed", grasps.len());
+    println!("wall: {removed} of {} grasps removed", grasps.len());
+}

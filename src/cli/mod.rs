@@ -7,6 +7,7 @@ mod hand;
 mod inspect;
 mod plan;
 mod plan_db;
+mod query;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -34,6 +35,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Plan grasps automatically: superquadric approaches, simulation, constraints, quality.
     Plan(plan::PlanArgs),
+    /// The robot's question: stored grasps free in a pose among obstacles, for a task.
+    Query(query::QueryArgs),
     /// The object database: add, list, show, export, remove objects.
     #[command(subcommand)]
     Db(db::DbCommand),
@@ -49,6 +52,7 @@ pub fn run() -> ExitCode {
         Some(Command::Simulate(args)) => simulate::run(&args),
         Some(Command::Plan(args)) => plan::run(&args),
         Some(Command::Db(cmd)) => db::run(&cmd),
+        Some(Command::Query(args)) => query::run(&args),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

@@ -388,3 +388,36 @@ fn insert_hand(
     }
     Ok(id)
 }
+
+impl Store {
+    /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the
+    /// database. Files stored with absolute paths (outside the description's folder) cannot be
+    /// restored safely and are an error.
+    pub fn load_hand(&self, hash: &str, dir: &Path) -> Result<Hand, StoreError> {
+        let (id, entry): (i64, String) = self
+            .conn
+            .query_row("SELECT id, entry FROM hands WHERE hash = ?1", [hash], |r| Ok((r.get(0)?, r.get(1)?)))
+            .optional()?
+            .ok_or_else(|| StoreError::Invalid(format!("no hand with hash {hash} in the database")))?;
+        let root = dir.join(hash);
+        let mut st = self.conn.prepare("SELECT path, content FROM hand_files WHERE hand_id = ?1")?;
+        let files = st.query_map([id], |r| Ok((r.get::<_, String>(0)?, r.get::<_, Vec<u8>>(1)?)))?;
+        for f in files {
+            let (rel, bytes) = f?;
+            let p = Path::new(&rel);
+            if p.is_absolute() || p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
+                return Err(StoreError::Invalid(format!(
+                    "hand {hash}: file {rel} lies outside its description's folder and cannot be restored"
+                )));
+            }
+            let out = root.join(p);
+            if let Some(parent) = out.parent() {
+                std::fs::create_dir_all(parent)
+                    .map_err(|source| StoreError::Io { path: parent.to_path_buf(), source })?;
+            }
+            std::fs::write(&out, bytes).map_err(|source| StoreError::Io { path: out.clone(), source })?;
+        }
+        crate::grasp::hand::builtin::load(&root.join(&entry).display().to_string(), &Default::default())
+            .map_err(|e| StoreError::Invalid(format!("hand {hash}: {e}")))
+    }
+}

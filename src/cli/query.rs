@@ -1,0 +1,221 @@
+//! `semgrasp query --db DB --object NAME --pose POSE --scene SCENE.json [--task TAG]
+//! [--avoid-tags T,...] [--hand H] [--side S] [--limit K] [--place POSE2] [--regrasp K,L]
+//! [--json]`: the robot's run-time question.
+//!
+//! In: the database, the object's pose in the world, world obstacles, the task. Out: the stored
+//! grasps that are free of the obstacles (and of the primitives the task avoids), best first,
+//! with world-frame palm poses and forces for world gravity.
+
+use super::hand::matrix;
+use anyhow::{Context, bail};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+use semgrasp::grasp::analysis::contact::friction;
+use semgrasp::grasp::sim::{HandBody, Obstacle};
+use semgrasp::semantics::annotation::PoseJson;
+use semgrasp::semantics::primitive::PrimitiveShape;
+use semgrasp::store::query::{Query, answer};
+use semgrasp::store::{ObjectRecord, Store};
+use serde::Deserialize;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct QueryArgs {
+    /// The database file.
+    #[arg(long)]
+    pub db: PathBuf,
+    /// The object's name.
+    #[arg(long)]
+    pub object: String,
+    /// `stable:K[:YAW]@X,Y,Z` or a row-major 4×4 JSON matrix (object → world).
+    #[arg(long)]
+    pub pose: String,
+    /// World obstacles, `{"obstacles": [{"name", "shape", "pose"}]}`.
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// A task: `pour` avoids `opening`, `handover` avoids `handle`, `place` avoids `fragile`.
+    #[arg(long)]
+    pub task: Option<String>,
+    /// More primitive tags to avoid.
+    #[arg(long, value_delimiter = ',')]
+    pub avoid_tags: Vec<String>,
+    /// Only this hand.
+    #[arg(long)]
+    pub hand: Option<String>,
+    /// Only this side (`left`, `right`, `none`).
+    #[arg(long)]
+    pub side: Option<String>,
+    /// Answers at most.
+    #[arg(long, default_value_t = 10)]
+    pub limit: usize,
+    /// Also free when the object is put down here (same forms as `--pose`).
+    #[arg(long)]
+    pub place: Option<String>,
+    /// Only grasps valid on both stable planes K and L.
+    #[arg(long, value_delimiter = ',', num_args = 2)]
+    pub regrasp: Option<Vec<usize>>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The documented task → tags map.
+pub const TASKS: &[(&str, &[&str])] =
+    &[("pour", &["opening"]), ("handover", &["handle"]), ("place", &["fragile"])];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObstacleJson {
+    name: String,
+    shape: PrimitiveShape,
+    pose: PoseJson,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneJson {
+    obstacles: Vec<ObstacleJson>,
+}
+
+/// Parses a pose: `stable:K[:YAW]@X,Y,Z` (the conventions' resting pose) or a 4×4 JSON matrix.
+pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Isometry3<f64>> {
+    if let Some(rest) = text.strip_prefix("stable:") {
+        let (plane, at) = rest.split_once('@').context("a stable pose is stable:K[:YAW]@X,Y,Z")?;
+        let (k, yaw) = match plane.split_once(':') {
+            Some((k, y)) => (k, y.parse::<f64>().with_context(|| format!("yaw {y:?} is not a number"))?),
+            None => (plane, 0.0),
+        };
+        let k: usize = k.parse().with_context(|| format!("stable plane {k:?} is not an index"))?;
+        let xyz: Vec<f64> = at
+            .split(',')
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("{at:?} is not X,Y,Z"))?;
+        if xyz.len() != 3 || !yaw.is_finite() || xyz.iter().any(|v| !v.is_finite()) {
+            bail!("a stable pose is stable:K[:YAW]@X,Y,Z with finite numbers");
+        }
+        let planes = &o.properties.stable_planes;
+        let p = planes.get(k).with_context(|| {
+            format!("object {} has {} stable planes, not {}", o.name, planes.len(), k + 1)
+        })?;
+        let n = Vector3::from(p.normal);
+        let down = -Vector3::z();
+        let r1 = UnitQuaternion::rotation_between(&n, &down)
+            .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
+        let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw) * r1;
+        let t = Vector3::from(xyz.as_slice().try_into().unwrap_or([0.0; 3])) - r * Vector3::from(p.point);
+        return Ok(Isometry3::from_parts(Translation3::from(t), r));
+    }
+    let m: [[f64; 4]; 4] =
+        serde_json::from_str(text).context("a pose is stable:K[:YAW]@X,Y,Z or a 4×4 JSON matrix")?;
+    if m.iter().flatten().any(|v| !v.is_finite()) || m[3] != [0.0, 0.0, 0.0, 1.0] {
+        bail!("the 4×4 pose must be finite with a last row 0 0 0 1");
+    }
+    let h = Matrix4::from_fn(|r, c| m[r][c]);
+    let rot: Matrix3<f64> = h.fixed_view::<3, 3>(0, 0).into_owned();
+    if (rot.transpose() * rot - Matrix3::identity()).norm() > 1e-6 || rot.determinant() < 0.0 {
+        bail!("the 4×4 pose's rotation is not a rotation");
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[0][3], m[1][3], m[2][3]),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
+    ))
+}
+
+pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
+    let store = Store::open_read_only(&args.db).with_context(|| format!("database {}", args.db.display()))?;
+    let o = store.object(&args.object)?;
+    let pose = parse_pose(&args.pose, &o).context("--pose")?;
+    let place = args.place.as_ref().map(|p| parse_pose(p, &o)).transpose().context("--place")?;
+    let text = std::fs::read_to_string(&args.scene)
+        .with_context(|| format!("{}: cannot read the scene", args.scene.display()))?;
+    let scene: SceneJson = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not a scene {{\"obstacles\": [{{\"name\", \"shape\", \"pose\"}}]}}",
+            args.scene.display()
+        )
+    })?;
+    let obstacles: Vec<Obstacle> = scene
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, ob)| {
+            let p = ob.pose.to_isometry().map_err(anyhow::Error::msg);
+            p.and_then(|p| Obstacle::primitive(&ob.name, &ob.shape, &p).map_err(anyhow::Error::from))
+                .with_context(|| format!("obstacles[{i}] ({:?})", ob.name))
+        })
+        .collect::<anyhow::Result<_>>()
+        .with_context(|| format!("{}: obstacles", args.scene.display()))?;
+    let mut tags = args.avoid_tags.clone();
+    if let Some(t) = &args.task {
+        let Some((_, avoid)) = TASKS.iter().find(|(n, _)| n == t) else {
+            bail!(
+                "unknown --task {t:?} (known: {})",
+                TASKS.iter().map(|t| t.0).collect::<Vec<_>>().join(", ")
+            );
+        };
+        tags.extend(avoid.iter().map(|s| s.to_string()));
+    }
+    let avoid = o.annotations.iter().filter(|a| tags.contains(&a.tag)).collect();
+    let Some((_, grasps)) = store.grasps(&args.object)? else {
+        bail!("object {} has not been planned (run semgrasp plan --db)", args.object);
+    };
+    let dir = std::env::temp_dir().join(format!("semgrasp-hands-{}", std::process::id()));
+    let mut hands = Vec::new();
+    let mut seen: Vec<String> = Vec::new();
+    for g in &grasps {
+        if !seen.contains(&g.hand_hash) {
+            seen.push(g.hand_hash.clone());
+            let h = store.load_hand(&g.hand_hash, &dir)?;
+            let b = HandBody::new(&h)?;
+            hands.push((h, b));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let mu = match hands.first() {
+        Some((h, _)) => friction(&h.material, o.material.as_deref().unwrap_or("plastic")).unwrap_or(0.5),
+        None => 0.5,
+    };
+    let q = Query {
+        pose,
+        obstacles: &obstacles,
+        avoid,
+        place,
+        regrasp: args.regrasp.as_ref().map(|v| [v[0], v[1]]),
+        hand: args.hand.clone(),
+        side: args.side.clone(),
+        limit: args.limit,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        mass: o.mass,
+        center_of_mass: o.properties.center_of_mass.into(),
+        friction: mu,
+        threshold: 1e-4,
+    };
+    let answers = answer(&q, &grasps, &hands);
+    let out: Vec<serde_json::Value> = answers
+        .iter()
+        .map(|a| {
+            let g = &grasps[a.rank];
+            serde_json::json!({
+                "rank": a.rank, "hand": g.hand, "side": g.side, "preshape": g.preshape, "epsilon": g.epsilon,
+                "palm_pose": matrix(&a.palm_pose), "start_palm_pose": matrix(&a.start_pose),
+                "approach": <[f64; 3]>::from(pose.rotation * g.approach), "dofs": g.dofs, "start_dofs": g.start_dofs,
+                "theta_ref": g.theta_ref, "forces": a.forces,
+            })
+        })
+        .collect();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({"object": o.name, "stored": grasps.len(), "grasps": out})
+            )?
+        );
+    } else {
+        println!("{}: {} of {} stored grasps are free", o.name, answers.len().min(args.limit), grasps.len());
+        for a in &answers {
+            let g = &grasps[a.rank];
+            println!("  rank {} {} {} epsilon {:.4}", a.rank, g.hand, g.preshape, g.epsilon);
+        }
+    }
+    Ok(())
+}
