@@ -389,3 +389,29 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
     assert!(removed > 0 && removed < grasps.len(), "{removed} of {} removed", grasps.len());
     println!("wall: {removed} of {} grasps removed", grasps.len());
 }
+
+#[test]
+fn the_committed_first_schema_file_opens_and_reads() {
+    // tests/data/store_v1.db: schema version 1, written by `db add tests/data/cube_5cm.obj
+    // --name cube --material wood` and `plan --db --object cube --candidates 64
+    // --stable-planes`. Every later schema version must migrate it.
+    let dir = temp("v1");
+    let copy = dir.join("v1.db");
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/store_v1.db"), &copy).unwrap();
+    let store = Store::open(&copy).unwrap();
+    assert_eq!(store.integrity_check().unwrap(), "ok");
+    let o = store.object("cube").unwrap();
+    assert_eq!((o.mesh.positions.len(), o.mesh.triangles.len()), (8, 12));
+    assert_eq!(o.material.as_deref(), Some("wood"));
+    // 5 cm cube of water density: 0.125 kg, centre of mass at its middle.
+    assert!((o.mass - 0.125).abs() < 1e-12);
+    assert!((o.properties.center_of_mass[2] - 0.025).abs() < 1e-12);
+    assert_eq!(o.properties.stable_planes.len(), 6);
+    let (run, grasps) = store.grasps("cube").unwrap().unwrap();
+    assert_eq!(run.candidates, 64);
+    assert_eq!(grasps.len(), 13);
+    assert!(grasps.windows(2).all(|w| w[0].epsilon >= w[1].epsilon && w[1].rank == w[0].rank + 1));
+    assert!(grasps.iter().all(|g| !g.contacts.is_empty() && g.dofs.len() == g.theta_ref.len()));
+    let hand = store.load_hand(&grasps[0].hand_hash, &dir.join("hands")).unwrap();
+    assert_eq!(hand.name, "sah_right");
+}
