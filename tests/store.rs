@@ -77,7 +77,11 @@ fn objects_and_grasps_round_trip_bit_exact_and_a_new_set_replaces_the_old() {
     assert_eq!(o.annotations, vec![lid()]);
     let tex = std::fs::read(m.mesh.texture_path().unwrap()).unwrap();
     assert_eq!(o.texture.as_ref().unwrap().1, tex, "the texture file's bytes");
-    assert_eq!(o.superquadrics.as_ref().unwrap().len(), po.decomposition.parts.len());
+    let sq = o.superquadrics.as_ref().unwrap();
+    assert_eq!(sq.parts.len(), po.decomposition.parts.len());
+    assert_eq!(sq.nodes.len(), po.decomposition.nodes.len());
+    assert_eq!(sq.parts[0].size.map(f64::to_bits), po.decomposition.parts[0].sq.size.map(f64::to_bits));
+    assert_eq!(sq.nodes[0].two_way.to_bits(), po.decomposition.nodes[0].fit.two_way().to_bits());
 
     // Grasps.
     let hands = vec![PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap()];
@@ -414,4 +418,37 @@ fn the_committed_first_schema_file_opens_and_reads() {
     assert!(grasps.iter().all(|g| !g.contacts.is_empty() && g.dofs.len() == g.theta_ref.len()));
     let hand = store.load_hand(&grasps[0].hand_hash, &dir.join("hands")).unwrap();
     assert_eq!(hand.name, "sah_right");
+    assert_eq!((hand.fingers.len(), hand.preshapes.len()), (4, 6), "the sidecar came back with the URDF");
+    assert_eq!(o.superquadrics.as_ref().unwrap().parts.len(), 1);
+}
+
+#[test]
+fn hands_restore_from_the_database_alone_even_from_the_shared_data() {
+    let dir = temp("hands");
+    let db = dir.join("h.db");
+    let mut store = Store::open(&db).unwrap();
+    for name in ["sah_left", "svh_right", "franka_hand"] {
+        let h = builtin::load(name, &Default::default()).unwrap();
+        store.add_hand(&h).unwrap();
+        let files = semgrasp::store::grasps::hand_files(&h).unwrap();
+        let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
+        let back = store.load_hand(&semgrasp::store::codec::hash(&parts), &dir.join("restored")).unwrap();
+        assert_eq!(back.name, h.name);
+        assert_eq!(back.dofs.len(), h.dofs.len());
+        assert_eq!(back.links.len(), h.links.len());
+        // The restored model is the same hand: same link poses in a preshape.
+        let q: Vec<f64> = h.preshapes.first().map_or(vec![0.0; h.dofs.len()], |p| p.dofs.clone());
+        let (a, b) = (
+            semgrasp::grasp::hand::kinematics::link_poses(&h, &q),
+            semgrasp::grasp::hand::kinematics::link_poses(&back, &q),
+        );
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| (x.translation.vector - y.translation.vector).norm() < 1e-12),
+            "{name}"
+        );
+        let verts = |h: &semgrasp::grasp::hand::Hand| {
+            h.links.iter().map(|l| l.convex.iter().map(Vec::len).sum::<usize>()).sum::<usize>()
+        };
+        assert_eq!(verts(&back), verts(&h), "{name}: collision hulls");
+    }
 }

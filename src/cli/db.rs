@@ -292,7 +292,7 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
             println!(
                 "  {} stable planes, {} superquadrics",
                 o.properties.stable_planes.len(),
-                o.superquadrics.as_ref().map_or(0, Vec::len)
+                o.superquadrics.as_ref().map_or(0, |d| d.parts.len())
             );
             for a in &o.annotations {
                 println!("  annotation {} ({:?}, tag {:?})", a.name, a.role, a.tag);

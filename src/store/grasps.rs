@@ -133,17 +133,55 @@ fn to_pose(b: &[u8], column: &str) -> Result<Isometry3<f64>, StoreError> {
     ))
 }
 
-/// The files that describe a hand: its description file, the URDF a sidecar names, and the
-/// link meshes, as (path relative to the description's folder where possible, bytes).
+/// `p` made absolute against the working folder, `.` and `..` removed lexically (symbolic
+/// links are kept, as the hand loader saw them).
+fn lexical(p: &Path) -> PathBuf {
+    let p =
+        if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(p) };
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// The relative path from folder `from` to `to` (both relative to one root).
+fn relative(from: &Path, to: &Path) -> String {
+    let (f, t): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
+    let same = f.iter().zip(&t).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in same..f.len() {
+        out.push("..");
+    }
+    for c in &t[same..] {
+        out.push(c);
+    }
+    out.display().to_string()
+}
+
+/// The files that describe a hand: its description file (first), the URDF a sidecar names, and
+/// the link meshes, as (path relative to their deepest common folder, bytes). A sidecar's `urdf`
+/// is rewritten to the stored URDF's relative path, so the stored tree is self-contained (no
+/// `data:` references) and loads from wherever it is restored.
 pub fn hand_files(hand: &Hand) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
-    let base = hand.source.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-    let mut paths = vec![hand.source.clone()];
-    if hand.source.extension().is_some_and(|e| e == "json")
-        && let Ok(text) = std::fs::read_to_string(&hand.source)
+    let entry = hand.sidecar.clone().unwrap_or_else(|| hand.source.clone());
+    let mut paths = vec![entry.clone()];
+    let mut urdf = None;
+    if entry.extension().is_some_and(|e| e == "json")
+        && let Ok(text) = std::fs::read_to_string(&entry)
         && let Ok(v) = serde_json::from_str::<serde_json::Value>(&text)
         && let Some(u) = v.get("urdf").and_then(|u| u.as_str())
     {
-        paths.push(base.join(u));
+        let p = crate::grasp::hand::sidecar::resolve(u, &entry)
+            .map_err(|e| StoreError::Invalid(format!("hand {}: {e}", hand.name)))?;
+        urdf = Some(lexical(&p));
+        paths.push(p);
     }
     for l in &hand.links {
         for g in l.visuals.iter().chain(&l.collisions) {
@@ -152,16 +190,35 @@ pub fn hand_files(hand: &Hand) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
             }
         }
     }
-    let mut out: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut abs: Vec<PathBuf> = Vec::new();
     for p in paths {
-        let rel = p.strip_prefix(&base).map_or_else(|_| p.display().to_string(), |r| r.display().to_string());
-        if out.iter().any(|(r, _)| *r == rel) {
-            continue;
+        let c = lexical(&p);
+        if !abs.contains(&c) {
+            abs.push(c);
         }
-        let bytes = std::fs::read(&p).map_err(|source| StoreError::Io { path: p.clone(), source })?;
-        out.push((rel, bytes));
     }
-    Ok(out)
+    let mut common: PathBuf = abs[0].parent().map_or_else(PathBuf::new, Path::to_path_buf);
+    while !abs.iter().all(|p| p.starts_with(&common)) {
+        if !common.pop() {
+            break;
+        }
+    }
+    let rel = |p: &Path| p.strip_prefix(&common).map_or_else(|_| p.to_path_buf(), Path::to_path_buf);
+    abs.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut bytes = std::fs::read(p).map_err(|source| StoreError::Io { path: p.clone(), source })?;
+            if i == 0
+                && let Some(u) = &urdf
+                && let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(&bytes)
+            {
+                let from = rel(p).parent().map_or_else(PathBuf::new, Path::to_path_buf);
+                v["urdf"] = relative(&from, &rel(u)).into();
+                bytes = serde_json::to_vec_pretty(&v).unwrap_or(bytes);
+            }
+            Ok((rel(p).display().to_string(), bytes))
+        })
+        .collect()
 }
 
 impl Store {
@@ -391,8 +448,7 @@ fn insert_hand(
 
 impl Store {
     /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the
-    /// database. Files stored with absolute paths (outside the description's folder) cannot be
-    /// restored safely and are an error.
+    /// database. A stored path that would leave `dir` (absolute, or with `..`) is an error.
     pub fn load_hand(&self, hash: &str, dir: &Path) -> Result<Hand, StoreError> {
         let (id, entry): (i64, String) = self
             .conn
@@ -407,7 +463,7 @@ impl Store {
             let p = Path::new(&rel);
             if p.is_absolute() || p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
                 return Err(StoreError::Invalid(format!(
-                    "hand {hash}: file {rel} lies outside its description's folder and cannot be restored"
+                    "hand {hash}: stored file {rel} would be restored outside its folder"
                 )));
             }
             let out = root.join(p);

@@ -5,7 +5,7 @@
 //! properties, superquadrics, annotations), bit-exact.
 
 use super::codec::{f32s, f64s, hash, to_f32s, to_f64s, to_u32s, u32s};
-use super::record::{Properties, SuperquadricRecord, properties, superquadrics};
+use super::record::{DecompositionRecord, Properties, properties};
 use super::{Store, StoreError, now};
 use crate::grasp::superquadric::Decomposition;
 use crate::semantics::annotation::{Annotation, PoseJson, Role};
@@ -56,8 +56,8 @@ pub struct ObjectRecord {
     pub texture: Option<(String, Vec<u8>)>,
     /// Derived properties.
     pub properties: Properties,
-    /// Superquadric parts, if decomposed.
-    pub superquadrics: Option<Vec<SuperquadricRecord>>,
+    /// Superquadric decomposition (split tree and parts), if decomposed.
+    pub superquadrics: Option<DecompositionRecord>,
     /// The teacher's primitives.
     pub annotations: Vec<Annotation>,
     /// Created and last changed (s since the epoch).
@@ -101,7 +101,7 @@ impl Store {
         let props =
             serde_json::to_string(&properties(model)).map_err(|e| StoreError::Invalid(e.to_string()))?;
         let sq = decomposition
-            .map(|d| serde_json::to_string(&superquadrics(d)))
+            .map(|d| serde_json::to_string(&super::record::decomposition(d)))
             .transpose()
             .map_err(|e| StoreError::Invalid(e.to_string()))?;
         let t = now();

@@ -1,7 +1,8 @@
 //! What the database stores about an object, as plain serde records (bit-exact JSON floats).
 //!
 //! In: an [`ObjectModel`] (and optionally its superquadric decomposition). Out: the
-//! [`Properties`] and [`SuperquadricRecord`]s written as JSON columns, and back.
+//! [`Properties`] and the [`DecompositionRecord`] (split tree and parts) written as JSON
+//! columns, and back.
 
 use crate::grasp::superquadric::Decomposition;
 use crate::semantics::ObjectModel;
@@ -135,6 +136,68 @@ pub fn properties(m: &ObjectModel) -> Properties {
             .iter()
             .map(|pl| MiddlePlaneRecord { point: v(&pl.point.coords), normal: v(&pl.normal) })
             .collect(),
+    }
+}
+
+/// A node of the split tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeRecord {
+    /// Its fit.
+    pub fit: SuperquadricRecord,
+    /// Two-way error (m).
+    pub two_way: f64,
+    /// Depth (root 0).
+    pub depth: usize,
+    /// Parent node.
+    pub parent: Option<usize>,
+    /// Children.
+    pub children: Vec<usize>,
+}
+
+/// The decomposition as stored: the split tree with every node's fit and error, and the parts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DecompositionRecord {
+    /// Split tree, root first.
+    pub nodes: Vec<NodeRecord>,
+    /// Final parts.
+    pub parts: Vec<SuperquadricRecord>,
+    /// Mean radial distance of every point to its part (m).
+    pub error: f64,
+}
+
+fn sq_record(
+    sq: &crate::grasp::superquadric::Superquadric,
+    error: f64,
+    points: usize,
+    nodes: Vec<usize>,
+) -> SuperquadricRecord {
+    let h = sq.pose.to_homogeneous();
+    SuperquadricRecord {
+        size: sq.size,
+        eps: [sq.eps1, sq.eps2],
+        pose: [0, 1, 2, 3].map(|r| [h[(r, 0)], h[(r, 1)], h[(r, 2)], h[(r, 3)]]),
+        error,
+        points,
+        nodes,
+    }
+}
+
+/// The decomposition's tree and parts.
+pub fn decomposition(d: &Decomposition) -> DecompositionRecord {
+    DecompositionRecord {
+        nodes: d
+            .nodes
+            .iter()
+            .map(|n| NodeRecord {
+                fit: sq_record(&n.fit.sq, n.fit.error, n.points, Vec::new()),
+                two_way: n.fit.two_way(),
+                depth: n.depth,
+                parent: n.parent,
+                children: n.children.clone(),
+            })
+            .collect(),
+        parts: d.parts.iter().map(|p| sq_record(&p.sq, p.error, p.points, p.nodes.clone())).collect(),
+        error: d.error,
     }
 }
 

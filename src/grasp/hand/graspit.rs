@@ -369,6 +369,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
     }
     let name = robot.attribute("DBName").unwrap_or("graspit_robot").to_string();
     Ok(Hand {
+        sidecar: None,
         name,
         side: Side::None,
         source: path.to_path_buf(),

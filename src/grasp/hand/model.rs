@@ -197,6 +197,8 @@ pub struct Hand {
     pub side: Side,
     /// The description file it came from.
     pub source: PathBuf,
+    /// The sidecar that named that description, if it was loaded through one.
+    pub sidecar: Option<PathBuf>,
     /// Links; `links[root]` is the root.
     pub links: Vec<Link>,
     /// Joints, ordered so that a joint's parent link is placed before it.

@@ -192,6 +192,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
 
 fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
     hand.name = sc.name.clone();
+    hand.sidecar = Some(path.to_path_buf());
     hand.side = sc.side;
     hand.material = sc.material.clone();
     let link = |name: &str, what: &str| {

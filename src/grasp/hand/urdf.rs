@@ -354,6 +354,7 @@ pub fn from_robot(
         });
     }
     Ok(Hand {
+        sidecar: None,
         name: robot.name.clone(),
         side: Side::None,
         source: path.to_path_buf(),
