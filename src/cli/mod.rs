@@ -42,6 +42,26 @@ enum Command {
     Db(db::DbCommand),
 }
 
+/// Loads `OBJECT` (or, when absent, the embedded default mug) with its display name.
+pub(crate) fn load_object(
+    path: Option<&std::path::Path>,
+    opts: &semgrasp::semantics::LoadOptions,
+) -> anyhow::Result<(semgrasp::semantics::ObjectModel, String)> {
+    use anyhow::Context;
+    Ok(match path {
+        Some(p) => (
+            semgrasp::semantics::ObjectModel::load(p, opts)
+                .with_context(|| format!("loading {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            semgrasp::semantics::default_object::default_model(opts)
+                .context("building the default object")?,
+            "default mug".into(),
+        ),
+    })
+}
+
 /// Parses the command line and runs it.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();

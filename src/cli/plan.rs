@@ -16,7 +16,7 @@ use semgrasp::grasp::planner::{
 };
 use semgrasp::grasp::superquadric::DecomposeOptions;
 use semgrasp::semantics::annotation::{self, Annotation};
-use semgrasp::semantics::{LoadOptions, ObjectModel, default_object};
+use semgrasp::semantics::{LoadOptions, ObjectModel};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -270,16 +270,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         return super::plan_db::run(db, &a, hands(&args.hand, side)?, options(&a));
     }
     let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
-    let (model, object) = match &args.object {
-        Some(p) => (
-            ObjectModel::load(p, &load).with_context(|| format!("loading {}", p.display()))?,
-            p.display().to_string(),
-        ),
-        None => (
-            default_object::default_model(&load).context("building the default object")?,
-            "default mug".into(),
-        ),
-    };
+    let (model, object) = super::load_object(args.object.as_deref(), &load)?;
     let annotations: Vec<Annotation> = match &args.annotations {
         Some(p) => annotation::load(p)?,
         None => Vec::new(),

@@ -13,7 +13,7 @@ use anyhow::{Context, bail};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use semgrasp::grasp::hand::{Hand, builtin};
 use semgrasp::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate};
-use semgrasp::semantics::{LoadOptions, ObjectModel, default_object};
+use semgrasp::semantics::LoadOptions;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -131,16 +131,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         bail!("--threshold must be a positive length in metres, not {}", args.threshold);
     }
     let opts = LoadOptions { decode_texture: false, ..Default::default() };
-    let (model, object) = match &args.object {
-        Some(p) => (
-            ObjectModel::load(p, &opts).with_context(|| format!("loading {}", p.display()))?,
-            p.display().to_string(),
-        ),
-        None => (
-            default_object::default_model(&opts).context("building the default object")?,
-            "default mug".into(),
-        ),
-    };
+    let (model, object) = super::load_object(args.object.as_deref(), &opts)?;
     let hand = builtin::load(&args.hand, &Default::default())
         .with_context(|| format!("loading hand {}", args.hand))?;
     let dofs = match &args.preshape {

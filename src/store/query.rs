@@ -9,14 +9,14 @@
 //! weight under world gravity.
 
 use super::StoredGrasp;
-use crate::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, solve};
-use crate::grasp::analysis::{Contact, ContactModel};
+use crate::grasp::analysis::Contact;
+use crate::grasp::analysis::forces::hold_weight;
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::sim::convert;
 use crate::grasp::sim::{HandBody, Obstacle};
 use crate::semantics::annotation::Annotation;
-use nalgebra::{Isometry3, Point3, Unit, Vector3, Vector6};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use parry3d_f64::query::ShapeCastOptions;
 
 /// What the robot asks.
@@ -191,25 +191,8 @@ pub fn answer(q: &Query, grasps: &[StoredGrasp], hands: &[(Hand, HandBody)]) -> 
             .iter()
             .filter_map(|c| Unit::try_new(c.normal, 1e-12).map(|n| Contact { point: c.point, normal: n }))
             .collect();
-        let w = g_obj * q.mass;
-        let external = Vector6::new(w.x, w.y, w.z, 0.0, 0.0, 0.0);
-        let sol = solve(
-            &ForceProblem {
-                contacts: &contacts,
-                center_of_mass: q.center_of_mass,
-                friction: q.friction,
-                model: ContactModel::Point,
-                torsional_friction: 0.0,
-                external,
-                min_normal_force: 0.0,
-                max_normal_force: 10.0 * external.norm() + 1.0,
-                torque_rows: Vec::new(),
-                objective: Objective::MinTotalNormal,
-            },
-            ConeForm::SecondOrder,
-        );
-        if sol.status == ForceStatus::Solved {
-            a.forces = sol.forces.iter().map(|f| (q.pose.rotation * Vector3::from(*f)).into()).collect();
+        if let Some(f) = hold_weight(&contacts, q.center_of_mass, q.friction, g_obj * q.mass) {
+            a.forces = f.iter().map(|f| (q.pose.rotation * Vector3::from(*f)).into()).collect();
         }
     }
     out.into_iter().map(|x| x.2).collect()

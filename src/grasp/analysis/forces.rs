@@ -287,6 +287,34 @@ pub fn solve(p: &ForceProblem, form: ConeForm) -> ForceSolution {
     }
 }
 
+/// The point-contact forces of least total normal force that hold an object of weight
+/// `weight` (N, object frame: mass × gravity) at its centre of mass, normal forces bounded by
+/// 10 × |weight| + 1 N; `None` when no such forces exist.
+pub fn hold_weight(
+    contacts: &[Contact],
+    center_of_mass: Point3<f64>,
+    friction: f64,
+    weight: Vector3<f64>,
+) -> Option<Vec<[f64; 3]>> {
+    let external = Vector6::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0);
+    let sol = solve(
+        &ForceProblem {
+            contacts,
+            center_of_mass,
+            friction,
+            model: ContactModel::Point,
+            torsional_friction: 0.0,
+            external,
+            min_normal_force: 0.0,
+            max_normal_force: 10.0 * external.norm() + 1.0,
+            torque_rows: Vec::new(),
+            objective: Objective::MinTotalNormal,
+        },
+        ConeForm::SecondOrder,
+    );
+    (sol.status == ForceStatus::Solved).then_some(sol.forces)
+}
+
 /// Force closure without a hull: maximise s with `G f = 0`, `Σ f_n = 1`,
 /// `‖f_t,i‖ ≤ μ f_n,i − s` (point contacts). Returns s; the grasp is force closure when s > 0
 /// and the grasp matrix has rank 6 (the caller checks the rank).

@@ -8,11 +8,11 @@
 use super::candidates::Candidate;
 use super::evaluate::Accepted;
 use super::{PlannedContact, PlannedGrasp, Problem, tables};
-use crate::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, solve};
+use crate::grasp::analysis::forces::hold_weight;
 use crate::grasp::analysis::torques::{LinkForce, impedance_reference, joint_torques};
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, hull_volume};
 use crate::grasp::sim::Scene;
-use nalgebra::{Translation3, Vector3, Vector6};
+use nalgebra::{Translation3, Vector3};
 
 /// Cone edges of the volume measure: a full 6D hull grows fast with its points, so the volume
 /// uses 4-edge cones on at most [`VOLUME_CONTACTS`] contacts.
@@ -68,24 +68,8 @@ pub fn finish(
     let volume =
         hull_volume(&WrenchSpace { cone_edges: VOLUME_EDGES, ..space }.wrenches(&spread(&acc.contacts)))
             .unwrap_or(0.0);
-    let weight = opts.gravity * mass;
-    let external = Vector6::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0);
-    let sol = solve(
-        &ForceProblem {
-            contacts: &acc.contacts,
-            center_of_mass: obj.center_of_mass,
-            friction,
-            model: ContactModel::Point,
-            torsional_friction: 0.0,
-            external,
-            min_normal_force: 0.0,
-            max_normal_force: 10.0 * external.norm() + 1.0,
-            torque_rows: Vec::new(),
-            objective: Objective::MinTotalNormal,
-        },
-        ConeForm::SecondOrder,
-    );
-    let forces = if sol.status == ForceStatus::Solved { sol.forces } else { Vec::new() };
+    let forces =
+        hold_weight(&acc.contacts, obj.center_of_mass, friction, opts.gravity * mass).unwrap_or_default();
     let root = acc.sim.palm_pose * hand.palm.inverse();
     let inv = root.inverse();
     let link_forces: Vec<LinkForce> = acc
