@@ -6,8 +6,10 @@ cd "$(dirname "$0")/.."
 
 # System packages the tests need (Debian names): libclang-dev for qhull's bindings (the hull
 # reference the epsilon tests compare against), libopenblas-dev and gfortran for clarabel's PSD
-# cone (the `lmi` feature: the LMI cross-check of the contact forces).
-PACKAGES=(libclang-dev libopenblas-dev gfortran)
+# cone (the `lmi` feature: the LMI cross-check of the contact forces), mesa-vulkan-drivers for
+# lavapipe, the software Vulkan adapter the screenshot tests render on (under CI they fail
+# rather than skip when no adapter is found).
+PACKAGES=(libclang-dev libopenblas-dev gfortran mesa-vulkan-drivers)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

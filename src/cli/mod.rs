@@ -8,6 +8,7 @@ mod inspect;
 mod plan;
 mod plan_db;
 mod query;
+mod render;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -37,6 +38,9 @@ enum Command {
     Plan(plan::PlanArgs),
     /// The robot's question: stored grasps free in a pose among obstacles, for a task.
     Query(query::QueryArgs),
+    /// Render an object with its annotations, planes, superquadrics and a planned grasp to PNG
+    /// (offscreen; a software adapter where there is no GPU).
+    Render(render::RenderArgs),
     /// The object database: add, list, show, export, remove objects.
     #[command(subcommand)]
     Db(db::DbCommand),
@@ -73,6 +77,7 @@ pub fn run() -> ExitCode {
         Some(Command::Plan(args)) => plan::run(&args),
         Some(Command::Db(cmd)) => db::run(&cmd),
         Some(Command::Query(args)) => query::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

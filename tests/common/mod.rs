@@ -44,7 +44,9 @@ pub fn assert_jacobian_matches_fd(hand: &Hand, q: &[f64], link: usize, local: Po
 }
 
 pub mod qhull_ref;
+pub mod render;
 pub mod sim;
+pub mod snapshot;
 
 /// A small deterministic generator (splitmix64) for seeded random tests.
 pub struct Rng(pub u64);
