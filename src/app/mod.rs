@@ -1,6 +1,19 @@
-//! The modeling app and what it shares with the headless `render` command.
+//! The modeling app: the teacher's viewport, semantic primitive placement, live background
+//! replanning, database save.
 //!
-//! [`scene`] turns the object model, annotations, planes, superquadrics and grasps into the
-//! renderer's plain draw list; it imports neither egui nor winit, so the CLI uses it too.
+//! Model, simulation and UI apart: [`state`] holds the app state and applies UI actions (data)
+//! at one sync point per frame; [`worker`] plans on a named background thread with bounded
+//! channels and generation-counter cancellation; [`ui`] and [`panels`] draw egui and queue
+//! actions; [`viewport`] renders the draw list ([`scene`], which imports neither egui nor winit,
+//! so the CLI uses it too) into the renderer's own target shown as an egui image; [`shell`] is
+//! the winit + egui-wgpu window.
 
+pub mod document;
+pub mod loaded;
+pub mod panels;
 pub mod scene;
+pub mod shell;
+pub mod state;
+pub mod ui;
+pub mod viewport;
+pub mod worker;

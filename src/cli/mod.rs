@@ -5,6 +5,7 @@ mod analyze;
 mod db;
 mod hand;
 mod inspect;
+mod open;
 mod plan;
 mod plan_db;
 mod query;
@@ -38,6 +39,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// The robot's question: stored grasps free in a pose among obstacles, for a task.
     Query(query::QueryArgs),
+    /// The modeling app: open a scan (default: the embedded mug) in a window.
+    Open(open::OpenArgs),
     /// Render an object with its annotations, planes, superquadrics and a planned grasp to PNG
     /// (offscreen; a software adapter where there is no GPU).
     Render(render::RenderArgs),
@@ -78,6 +81,12 @@ pub fn run() -> ExitCode {
         Some(Command::Db(cmd)) => db::run(&cmd),
         Some(Command::Query(args)) => query::run(&args),
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Open(args)) => open::run_open(&args),
+        // The main job: the app on the embedded mug where there is a display, else the
+        // headless report on the same object.
+        None if semgrasp::app::shell::has_display() => {
+            open::run_open(&open::OpenArgs { object: None, db: None, name: None })
+        }
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };
     match result {

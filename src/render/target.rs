@@ -23,6 +23,9 @@ pub struct Target {
     pub resolved: wgpu::Texture,
     /// A view of `resolved`.
     pub resolved_view: wgpu::TextureView,
+    /// The same pixels viewed as plain `Rgba8Unorm` (sRGB-encoded bytes sampled undecoded), for
+    /// compositors such as egui that expect textures holding gamma-encoded values.
+    pub encoded_view: wgpu::TextureView,
     pub(crate) pick: Option<PickTargets>,
 }
 
@@ -42,6 +45,7 @@ fn texture(
     samples: u32,
     usage: wgpu::TextureUsages,
 ) -> wgpu::Texture {
+    let encoded = [wgpu::TextureFormat::Rgba8Unorm];
     ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
@@ -50,7 +54,7 @@ fn texture(
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
-        view_formats: &[],
+        view_formats: if format == COLOUR_FORMAT && samples == 1 { &encoded } else { &[] },
     })
 }
 
@@ -85,6 +89,10 @@ impl Target {
             msaa,
             depth: view(&depth),
             resolved_view: view(&resolved),
+            encoded_view: resolved.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(wgpu::TextureFormat::Rgba8Unorm),
+                ..Default::default()
+            }),
             resolved,
             pick: None,
         })

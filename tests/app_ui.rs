@@ -1,0 +1,134 @@
+//! The modeling app driven without a window (egui_kittest over the real app state and its
+//! background planner): an obstacle over the YCB mug's opening replans, cancelling the run in
+//! progress, and none of the new grasps enters it; undo (the toolbar button, then Ctrl+Z for a
+//! second edit) brings back exactly the grasps a direct plan of the earlier document gives.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use semgrasp::app::loaded::LoadedObject;
+use semgrasp::app::state::{Action, App, RunState};
+use semgrasp::app::ui::AppUi;
+use semgrasp::grasp::hand::Hand;
+use semgrasp::grasp::hand::kinematics::link_poses;
+use semgrasp::grasp::planner::{CancelToken, PlannedGrasp, Problem, plan};
+use semgrasp::semantics::annotation::{Annotation, Role};
+use semgrasp::semantics::primitive::PrimitiveShape;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+fn vertices(hand: &Hand, palm: &Isometry3<f64>, q: &[f64]) -> Vec<Point3<f64>> {
+    let root = palm * hand.palm.inverse();
+    let poses = link_poses(hand, q);
+    hand.links
+        .iter()
+        .enumerate()
+        .flat_map(|(l, link)| link.convex.iter().flatten().map(move |p| (l, *p)))
+        .map(|(l, p)| root * (poses[l] * p))
+        .collect()
+}
+
+/// A flat cylinder over the top rim of the mug's body.
+fn opening(model: &semgrasp::semantics::ObjectModel) -> (Annotation, Point3<f64>, f64, f64) {
+    let v = &model.mesh.positions;
+    let top = v.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    let rim: Vec<&Point3<f64>> = v.iter().filter(|p| p.z > top - 0.004).collect();
+    let c = rim.iter().fold(Point3::origin(), |a, p| a + p.coords / rim.len() as f64);
+    let radius = rim.iter().map(|p| (p.xy() - c.xy()).norm()).fold(0.0, f64::max) + 0.004;
+    let centre = Point3::new(c.x, c.y, top);
+    let half = 0.01;
+    let a = Annotation {
+        name: "opening".into(),
+        shape: PrimitiveShape::Cylinder { radius, half_height: half },
+        pose: Isometry3::from_parts(Translation3::from(centre.coords), UnitQuaternion::identity()),
+        role: Role::Obstacle,
+        tag: "opening".into(),
+    };
+    (a, centre, radius, half)
+}
+
+fn step_until(h: &mut Harness<'_, AppUi>, what: &str, done: impl Fn(&App) -> bool) {
+    let t = Instant::now();
+    while !done(&h.state().app) {
+        assert!(t.elapsed() < Duration::from_secs(120), "timed out waiting for {what}");
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn ids(grasps: &[Arc<PlannedGrasp>]) -> Vec<(u64, u64)> {
+    grasps.iter().map(|g| (g.id, g.epsilon.to_bits())).collect()
+}
+
+#[test]
+fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restores_the_set() {
+    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let object = LoadedObject::open(Some(&path)).unwrap();
+    let model = object.model.clone();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    // A smaller search than the default keeps the test short.
+    let mut settings = h.state().app.doc.settings.clone();
+    settings.candidates = 240;
+    settings.max_grasps = 60;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    step_until(&mut h, "the first run", |a| a.run.state == RunState::Done && a.run.generation >= 2);
+    let before = h.state().app.run.grasps.clone();
+    let before_doc = h.state().app.doc.clone();
+    assert!(!before.is_empty());
+
+    // The obstacle arrives while a run is in progress: start one, wait for its first grasps.
+    let mut slower = before_doc.settings.clone();
+    slower.candidates = 2000;
+    h.state_mut().app.push(Action::SetSettings(slower));
+    step_until(&mut h, "a run in progress", |a| a.run.state == RunState::Running && !a.run.grasps.is_empty());
+    let running = h.state().app.run.generation;
+    let (obstacle, centre, radius, half) = opening(&model);
+    h.state_mut().app.push(Action::AddPrimitive(obstacle.clone()));
+    h.step();
+    assert!(h.state().app.run.generation > running, "the edit started a new generation");
+    step_until(&mut h, "the replan", |a| a.run.state == RunState::Done);
+    let app = &h.state().app;
+    assert!(app.run.cancelled_generations.contains(&running), "run {running} was not cancelled");
+    assert!(!app.run.grasps.is_empty(), "no grasps avoid the opening");
+    for g in &app.run.grasps {
+        let hand = &app.hands.hands[g.hand].hand;
+        for p in vertices(hand, &g.palm_pose, &g.dofs) {
+            let inside =
+                (p.xy() - centre.xy()).norm() < radius - 1e-4 && (p.z - centre.z).abs() < half - 1e-4;
+            assert!(!inside, "grasp {} puts a link vertex {p} inside the opening", g.id);
+        }
+    }
+    // The primitive is in the document and listed in the panel.
+    assert_eq!(app.doc.annotations, vec![obstacle]);
+    h.get_by_label("opening (obstacle, opening)");
+
+    // Undo with the toolbar button: the primitive goes; then Ctrl+Z undoes the slower settings.
+    // (Actions a frame queues are applied at the next frame's sync point.)
+    h.get_by_label("Undo").click();
+    h.step();
+    h.step();
+    assert!(h.state().app.doc.annotations.is_empty());
+    h.key_combination_modifiers(egui::Modifiers::COMMAND, &[egui::Key::Z]);
+    h.step();
+    h.step();
+    assert_eq!(h.state().app.doc, before_doc, "two undos restore the document");
+    step_until(&mut h, "the replan after undo", |a| a.run.state == RunState::Done);
+    let after = h.state().app.run.grasps.clone();
+    assert_eq!(ids(&after), ids(&before), "undo restores the grasp set");
+
+    // And that set is what the planner gives for this document directly.
+    let app = &h.state().app;
+    let problem = Problem {
+        object: &app.object.plan,
+        hands: &app.hands.hands,
+        annotations: &[],
+        options: before_doc.settings.options(),
+    };
+    let direct = plan(&problem, &CancelToken::new(), |_| {}).unwrap();
+    let direct: Vec<Arc<PlannedGrasp>> = direct.grasps.into_iter().map(Arc::new).collect();
+    assert_eq!(ids(&after), ids(&direct));
+}

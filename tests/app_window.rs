@@ -1,0 +1,130 @@
+//! The app in a real window under Xvfb: started with no arguments on the default object, it
+//! draws its first grasps; a screenshot of the X screen (xwd) then shows the textured mug, the
+//! hand at a grasp and the grasps' approach lines, not a blank or error window.
+//! The test command installs `xvfb` and `x11-apps`; under `CI` their absence fails the test.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use semgrasp::render::srgb_to_linear;
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn have(tool: &str) -> bool {
+    Command::new("sh").args(["-c", &format!("command -v {tool}")]).output().is_ok_and(|o| o.status.success())
+}
+
+/// An XWD (X window dump, ZPixmap, 32 bits per pixel) as RGB rows.
+fn parse_xwd(d: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
+    let field = |i: usize| u32::from_be_bytes([d[4 * i], d[4 * i + 1], d[4 * i + 2], d[4 * i + 3]]);
+    let (header, format, width, height) = (field(0) as usize, field(2), field(4), field(5));
+    let (byte_order, bits, bytes_per_line, ncolors) =
+        (field(7), field(11), field(12) as usize, field(19) as usize);
+    assert_eq!((format, bits), (2, 32), "a 32-bit ZPixmap dump");
+    let (rmask, gmask, bmask) = (field(14), field(15), field(16));
+    let shift = |m: u32| m.trailing_zeros();
+    let data = &d[header + 12 * ncolors..];
+    let mut px = Vec::with_capacity((width * height) as usize);
+    for y in 0..height as usize {
+        for x in 0..width as usize {
+            let o = y * bytes_per_line + 4 * x;
+            let b = [data[o], data[o + 1], data[o + 2], data[o + 3]];
+            let v = if byte_order == 0 { u32::from_le_bytes(b) } else { u32::from_be_bytes(b) };
+            px.push([
+                ((v & rmask) >> shift(rmask)) as u8,
+                ((v & gmask) >> shift(gmask)) as u8,
+                ((v & bmask) >> shift(bmask)) as u8,
+            ]);
+        }
+    }
+    (width, height, px)
+}
+
+/// Whether `p` is `s·c` (lit colour `c`, linear light) for a shade s in [0.3, 1], within 10 levels.
+fn lit(p: [u8; 3], c: [u8; 3]) -> bool {
+    let to = |v: u8| srgb_to_linear(f32::from(v) / 255.0);
+    (0..=70).any(|i| {
+        let s = 0.3 + 0.01 * i as f32;
+        (0..3).all(|k| {
+            let e = semgrasp::render::linear_to_srgb(to(c[k]) * s) * 255.0;
+            (e - f32::from(p[k])).abs() <= 10.0
+        })
+    })
+}
+
+#[test]
+fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
+    if !have("Xvfb") || !have("xwd") {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "Xvfb and xwd are needed under CI (packages xvfb, x11-apps)"
+        );
+        eprintln!("skipping: Xvfb or xwd missing");
+        return;
+    }
+    let display = format!(":{}", 90 + std::process::id() % 100);
+    let mut xvfb = Command::new("Xvfb")
+        .args([display.as_str(), "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
+    let t = Instant::now();
+    while !std::path::Path::new(&socket).exists() {
+        assert!(t.elapsed() < Duration::from_secs(20), "Xvfb did not start");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let mut app = Command::new(env!("CARGO_BIN_EXE_semgrasp"))
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = app.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let first = rx.recv_timeout(Duration::from_secs(120));
+    // A few more frames, then the screenshot.
+    std::thread::sleep(Duration::from_millis(800));
+    let shot = Command::new("xwd").args(["-root", "-silent", "-display", &display]).output().unwrap();
+    let _ = app.kill();
+    let _ = app.wait();
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    let first = first.expect("the app printed nothing within 120 s");
+    assert!(first.starts_with("first grasps drawn"), "{first}");
+    assert!(shot.status.success());
+    let (w, h, px) = parse_xwd(&shot.stdout);
+    assert_eq!((w, h), (1400, 900));
+    let mut colours: Vec<[u8; 3]> = px.clone();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(colours.len() > 500, "only {} colours: a blank window", colours.len());
+    // The default mug's label: its blue band and red dots, lit.
+    let model = semgrasp::semantics::default_object::default_model(&Default::default()).unwrap();
+    let tex = &model.texture.as_ref().unwrap().image;
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for p in tex.pixels() {
+        *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
+    }
+    let mut palette: Vec<([u8; 3], usize)> = counts.into_iter().collect();
+    palette.sort_by_key(|p| (std::cmp::Reverse(p.1), p.0));
+    let saturated: Vec<[u8; 3]> = palette
+        .iter()
+        .map(|p| p.0)
+        .filter(|c| c.iter().max().unwrap() - c.iter().min().unwrap() > 80)
+        .take(2)
+        .collect();
+    assert!(!saturated.is_empty());
+    let label = px.iter().filter(|p| saturated.iter().any(|c| lit(**p, *c))).count();
+    let hand = px.iter().filter(|p| lit(**p, [165, 170, 180]) || lit(**p, [120, 150, 220])).count();
+    let approach = px.iter().filter(|p| (0..3).all(|k| p[k].abs_diff([60, 110, 200][k]) <= 12)).count();
+    assert!(label > 3000, "{label} pixels of the mug's label colours {saturated:?}");
+    assert!(hand > 3000, "{hand} pixels of the hand");
+    assert!(approach > 30, "{approach} pixels of approach lines");
+}
