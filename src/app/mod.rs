@@ -11,6 +11,7 @@
 pub mod document;
 pub mod loaded;
 pub mod panels;
+mod persist;
 pub mod scene;
 pub mod shell;
 pub mod state;

@@ -308,7 +308,7 @@ impl App {
         }
     }
 
-    fn replace_object(
+    pub(super) fn replace_object(
         &mut self,
         object: LoadedObject,
         annotations: Vec<Annotation>,
@@ -328,74 +328,6 @@ impl App {
         }
         self.status = format!("opened {} in {:.2} s", self.object.name, self.object.seconds);
         self.replan();
-    }
-
-    fn open_from_store(&mut self, path: PathBuf, name: &str) {
-        let result = Store::open(&path)
-            .map_err(|e| AppError::Store { path: path.clone(), message: e.to_string() })
-            .and_then(|store| {
-                let object = LoadedObject::from_store(&store, &path, name)?;
-                let annotations = store
-                    .annotations(name)
-                    .map_err(|e| AppError::Store { path: path.clone(), message: e.to_string() })?;
-                Ok((store, object, annotations))
-            });
-        match result {
-            Ok((store, object, annotations)) => {
-                self.replace_object(object, annotations, None);
-                self.store = Some(StoreLink { path, store });
-            }
-            Err(e) => self.status = e.to_string(),
-        }
-    }
-
-    fn save_to_store(&mut self, path: PathBuf) {
-        let Some(source) = self.object.source.clone() else {
-            self.status = "the embedded mug has no file to store; open a scan first".into();
-            return;
-        };
-        let result = (|| -> Result<(), crate::store::StoreError> {
-            let mut store = Store::open(&path)?;
-            if store.object_id(&self.object.name).is_err() {
-                store.add_object(
-                    &self.object.name,
-                    &self.object.model,
-                    &source,
-                    Some(&self.object.plan.decomposition),
-                    &self.doc.annotations,
-                )?;
-            } else {
-                store.set_annotations(&self.object.name, &self.doc.annotations)?;
-            }
-            self.store = Some(StoreLink { path: path.clone(), store });
-            Ok(())
-        })();
-        match result {
-            Ok(()) => {
-                self.status = format!("saved {} to {}", self.object.name, path.display());
-                self.save_grasps();
-            }
-            Err(e) => self.status = format!("{}: {e}", path.display()),
-        }
-    }
-
-    fn save_grasps(&mut self) {
-        let (Some(link), Some(result)) = (&mut self.store, &self.run.result) else { return };
-        let run = crate::store::grasps::NewRun {
-            params: serde_json::json!({ "candidates": self.doc.settings.candidates, "max_grasps": self.doc.settings.max_grasps }),
-            seed: self.doc.settings.options().seed,
-            constraints: crate::semantics::annotation::to_json(&self.doc.annotations),
-            started: crate::store::now(),
-            seconds: result.seconds,
-            candidates: result.candidates,
-            force_closure: result.force_closure,
-            stats: serde_json::json!({ "kept": result.grasps.len() }),
-        };
-        let hands: Vec<&crate::grasp::hand::Hand> =
-            self.hands.hands.iter().map(|h| h.hand.as_ref()).collect();
-        if let Err(e) = link.store.replace_grasps(&self.object.name, &run, &hands, &result.grasps) {
-            self.status = format!("{}: grasps not saved: {e}", link.path.display());
-        }
     }
 
     fn on_event(&mut self, e: WorkerEvent) {

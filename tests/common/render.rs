@@ -2,8 +2,14 @@
 //! coverage, blending, shading) that the GPU images are checked against.
 
 use image::RgbaImage;
-use nalgebra::{Matrix4, Point3};
-use semgrasp::render::{Camera, MeshData, RenderContext, linear_to_srgb, srgb_to_linear};
+use nalgebra::{Matrix4, Point3, Vector3};
+use semgrasp::app::scene::{self, ObjectView, Show};
+use semgrasp::render::{
+    Camera, MeshData, RenderContext, RenderScene, Renderer, Target, TextureData, linear_to_srgb,
+    srgb_to_linear,
+};
+use semgrasp::semantics::{LoadOptions, ObjectModel};
+use std::sync::Arc;
 
 /// The software context; under `CI` a missing adapter fails the test, elsewhere it skips.
 pub fn context() -> Option<RenderContext> {
@@ -94,6 +100,84 @@ pub fn fit_lit_over(pixel: [u8; 3], c: [f32; 4], bg: [f32; 3], lo: f32) -> (f32,
         let d = level_diff(e, pixel);
         if d < best.1 {
             best = (s, d);
+        }
+    }
+    best
+}
+
+pub const W: u32 = 320;
+pub const H: u32 = 240;
+
+pub fn ycb(name: &str) -> ObjectModel {
+    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    ObjectModel::load(&path, &LoadOptions::default()).unwrap()
+}
+
+pub struct Prepared {
+    pub model: ObjectModel,
+    pub mesh: Arc<MeshData>,
+    pub texture: Option<Arc<TextureData>>,
+}
+
+pub fn prepare(model: ObjectModel) -> Prepared {
+    let mesh = Arc::new(scene::object_mesh(&model));
+    let texture = scene::object_texture(&model).map(Arc::new);
+    Prepared { model, mesh, texture }
+}
+
+pub fn view<'a>(p: &'a Prepared, show: Show) -> ObjectView<'a> {
+    ObjectView {
+        model: &p.model,
+        mesh: &p.mesh,
+        texture: p.texture.as_ref(),
+        annotations: &[],
+        superquadrics: &[],
+        grasps: Vec::new(),
+        friction: 0.5,
+        stable_plane: None,
+        selected_primitive: None,
+        show,
+    }
+}
+
+pub fn shoot(ctx: &RenderContext, r: &mut Renderer, scene: &RenderScene, camera: &Camera) -> RgbaImage {
+    let target = Target::new(ctx, W, H).unwrap();
+    r.render(ctx, scene, camera, &target).unwrap();
+    target.read(ctx).unwrap()
+}
+
+pub fn ids(ctx: &RenderContext, r: &mut Renderer, scene: &RenderScene, camera: &Camera) -> Vec<u32> {
+    let mut target = Target::new(ctx, W, H).unwrap();
+    r.id_image(ctx, scene, camera, &mut target).unwrap()
+}
+
+/// The nearest hit of a ray with triangles (Möller–Trumbore), with the triangle index.
+pub fn ray_mesh(o: Point3<f64>, d: Vector3<f64>, m: &semgrasp::semantics::Mesh) -> Option<(f64, usize)> {
+    ray_mesh_bary(o, d, m).map(|(dist, t, _)| (dist, t))
+}
+
+/// [`ray_mesh`] with the hit's barycentric coordinates (of corners 1 and 2).
+pub fn ray_mesh_bary(
+    o: Point3<f64>,
+    d: Vector3<f64>,
+    m: &semgrasp::semantics::Mesh,
+) -> Option<(f64, usize, [f64; 2])> {
+    let mut best: Option<(f64, usize, [f64; 2])> = None;
+    for t in 0..m.triangles.len() {
+        let [a, b, c] = m.triangle_points(t);
+        let (e1, e2) = (b - a, c - a);
+        let pv = d.cross(&e2);
+        let det = e1.dot(&pv);
+        if det.abs() < 1e-18 {
+            continue;
+        }
+        let s = o - a;
+        let u = s.dot(&pv) / det;
+        let qv = s.cross(&e1);
+        let v = d.dot(&qv) / det;
+        let dist = e2.dot(&qv) / det;
+        if u >= 0.0 && v >= 0.0 && u + v <= 1.0 && dist > 0.0 && best.is_none_or(|(bd, _, _)| dist < bd) {
+            best = Some((dist, t, [u, v]));
         }
     }
     best
