@@ -132,3 +132,118 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
     let direct: Vec<Arc<PlannedGrasp>> = direct.grasps.into_iter().map(Arc::new).collect();
     assert_eq!(ids(&after), ids(&direct));
 }
+
+#[test]
+fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_computed_one() {
+    use semgrasp::app::document::ManualPlane;
+    use semgrasp::semantics::default_object::RADIUS;
+    let object = LoadedObject::open(None).unwrap();
+    let props = object.model.properties.clone();
+    let computed = props.stable_planes.len();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    // Three points picked on the side of the body away from the handle (x = −R).
+    let picked = [
+        Point3::new(-RADIUS, -0.01, 0.02),
+        Point3::new(-RADIUS, 0.01, 0.02),
+        Point3::new(-RADIUS, 0.0, 0.07),
+    ];
+    let plane = ManualPlane::from_points(picked, &props.hull.vertices, &props.center_of_mass).unwrap();
+    assert!((plane.normal + nalgebra::Vector3::x()).norm() < 1e-9, "outward: −x");
+    let hull_min = props.hull.vertices.iter().map(|v| v.x).fold(f64::INFINITY, f64::min);
+    assert!((plane.point.x - hull_min).abs() < 1e-12, "the plane supports the hull");
+    let mut settings = h.state().app.doc.settings.clone();
+    settings.candidates = 240;
+    settings.stable_planes = true;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.state_mut().app.push(Action::AddPlane(plane.clone()));
+    h.step();
+    assert_eq!(h.state().app.stable_planes().len(), computed + 1);
+    h.get_by_label(&format!("plane {computed}: by hand"));
+    step_until(&mut h, "the run with the manual plane", |a| a.run.state == RunState::Done);
+    let app = &h.state().app;
+    let on_it: Vec<&Arc<PlannedGrasp>> =
+        app.run.grasps.iter().filter(|g| g.stable_planes.contains(&computed)).collect();
+    assert!(!on_it.is_empty(), "no grasp is feasible on the manual plane");
+    assert!(on_it.len() < app.run.grasps.len(), "the manual plane rules some grasps out");
+    for g in on_it {
+        let hand = &app.hands.hands[g.hand].hand;
+        for p in vertices(hand, &g.palm_pose, &g.dofs).into_iter().chain(vertices(
+            hand,
+            &g.start_pose,
+            &g.start_dofs,
+        )) {
+            assert!(
+                p.x > plane.point.x - 1e-4,
+                "grasp {} reaches {p} beyond the table at x = {}",
+                g.id,
+                plane.point.x
+            );
+        }
+    }
+    // Deleting it (the list's button) takes it out of the planner's planes again.
+    h.get_by_label("delete").click();
+    h.step();
+    h.step();
+    assert!(h.state().app.doc.planes.is_empty());
+    assert_eq!(h.state().app.stable_planes().len(), computed);
+}
+
+#[test]
+fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_restores_everything() {
+    use semgrasp::app::state::StoreLink;
+    use semgrasp::store::Store;
+    let dir = std::env::temp_dir().join(format!("semgrasp-app-db-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let db = dir.join("objects.db");
+    let path = semgrasp::data::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let object = LoadedObject::open(Some(&path)).unwrap();
+    let name = object.name.clone();
+    let model = object.model.clone();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let mut settings = h.state().app.doc.settings.clone();
+    settings.candidates = 160;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    step_until(&mut h, "the first run", |a| a.run.state == RunState::Done && a.run.generation >= 2);
+    h.state_mut().app.push(Action::SaveToStore(db.clone()));
+    h.step();
+    assert!(h.state().app.status.starts_with("saved"), "{}", h.state().app.status);
+    // An edit: in the database at once, before any run finishes or the app exits.
+    let (lid, ..) = opening(&model);
+    h.state_mut().app.push(Action::AddPrimitive(lid.clone()));
+    h.step();
+    let reader = Store::open_read_only(&db).unwrap();
+    assert_eq!(reader.annotations(&name).unwrap(), vec![lid.clone()]);
+    step_until(&mut h, "the run with the lid", |a| a.run.state == RunState::Done);
+    let shown: Vec<(u64, u64)> = h
+        .state()
+        .app
+        .run
+        .grasps
+        .iter()
+        .map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits()))
+        .collect();
+    assert!(!shown.is_empty());
+    drop(h);
+
+    // Reopen from the database: object, annotations and the grasps of the last run.
+    let store = Store::open(&db).unwrap();
+    let object = LoadedObject::from_store(&store, &db, &name).unwrap();
+    assert_eq!(object.model.mesh.triangles.len(), model.mesh.triangles.len());
+    assert!(object.texture.is_some(), "the texture came back");
+    let annotations = store.annotations(&name).unwrap();
+    let mut app = App::new(object, Arc::new(|| {})).unwrap();
+    app.attach(StoreLink { path: db.clone(), store }, annotations);
+    assert_eq!(app.doc.annotations, vec![lid]);
+    assert_eq!(app.run.state, RunState::Done);
+    let restored: Vec<(u64, u64)> =
+        app.run.grasps.iter().map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits())).collect();
+    assert_eq!(restored, shown);
+    let _ = std::fs::remove_dir_all(&dir);
+}

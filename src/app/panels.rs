@@ -92,11 +92,32 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
             ui.strong("Stable planes");
             let mut stand = s.app.stable_plane;
             ui.radio_value(&mut stand, None, "object frame");
+            let computed = p.stable_planes.len();
             for (k, plane) in p.stable_planes.iter().enumerate() {
                 ui.radio_value(&mut stand, Some(k), format!("plane {k}: p = {:.3}", plane.probability));
             }
-            if stand != s.app.stable_plane {
+            let mut delete = None;
+            for j in 0..s.app.doc.planes.len() {
+                ui.horizontal(|ui| {
+                    ui.radio_value(
+                        &mut stand,
+                        Some(computed + j),
+                        format!("plane {}: by hand", computed + j),
+                    );
+                    if ui.small_button("delete").clicked() {
+                        delete = Some(j);
+                    }
+                });
+            }
+            if let Some(j) = delete {
+                s.app.push(Action::DeletePlane(j));
+            } else if stand != s.app.stable_plane {
                 s.app.push(Action::ShowStablePlane(stand));
+            }
+            let picking = s.plane_points.is_some();
+            if ui.selectable_label(picking, "add a plane from 3 picked points").clicked() {
+                s.plane_points = if picking { None } else { Some(Vec::new()) };
+                s.placing = None;
             }
             ui.separator();
             ui.strong("Primitives");

@@ -5,9 +5,13 @@
 //! naming the file when the database refuses.
 
 use super::loaded::{AppError, LoadedObject};
-use super::state::{App, StoreLink};
+use super::state::{App, RunState, RunView, StoreLink};
+use crate::grasp::planner::{Half, PlannedContact, PlannedGrasp};
 use crate::store::Store;
+use crate::store::grasps::StoredGrasp;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
 
 impl App {
     pub(super) fn open_from_store(&mut self, path: PathBuf, name: &str) {
@@ -24,6 +28,7 @@ impl App {
             Ok((store, object, annotations)) => {
                 self.replace_object(object, annotations, None);
                 self.store = Some(StoreLink { path, store });
+                self.restore_grasps();
             }
             Err(e) => self.status = e.to_string(),
         }
@@ -76,5 +81,71 @@ impl App {
         if let Err(e) = link.store.replace_grasps(&self.object.name, &run, &hands, &result.grasps) {
             self.status = format!("{}: grasps not saved: {e}", link.path.display());
         }
+    }
+
+    /// Shows the attached database's stored grasps of this object (as the last run left them)
+    /// instead of replanning; any edit replans. Grasps of hands not loaded are left out.
+    pub fn restore_grasps(&mut self) {
+        let Some(link) = &self.store else { return };
+        let stored = match link.store.grasps(&self.object.name) {
+            Ok(Some((_, grasps))) => grasps,
+            Ok(None) => return,
+            Err(e) => {
+                self.status = format!("{}: stored grasps not read: {e}", link.path.display());
+                return;
+            }
+        };
+        let grasps: Vec<Arc<PlannedGrasp>> =
+            stored.iter().filter_map(|g| self.planned(g)).map(Arc::new).collect();
+        if grasps.is_empty() {
+            return;
+        }
+        let generation = self.worker.cancel();
+        self.status = format!("{} stored grasps restored from {}", grasps.len(), link.path.display());
+        self.run = RunView {
+            generation,
+            state: RunState::Done,
+            grasps,
+            progress: (0, 0, 0),
+            result: None,
+            asked: Instant::now(),
+            first_grasp: None,
+            cancelled: self.run.cancelled,
+            cancelled_generations: Vec::new(),
+        };
+    }
+
+    fn planned(&self, g: &StoredGrasp) -> Option<PlannedGrasp> {
+        let hand = self.hands.hands.iter().position(|h| h.hand.name == g.hand)?;
+        let model = &self.hands.hands[hand].hand;
+        let contacts = g
+            .contacts
+            .iter()
+            .map(|c| {
+                Some(PlannedContact { point: c.point, normal: c.normal, link: model.link_index(&c.link)? })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(PlannedGrasp {
+            id: g.rank as u64,
+            hand,
+            side: model.side,
+            half: g.half.as_deref().map(|h| if h == "positive" { Half::Positive } else { Half::Negative }),
+            preshape: g.preshape.clone(),
+            palm_pose: g.palm_pose,
+            start_pose: g.start_pose,
+            start_dofs: g.start_dofs.clone(),
+            approach: g.approach,
+            dofs: g.dofs.clone(),
+            contacts,
+            epsilon: g.epsilon,
+            epsilon_upper: g.epsilon_upper,
+            volume: g.volume,
+            forces: g.forces.clone(),
+            torques: g.torques.clone(),
+            theta_ref: g.theta_ref.clone(),
+            stable_planes: g.stable_planes.clone(),
+            regrasp_pairs: g.regrasp_pairs.clone(),
+            bimanual_pairs: Vec::new(),
+        })
     }
 }

@@ -27,6 +27,10 @@ pub enum Action {
     UpdatePrimitive(usize, Annotation),
     /// Delete primitive `0`.
     DeletePrimitive(usize),
+    /// Add a stable plane modelled by hand.
+    AddPlane(super::document::ManualPlane),
+    /// Delete manual plane `0`.
+    DeletePlane(usize),
     /// New planner settings.
     SetSettings(PlanSettings),
     /// Undo the last edit.
@@ -179,6 +183,7 @@ impl App {
         self.doc.annotations = annotations;
         self.history = History::default();
         self.replan();
+        self.restore_grasps();
     }
 
     /// Queues an action for the next sync point.
@@ -186,10 +191,27 @@ impl App {
         self.pending.push(action);
     }
 
+    /// Every stable plane: the computed ones, then the manual ones.
+    pub fn stable_planes(&self) -> Vec<crate::semantics::stable::StablePlane> {
+        let mut v = self.object.model.properties.stable_planes.clone();
+        v.extend(self.doc.planes.iter().map(|p| p.to_stable()));
+        v
+    }
+
+    /// The planner's object with the manual planes added to its stable planes.
+    fn plan_object(&self) -> Arc<crate::grasp::planner::PlanObject> {
+        if self.doc.planes.is_empty() {
+            return self.object.plan.clone();
+        }
+        let mut o = (*self.object.plan).clone();
+        o.stable_planes = self.stable_planes();
+        Arc::new(o)
+    }
+
     /// Asks the worker for a new search of the current document.
     pub fn replan(&mut self) {
         let request = PlanRequest {
-            object: self.object.plan.clone(),
+            object: self.plan_object(),
             hands: self.hands.hands.clone(),
             annotations: self.doc.annotations.clone(),
             options: self.doc.settings.options(),
@@ -270,7 +292,18 @@ impl App {
                 self.selected_primitive = None;
                 self.edit(d);
             }
-            Action::UpdatePrimitive(..) | Action::DeletePrimitive(_) => {}
+            Action::AddPlane(p) => {
+                let mut d = self.doc.clone();
+                d.planes.push(p);
+                self.edit(d);
+            }
+            Action::DeletePlane(k) if k < self.doc.planes.len() => {
+                let mut d = self.doc.clone();
+                d.planes.remove(k);
+                self.stable_plane = None;
+                self.edit(d);
+            }
+            Action::UpdatePrimitive(..) | Action::DeletePrimitive(_) | Action::DeletePlane(_) => {}
             Action::SetSettings(s) => {
                 let mut d = self.doc.clone();
                 d.settings = s;
@@ -294,9 +327,7 @@ impl App {
             }
             Action::SelectPrimitive(i) => self.selected_primitive = i,
             Action::SelectGrasp(i) => self.selected_grasp = i.filter(|&i| i < self.run.grasps.len()),
-            Action::ShowStablePlane(k) => {
-                self.stable_plane = k.filter(|&k| k < self.object.model.properties.stable_planes.len())
-            }
+            Action::ShowStablePlane(k) => self.stable_plane = k.filter(|&k| k < self.stable_planes().len()),
             Action::SetShow(s) => self.show = s,
             Action::Frame => self.camera = OrbitCamera::framing(&self.object.model),
             Action::Open(path) => match LoadedObject::open(Some(&path)) {
@@ -317,6 +348,7 @@ impl App {
         self.camera = OrbitCamera::framing(&object.model);
         self.object = object;
         self.doc.annotations = annotations;
+        self.doc.planes = Vec::new();
         self.history = History::default();
         self.selected_primitive = None;
         self.stable_plane = None;

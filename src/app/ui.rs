@@ -123,6 +123,8 @@ pub struct AppUi {
     pub gpu: Option<ViewportGpu>,
     /// What the next click places.
     pub placing: Option<PlaceKind>,
+    /// Surface points picked so far for a manual stable plane (Some: picking them).
+    pub plane_points: Option<Vec<nalgebra::Point3<f64>>>,
     /// Frame-time figures.
     pub frames: FrameTimes,
     last_frame: Option<Instant>,
@@ -131,7 +133,7 @@ pub struct AppUi {
 impl AppUi {
     /// Wraps the state.
     pub fn new(app: App, gpu: Option<ViewportGpu>) -> AppUi {
-        AppUi { app, gpu, placing: None, frames: FrameTimes::default(), last_frame: None }
+        AppUi { app, gpu, placing: None, plane_points: None, frames: FrameTimes::default(), last_frame: None }
     }
 
     /// One frame of the UI.
@@ -216,6 +218,23 @@ impl AppUi {
         {
             let px = [((pos.x - rect.min.x) * ppp) as u32, ((pos.y - rect.min.y) * ppp) as u32];
             let picked = gpu.pick(&scene, &camera, px);
+            if let (Some((PickTarget::Object, p)), Some(points)) = (&picked, self.plane_points.as_mut()) {
+                points.push(nalgebra::Point3::from(p.point.map(f64::from)));
+                if points.len() == 3 {
+                    let props = &app.object.model.properties;
+                    let pts = [points[0], points[1], points[2]];
+                    match super::document::ManualPlane::from_points(
+                        pts,
+                        &props.hull.vertices,
+                        &props.center_of_mass,
+                    ) {
+                        Some(plane) => app.push(Action::AddPlane(plane)),
+                        None => app.status = "the three points are on one line: no plane".into(),
+                    }
+                    self.plane_points = None;
+                }
+                return;
+            }
             match (picked, self.placing) {
                 (Some((PickTarget::Object, p)), Some(kind)) => {
                     let size = app.object.model.mesh.diagonal();
@@ -234,6 +253,15 @@ impl AppUi {
                 (None, _) => app.push(Action::SelectPrimitive(None)),
                 _ => {}
             }
+        }
+        if let Some(points) = &self.plane_points {
+            ui.painter().text(
+                rect.left_top() + egui::vec2(8.0, 26.0),
+                egui::Align2::LEFT_TOP,
+                format!("stable plane: pick point {} of 3 on the object", points.len() + 1),
+                egui::FontId::proportional(14.0),
+                egui::Color32::DARK_BLUE,
+            );
         }
         if self.placing.is_some() {
             ui.painter().text(

@@ -119,6 +119,25 @@ pub fn build_scene(app: &App) -> RenderScene {
         });
     }
     let mut scene = compose(&view, &app.assets);
+    // The teacher's own stable planes, after the computed ones (pick IDs continue their indices).
+    let computed = o.model.properties.stable_planes.len();
+    let half = (o.model.mesh.diagonal() * 0.5) as f32;
+    for (j, p) in app.doc.planes.iter().enumerate() {
+        let k = computed + j;
+        if view.show.stable_planes && app.stable_plane.is_none_or(|s| s == k) {
+            let point = [p.point.x as f32, p.point.y as f32, p.point.z as f32];
+            let colour = srgb(60, 170, 210, 0.3);
+            super::scene::add_plane_quad(
+                &mut scene,
+                &app.assets,
+                point,
+                p.normal.cast(),
+                half,
+                colour,
+                PickTarget::StablePlane(k).id(),
+            );
+        }
+    }
     let len = (o.model.mesh.diagonal() * 0.15) as f32;
     let colour = srgb(60, 110, 200, 1.0);
     for g in &app.run.grasps {

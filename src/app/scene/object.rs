@@ -68,6 +68,27 @@ fn plane_transform(center: [f32; 3], normal: Vector3<f32>, u: Vector3<f32>, half
         * Matrix4::new_nonuniform_scaling(&Vector3::new(half[0], half[1], 1.0))
 }
 
+/// Adds a translucent square of half size `half` for a plane through `point` with `normal`.
+pub fn add_plane_quad(
+    scene: &mut RenderScene,
+    assets: &Assets,
+    point: [f32; 3],
+    normal: Vector3<f32>,
+    half: f32,
+    colour: [f32; 4],
+    pick: u32,
+) {
+    let u = if normal.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    scene.instances.push(Instance {
+        mesh: assets.quad.clone(),
+        transform: plane_transform(point, normal, u, [half, half]),
+        colour,
+        texture: None,
+        shading: Shading::Unlit,
+        pick,
+    });
+}
+
 /// Adds every stable plane (or only `only`) as a square of side one object diagonal centred on
 /// the centre of mass's projection.
 pub fn add_stable_planes(scene: &mut RenderScene, assets: &Assets, model: &ObjectModel, only: Option<usize>) {
@@ -76,21 +97,9 @@ pub fn add_stable_planes(scene: &mut RenderScene, assets: &Assets, model: &Objec
         if only.is_some_and(|k| k != i) {
             continue;
         }
-        let n = p.normal.cast::<f32>();
-        let u = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-        scene.instances.push(Instance {
-            mesh: assets.quad.clone(),
-            transform: plane_transform(
-                [p.point.x as f32, p.point.y as f32, p.point.z as f32],
-                n,
-                u,
-                [half, half],
-            ),
-            colour: palette::stable_plane(),
-            texture: None,
-            shading: Shading::Unlit,
-            pick: PickTarget::StablePlane(i).id(),
-        });
+        let point = [p.point.x as f32, p.point.y as f32, p.point.z as f32];
+        let pick = PickTarget::StablePlane(i).id();
+        add_plane_quad(scene, assets, point, p.normal.cast::<f32>(), half, palette::stable_plane(), pick);
     }
 }
 
