@@ -247,3 +247,52 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     assert_eq!(restored, shown);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn dragging_the_gizmo_moves_the_selected_primitive_with_the_cursor_in_one_undo_step() {
+    let object = LoadedObject::open(None).unwrap();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let block = Annotation {
+        name: "block".into(),
+        shape: PrimitiveShape::Box { half_extents: [0.01, 0.01, 0.01] },
+        pose: Isometry3::translation(0.0, 0.0, 0.12),
+        role: Role::Obstacle,
+        tag: "part".into(),
+    };
+    h.state_mut().app.push(Action::AddPrimitive(block.clone()));
+    h.run_steps(3);
+    assert_eq!(h.state().app.selected_primitive, Some(0));
+    let rect = h.state().viewport_rect.unwrap();
+    let camera = h.state().app.camera.camera(None);
+    let (w, hh) = (rect.width() as u32, rect.height() as u32);
+    let at = |p: nalgebra::Vector3<f64>| {
+        let (px, _) = camera.project(&Point3::from(p.cast::<f32>()), w, hh).unwrap();
+        egui::pos2(rect.min.x + px[0], rect.min.y + px[1])
+    };
+    // Grab the gizmo's centre (translation in the view plane) and move 60 points right.
+    let c = at(block.pose.translation.vector);
+    let target = c + egui::vec2(60.0, 0.0);
+    h.hover_at(c);
+    h.step();
+    h.drag_at(c);
+    h.step();
+    for k in 1..=6 {
+        h.hover_at(c + egui::vec2(10.0 * k as f32, 0.0));
+        h.step();
+    }
+    h.drop_at(target);
+    h.run_steps(3);
+    let moved = h.state().app.doc.annotations[0].clone();
+    let now = at(moved.pose.translation.vector);
+    assert!((now - target).length() < 3.0, "the primitive is at {now:?}, the cursor at {target:?}");
+    assert_eq!(moved.shape, block.shape);
+    // The camera did not orbit while the gizmo had the pointer.
+    assert_eq!(h.state().app.camera.camera(None), camera);
+    // One undo step for the whole drag.
+    h.state_mut().app.push(Action::Undo);
+    h.run_steps(2);
+    assert_eq!(h.state().app.doc.annotations, vec![block]);
+}

@@ -9,6 +9,7 @@
 //! the winit + egui-wgpu window.
 
 pub mod document;
+pub mod gizmo;
 pub mod loaded;
 pub mod panels;
 mod persist;

@@ -145,6 +145,18 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
                 && let Some(a) = s.app.doc.annotations.get(i)
             {
                 ui.separator();
+                ui.horizontal(|ui| {
+                    ui.label("gizmo:");
+                    for (kind, label) in [
+                        (super::gizmo::GizmoKind::Move, "move"),
+                        (super::gizmo::GizmoKind::Rotate, "rotate"),
+                        (super::gizmo::GizmoKind::Scale, "scale"),
+                    ] {
+                        if ui.selectable_label(s.gizmo.kind == kind, label).clicked() {
+                            s.gizmo.kind = kind;
+                        }
+                    }
+                });
                 let mut edited = a.clone();
                 editor(ui, &mut edited);
                 if edited != *a {

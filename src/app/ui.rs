@@ -5,6 +5,7 @@
 //! In: an egui `Ui` (the window's or a test harness's), the app state, the viewport's GPU side
 //! when there is one. Out: actions applied at the next sync point; frame-time figures.
 
+use super::gizmo::{Pointer, PrimitiveGizmo};
 use super::panels;
 use super::scene::PickTarget;
 use super::state::{Action, App};
@@ -125,6 +126,10 @@ pub struct AppUi {
     pub placing: Option<PlaceKind>,
     /// Surface points picked so far for a manual stable plane (Some: picking them).
     pub plane_points: Option<Vec<nalgebra::Point3<f64>>>,
+    /// The transform gizmo on the selected primitive.
+    pub gizmo: PrimitiveGizmo,
+    /// Where the viewport was last drawn (points).
+    pub viewport_rect: Option<egui::Rect>,
     /// Frame-time figures.
     pub frames: FrameTimes,
     last_frame: Option<Instant>,
@@ -133,7 +138,16 @@ pub struct AppUi {
 impl AppUi {
     /// Wraps the state.
     pub fn new(app: App, gpu: Option<ViewportGpu>) -> AppUi {
-        AppUi { app, gpu, placing: None, plane_points: None, frames: FrameTimes::default(), last_frame: None }
+        AppUi {
+            app,
+            gpu,
+            placing: None,
+            plane_points: None,
+            gizmo: PrimitiveGizmo::default(),
+            viewport_rect: None,
+            frames: FrameTimes::default(),
+            last_frame: None,
+        }
     }
 
     /// One frame of the UI.
@@ -175,8 +189,32 @@ impl AppUi {
     fn viewport(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        self.viewport_rect = Some(rect);
         let app = &mut self.app;
-        if response.dragged_by(egui::PointerButton::Primary) {
+        let stand = app.stable_plane.and_then(|k| app.stable_planes().get(k).map(|p| p.normal));
+        let camera = app.camera.camera(stand);
+        let ppp = ui.ctx().pixels_per_point();
+        // The gizmo first: a drag on its handles moves the primitive, not the camera.
+        let mut gizmo_has_pointer = false;
+        if let Some(i) = app.selected_primitive
+            && let Some(a) = app.doc.annotations.get(i)
+        {
+            let pointer = ui.input(|inp| Pointer {
+                pos: inp.pointer.latest_pos().map_or([0.0, 0.0], |p| [p.x, p.y]),
+                hovered: response.hovered() || response.dragged(),
+                pressed: inp.pointer.primary_pressed(),
+                down: inp.pointer.primary_down(),
+            });
+            let viewport = [[rect.min.x, rect.min.y], [rect.max.x, rect.max.y]];
+            let (taken, done) = self.gizmo.update(i, a, &camera, viewport, ppp, pointer);
+            gizmo_has_pointer = taken;
+            if let Some((i, edited)) = done {
+                app.push(Action::UpdatePrimitive(i, edited));
+            }
+        } else {
+            self.gizmo.drag = None;
+        }
+        if !gizmo_has_pointer && response.dragged_by(egui::PointerButton::Primary) {
             let d = response.drag_delta();
             app.camera.orbit(d.x, d.y);
         }
@@ -192,11 +230,7 @@ impl AppUi {
                 app.camera.zoom(scroll);
             }
         }
-        let stand =
-            app.stable_plane.and_then(|k| app.object.model.properties.stable_planes.get(k)).map(|p| p.normal);
-        let camera = app.camera.camera(stand);
-        let scene = build_scene(app);
-        let ppp = ui.ctx().pixels_per_point();
+        let scene = build_scene(app, self.gizmo.preview());
         let size = [(rect.width() * ppp).round() as u32, (rect.height() * ppp).round() as u32];
         let Some(gpu) = self.gpu.as_mut() else {
             ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(235));
@@ -213,7 +247,11 @@ impl AppUi {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter().image(id, rect, uv, egui::Color32::WHITE);
         }
+        if app.selected_primitive.is_some() {
+            ui.painter().with_clip_rect(rect).add(self.gizmo.shape());
+        }
         if response.clicked()
+            && !gizmo_has_pointer
             && let Some(pos) = response.interact_pointer_pos()
         {
             let px = [((pos.x - rect.min.x) * ppp) as u32, ((pos.y - rect.min.y) * ppp) as u32];

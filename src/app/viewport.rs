@@ -84,15 +84,25 @@ impl OrbitCamera {
     }
 }
 
-/// Builds the app state's draw list: the object and overlays, the selected grasp's hand (or the
+/// Builds the app state's draw list (with `preview` standing in for a primitive being dragged):
+/// the object and overlays, the selected grasp's hand (or the
 /// best one), and every other grasp as its palm's approach line so streaming results show.
-pub fn build_scene(app: &App) -> RenderScene {
+pub fn build_scene(
+    app: &App,
+    preview: Option<(usize, &crate::semantics::annotation::Annotation)>,
+) -> RenderScene {
     let o = &app.object;
+    let mut annotations = std::borrow::Cow::Borrowed(&app.doc.annotations);
+    if let Some((i, a)) = preview
+        && i < annotations.len()
+    {
+        annotations.to_mut()[i] = a.clone();
+    }
     let mut view = ObjectView {
         model: &o.model,
         mesh: &o.mesh,
         texture: o.texture.as_ref(),
-        annotations: &app.doc.annotations,
+        annotations: &annotations,
         superquadrics: &o.superquadrics,
         grasps: Vec::new(),
         friction: app.run.result.as_ref().and_then(|r| r.friction.first().copied()).unwrap_or(0.5),
