@@ -4,30 +4,19 @@
 //! second edit) brings back exactly the grasps a direct plan of the earlier document gives.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
+mod common;
+use common::hand_vertices;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use semgrasp::app::loaded::LoadedObject;
 use semgrasp::app::state::{Action, App, RunState};
 use semgrasp::app::ui::AppUi;
-use semgrasp::grasp::hand::Hand;
-use semgrasp::grasp::hand::kinematics::link_poses;
 use semgrasp::grasp::planner::{CancelToken, PlannedGrasp, Problem, plan};
 use semgrasp::semantics::annotation::{Annotation, Role};
 use semgrasp::semantics::primitive::PrimitiveShape;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-fn vertices(hand: &Hand, palm: &Isometry3<f64>, q: &[f64]) -> Vec<Point3<f64>> {
-    let root = palm * hand.palm.inverse();
-    let poses = link_poses(hand, q);
-    hand.links
-        .iter()
-        .enumerate()
-        .flat_map(|(l, link)| link.convex.iter().flatten().map(move |p| (l, *p)))
-        .map(|(l, p)| root * (poses[l] * p))
-        .collect()
-}
 
 /// A flat cylinder over the top rim of the mug's body.
 fn opening(model: &semgrasp::semantics::ObjectModel) -> (Annotation, Point3<f64>, f64, f64) {
@@ -96,7 +85,7 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
     assert!(!app.run.grasps.is_empty(), "no grasps avoid the opening");
     for g in &app.run.grasps {
         let hand = &app.hands.hands[g.hand].hand;
-        for p in vertices(hand, &g.palm_pose, &g.dofs) {
+        for p in hand_vertices(hand, &g.palm_pose, &g.dofs) {
             let inside =
                 (p.xy() - centre.xy()).norm() < radius - 1e-4 && (p.z - centre.z).abs() < half - 1e-4;
             assert!(!inside, "grasp {} puts a link vertex {p} inside the opening", g.id);
@@ -170,7 +159,7 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     assert!(on_it.len() < app.run.grasps.len(), "the manual plane rules some grasps out");
     for g in on_it {
         let hand = &app.hands.hands[g.hand].hand;
-        for p in vertices(hand, &g.palm_pose, &g.dofs).into_iter().chain(vertices(
+        for p in hand_vertices(hand, &g.palm_pose, &g.dofs).into_iter().chain(hand_vertices(
             hand,
             &g.start_pose,
             &g.start_dofs,

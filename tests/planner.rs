@@ -3,8 +3,9 @@
 //! the primitive or plane directly), determinism and streaming.
 #![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
 
+mod common;
+use common::hand_vertices;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::kinematics::link_poses;
 use semgrasp::grasp::hand::{Hand, builtin};
 use semgrasp::grasp::planner::candidates::{generate, hand_runs};
 use semgrasp::grasp::planner::{
@@ -38,22 +39,10 @@ fn run(o: &PlanObject, hands: &[PlanHand], annotations: &[Annotation], options: 
     plan(&Problem { object: o, hands, annotations, options }, &CancelToken::new(), |_| {}).unwrap()
 }
 
-/// Every hull vertex of the hand model's links, object frame, palm at `palm` with `q`.
-fn vertices(hand: &Hand, palm: &Isometry3<f64>, q: &[f64]) -> Vec<Point3<f64>> {
-    let root = palm * hand.palm.inverse();
-    let poses = link_poses(hand, q);
-    hand.links
-        .iter()
-        .enumerate()
-        .flat_map(|(l, link)| link.convex.iter().flatten().map(move |p| (l, *p)))
-        .map(|(l, p)| root * (poses[l] * p))
-        .collect()
-}
-
 /// The vertices at the grasp and at the start of the approach.
 fn both_poses(hand: &Hand, g: &PlannedGrasp) -> Vec<Point3<f64>> {
-    let mut v = vertices(hand, &g.palm_pose, &g.dofs);
-    v.extend(vertices(hand, &g.start_pose, &g.start_dofs));
+    let mut v = hand_vertices(hand, &g.palm_pose, &g.dofs);
+    v.extend(hand_vertices(hand, &g.start_pose, &g.start_dofs));
     v
 }
 

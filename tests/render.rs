@@ -136,6 +136,7 @@ fn check_plane_pixels(
     quads: &[(Matrix4<f32>, [f32; 4])],
     object: &[bool],
 ) -> usize {
+    let inverses: Vec<Matrix4<f32>> = quads.iter().map(|q| q.0.try_inverse().unwrap()).collect();
     let mut checked = 0;
     for y in (4..H - 4).step_by(3) {
         for x in (4..W - 4).step_by(3) {
@@ -144,27 +145,20 @@ fn check_plane_pixels(
                 continue;
             }
             let (o, d) = camera.ray([x as f32 + 0.5, y as f32 + 0.5], W, H);
-            let hits: Vec<usize> = (0..quads.len())
-                .filter(|&i| {
-                    let inv = quads[i].0.try_inverse().unwrap();
-                    let lo = inv.transform_point(&o);
-                    let ld = inv.transform_vector(&d);
-                    if ld.z.abs() < 1e-9 {
-                        return false;
-                    }
+            // Where the ray meets each quad's plane in front of the eye, in the quad's frame.
+            let local: Vec<Option<[f32; 2]>> = inverses
+                .iter()
+                .map(|inv| {
+                    let (lo, ld) = (inv.transform_point(&o), inv.transform_vector(&d));
                     let t = -lo.z / ld.z;
-                    let q = lo + ld * t;
-                    // Away from the quad's border, where antialiasing blends.
-                    t > 0.0 && q.x.abs() < 0.97 && q.y.abs() < 0.97
+                    (ld.z.abs() >= 1e-9 && t > 0.0).then(|| [lo.x + ld.x * t, lo.y + ld.y * t])
                 })
                 .collect();
-            let near_border = (0..quads.len()).any(|i| {
-                let inv = quads[i].0.try_inverse().unwrap();
-                let (lo, ld) = (inv.transform_point(&o), inv.transform_vector(&d));
-                let t = -lo.z / ld.z;
-                let q = lo + ld * t;
-                t > 0.0 && (q.x.abs().max(q.y.abs()) - 1.0).abs() < 0.03
-            });
+            // Inside, away from the quad's border, where antialiasing blends.
+            let hits: Vec<usize> = (0..quads.len())
+                .filter(|&i| local[i].is_some_and(|q| q[0].abs() < 0.97 && q[1].abs() < 0.97))
+                .collect();
+            let near_border = local.iter().flatten().any(|q| (q[0].abs().max(q[1].abs()) - 1.0).abs() < 0.03);
             if hits.len() != 1 || near_border {
                 continue;
             }

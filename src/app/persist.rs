@@ -6,9 +6,8 @@
 
 use super::loaded::{AppError, LoadedObject};
 use super::state::{App, RunState, RunView, StoreLink};
-use crate::grasp::planner::{Half, PlannedContact, PlannedGrasp};
+use crate::grasp::planner::PlannedGrasp;
 use crate::store::Store;
-use crate::store::grasps::StoredGrasp;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -95,8 +94,14 @@ impl App {
                 return;
             }
         };
-        let grasps: Vec<Arc<PlannedGrasp>> =
-            stored.iter().filter_map(|g| self.planned(g)).map(Arc::new).collect();
+        let grasps: Vec<Arc<PlannedGrasp>> = stored
+            .iter()
+            .filter_map(|g| {
+                let hand = self.hands.hands.iter().position(|h| h.hand.name == g.hand)?;
+                g.to_planned(hand, &self.hands.hands[hand].hand)
+            })
+            .map(Arc::new)
+            .collect();
         if grasps.is_empty() {
             return;
         }
@@ -113,39 +118,5 @@ impl App {
             cancelled: self.run.cancelled,
             cancelled_generations: Vec::new(),
         };
-    }
-
-    fn planned(&self, g: &StoredGrasp) -> Option<PlannedGrasp> {
-        let hand = self.hands.hands.iter().position(|h| h.hand.name == g.hand)?;
-        let model = &self.hands.hands[hand].hand;
-        let contacts = g
-            .contacts
-            .iter()
-            .map(|c| {
-                Some(PlannedContact { point: c.point, normal: c.normal, link: model.link_index(&c.link)? })
-            })
-            .collect::<Option<Vec<_>>>()?;
-        Some(PlannedGrasp {
-            id: g.rank as u64,
-            hand,
-            side: model.side,
-            half: g.half.as_deref().map(|h| if h == "positive" { Half::Positive } else { Half::Negative }),
-            preshape: g.preshape.clone(),
-            palm_pose: g.palm_pose,
-            start_pose: g.start_pose,
-            start_dofs: g.start_dofs.clone(),
-            approach: g.approach,
-            dofs: g.dofs.clone(),
-            contacts,
-            epsilon: g.epsilon,
-            epsilon_upper: g.epsilon_upper,
-            volume: g.volume,
-            forces: g.forces.clone(),
-            torques: g.torques.clone(),
-            theta_ref: g.theta_ref.clone(),
-            stable_planes: g.stable_planes.clone(),
-            regrasp_pairs: g.regrasp_pairs.clone(),
-            bimanual_pairs: Vec::new(),
-        })
     }
 }

@@ -243,6 +243,20 @@ impl App {
         self.document_changed();
     }
 
+    /// An edit of a copy of the document (one undo step when it changes anything).
+    fn edit_with(&mut self, change: impl FnOnce(&mut Document)) {
+        let mut d = self.doc.clone();
+        change(&mut d);
+        self.edit(d);
+    }
+
+    /// Puts back a document from the history (undo, redo), dropping selections it no longer has.
+    fn restore(&mut self, d: Document) {
+        self.doc = d;
+        self.selected_primitive = self.selected_primitive.filter(|&i| i < self.doc.annotations.len());
+        self.document_changed();
+    }
+
     fn document_changed(&mut self) {
         if self.hands.key != (self.doc.settings.hand.clone(), self.doc.settings.side) {
             match HandSet::load(&self.doc.settings, &self.assets) {
@@ -276,53 +290,35 @@ impl App {
     fn apply(&mut self, action: Action) {
         match action {
             Action::AddPrimitive(a) => {
-                let mut d = self.doc.clone();
-                d.annotations.push(a);
-                self.selected_primitive = Some(d.annotations.len() - 1);
-                self.edit(d);
+                self.selected_primitive = Some(self.doc.annotations.len());
+                self.edit_with(|d| d.annotations.push(a));
             }
             Action::UpdatePrimitive(i, a) if i < self.doc.annotations.len() => {
-                let mut d = self.doc.clone();
-                d.annotations[i] = a;
-                self.edit(d);
+                self.edit_with(|d| d.annotations[i] = a)
             }
             Action::DeletePrimitive(i) if i < self.doc.annotations.len() => {
-                let mut d = self.doc.clone();
-                d.annotations.remove(i);
                 self.selected_primitive = None;
-                self.edit(d);
+                self.edit_with(|d| {
+                    d.annotations.remove(i);
+                });
             }
-            Action::AddPlane(p) => {
-                let mut d = self.doc.clone();
-                d.planes.push(p);
-                self.edit(d);
-            }
+            Action::AddPlane(p) => self.edit_with(|d| d.planes.push(p)),
             Action::DeletePlane(k) if k < self.doc.planes.len() => {
-                let mut d = self.doc.clone();
-                d.planes.remove(k);
                 self.stable_plane = None;
-                self.edit(d);
+                self.edit_with(|d| {
+                    d.planes.remove(k);
+                });
             }
             Action::UpdatePrimitive(..) | Action::DeletePrimitive(_) | Action::DeletePlane(_) => {}
-            Action::SetSettings(s) => {
-                let mut d = self.doc.clone();
-                d.settings = s;
-                self.edit(d);
-            }
+            Action::SetSettings(s) => self.edit_with(|d| d.settings = s),
             Action::Undo => {
                 if let Some(d) = self.history.undo(&self.doc) {
-                    self.doc = d;
-                    self.selected_primitive =
-                        self.selected_primitive.filter(|&i| i < self.doc.annotations.len());
-                    self.document_changed();
+                    self.restore(d);
                 }
             }
             Action::Redo => {
                 if let Some(d) = self.history.redo(&self.doc) {
-                    self.doc = d;
-                    self.selected_primitive =
-                        self.selected_primitive.filter(|&i| i < self.doc.annotations.len());
-                    self.document_changed();
+                    self.restore(d);
                 }
             }
             Action::SelectPrimitive(i) => self.selected_primitive = i,

@@ -97,19 +97,9 @@ impl Renderer {
             if let Some((instances, _)) = &self.instances {
                 pass.set_vertex_buffer(1, instances.slice(..));
             }
+            // Textures do not matter to picking, but group 1 is bound all the same.
             for (slot, &k) in pickable.iter().enumerate() {
-                let inst = &scene.instances[k];
-                let Some(mesh) = self.meshes.get(&inst.mesh) else { continue };
-                // Textures do not matter to picking; group 1 still has to be bound.
-                let bind = inst
-                    .texture
-                    .as_ref()
-                    .and_then(|t| self.textures.get(t))
-                    .map_or(&self.white, |t| &t.bind_group);
-                pass.set_bind_group(1, bind, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, slot as u32..slot as u32 + 1);
+                self.draw_run(&mut pass, &scene.instances[k], slot as u32..slot as u32 + 1);
             }
         }
         Ok(encoder)

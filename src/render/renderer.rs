@@ -37,7 +37,7 @@ pub struct Renderer {
     pub(crate) globals: wgpu::Buffer,
     pub(crate) globals_bind: wgpu::BindGroup,
     sampler: wgpu::Sampler,
-    pub(crate) white: wgpu::BindGroup,
+    white: wgpu::BindGroup,
     pub(crate) meshes: Cache<MeshData, GpuMesh>,
     pub(crate) textures: Cache<TextureData, GpuTexture>,
     pub(crate) instances: Option<(wgpu::Buffer, u64)>,
@@ -129,6 +129,25 @@ impl Renderer {
             instances: None,
             lines: None,
         }
+    }
+
+    /// Binds an instance's mesh and texture (white when it has none) and draws the instance
+    /// slots `instances` of the per-frame instance buffer. Returns the mesh's index count, or
+    /// None when the mesh was never uploaded.
+    pub(crate) fn draw_run(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        inst: &Instance,
+        instances: std::ops::Range<u32>,
+    ) -> Option<u32> {
+        let mesh = self.meshes.get(&inst.mesh)?;
+        let bind =
+            inst.texture.as_ref().and_then(|t| self.textures.get(t)).map_or(&self.white, |t| &t.bind_group);
+        pass.set_bind_group(1, bind, &[]);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.count, 0, instances);
+        Some(mesh.count)
     }
 
     /// Meshes and textures held on the GPU.
@@ -284,18 +303,9 @@ impl Renderer {
             while run < end && key(&scene.instances[order[run]]) == key(inst) {
                 run += 1;
             }
-            if let Some(mesh) = self.meshes.get(&inst.mesh) {
-                let bind = inst
-                    .texture
-                    .as_ref()
-                    .and_then(|t| self.textures.get(t))
-                    .map_or(&self.white, |t| &t.bind_group);
-                pass.set_bind_group(1, bind, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, slot as u32..run as u32);
+            if let Some(count) = self.draw_run(&mut pass, inst, slot as u32..run as u32) {
                 stats.instances += run - slot;
-                stats.triangles += (run - slot) * mesh.count as usize / 3;
+                stats.triangles += (run - slot) * count as usize / 3;
                 stats.draws += 1;
             }
             slot = run;

@@ -6,9 +6,10 @@
 //! bit-exact ([`StoredRun`], [`StoredGrasp`]).
 
 use super::codec::{f64s, hash, to_f64s};
+use super::planned::half_name;
 use super::{Store, StoreError, now};
 use crate::grasp::hand::{Hand, Shape};
-use crate::grasp::planner::{Half, PlannedGrasp};
+use crate::grasp::planner::PlannedGrasp;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rusqlite::{OptionalExtension, params};
 use std::path::{Path, PathBuf};
@@ -277,7 +278,7 @@ impl Store {
                 let hand = hands.get(g.hand).ok_or_else(|| {
                     StoreError::Invalid(format!("grasp {rank} names hand {} of {}", g.hand, hands.len()))
                 })?;
-                let half = g.half.map(|h| if h == Half::Positive { "positive" } else { "negative" });
+                let half = g.half.map(half_name);
                 let forces: Vec<f64> = g.forces.iter().flatten().copied().collect();
                 let a = g.approach;
                 g_st.execute(params![

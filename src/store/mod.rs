@@ -9,6 +9,7 @@
 pub mod codec;
 pub mod grasps;
 pub mod objects;
+pub mod planned;
 pub mod query;
 pub mod record;
 pub mod schema;

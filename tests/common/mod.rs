@@ -1,10 +1,22 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code, clippy::unwrap_used, clippy::panic)]
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use semgrasp::grasp::analysis::Contact;
 use semgrasp::grasp::hand::Hand;
 use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
+
+/// Every hull vertex of the hand model's links, object frame, palm at `palm` with `q`.
+pub fn hand_vertices(hand: &Hand, palm: &Isometry3<f64>, q: &[f64]) -> Vec<Point3<f64>> {
+    let root = palm * hand.palm.inverse();
+    let poses = link_poses(hand, q);
+    hand.links
+        .iter()
+        .enumerate()
+        .flat_map(|(l, link)| link.convex.iter().flatten().map(move |p| (l, *p)))
+        .map(|(l, p)| root * (poses[l] * p))
+        .collect()
+}
 
 /// Checks the point Jacobian of `local` (in `link`'s frame) at `q` against central finite
 /// differences of FK, linear rows and, when `angular`, the angular rows, to 1e-6.

@@ -21,20 +21,6 @@ pub struct HandMeshes {
     pub links: Vec<Vec<(Arc<MeshData>, Matrix4<f32>)>>,
 }
 
-fn triangle_mesh(m: &crate::semantics::Mesh) -> MeshData {
-    let mut out = MeshData::default();
-    for t in 0..m.triangles.len() {
-        let n: [f32; 3] = m.area_vector(t).try_normalize(0.0).unwrap_or(Vector3::z()).cast::<f32>().into();
-        for k in 0..3 {
-            let p = m.corner(t, k);
-            out.positions.push([p.x as f32, p.y as f32, p.z as f32]);
-            out.normals.push(n);
-            out.indices.push(out.indices.len() as u32);
-        }
-    }
-    out
-}
-
 impl HandMeshes {
     /// Tessellates every link's shapes once.
     pub fn new(hand: &Hand, assets: &Assets) -> HandMeshes {
@@ -59,7 +45,7 @@ impl HandMeshes {
                             Shape::Capsule { radius, half_height } => {
                                 (Arc::new(shapes::capsule(*radius as f32, *half_height as f32, 24)), origin)
                             }
-                            Shape::Mesh { mesh, .. } => (Arc::new(triangle_mesh(mesh)), origin),
+                            Shape::Mesh { mesh, .. } => (Arc::new(super::mesh_data(mesh)), origin),
                         }
                     })
                     .collect()

@@ -16,7 +16,7 @@ mod primitives;
 pub use compose::{GraspView, ObjectView, compose, frame};
 pub use hand::{HandMeshes, add_contacts, add_hand};
 pub use object::{
-    add_middle_planes, add_object, add_plane_quad, add_stable_planes, object_mesh, object_texture,
+    add_middle_planes, add_object, add_plane_quad, add_stable_planes, mesh_data, object_mesh, object_texture,
 };
 pub use overlays::{add_axes, add_grid, add_superquadrics};
 pub use primitives::add_primitives;

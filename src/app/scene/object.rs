@@ -5,14 +5,18 @@
 
 use super::{Assets, PickTarget, palette};
 use crate::render::{Instance, MeshData, RenderScene, Shading, TextureData};
-use crate::semantics::ObjectModel;
+use crate::semantics::{Mesh, ObjectModel};
 use nalgebra::{Matrix4, Rotation3, Vector3};
 use std::sync::Arc;
 
-/// The object's mesh as the renderer takes it: one vertex per triangle corner with the file's
-/// UVs and normals (flat normals where the file has none).
+/// The object's mesh as the renderer takes it ([`mesh_data`]).
 pub fn object_mesh(model: &ObjectModel) -> MeshData {
-    let m = &model.mesh;
+    mesh_data(&model.mesh)
+}
+
+/// A triangle mesh as the renderer takes it: one vertex per triangle corner with the file's
+/// UVs and normals (flat normals where the file has none).
+pub fn mesh_data(m: &Mesh) -> MeshData {
     let corners = m.triangles.len() * 3;
     let mut out = MeshData {
         positions: Vec::with_capacity(corners),

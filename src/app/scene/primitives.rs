@@ -64,7 +64,9 @@ fn outline(shape: &PrimitiveShape) -> Vec<[[f32; 3]; 2]> {
             out.extend(loop_of(c.iter().map(|p| [0.0, p[0], p[1]]).collect()));
             out
         }
-        PrimitiveShape::Cylinder { radius, half_height } => {
+        // A capsule's equator circles and side lines are a cylinder's rims and sides.
+        PrimitiveShape::Cylinder { radius, half_height }
+        | PrimitiveShape::Capsule { radius, half_height } => {
             let (r, h) = (radius as f32, half_height as f32);
             let mut out = loop_of(shapes::circle(r, -h, 64));
             out.extend(loop_of(shapes::circle(r, h, 64)));
@@ -75,13 +77,6 @@ fn outline(shape: &PrimitiveShape) -> Vec<[[f32; 3]; 2]> {
             let (r, h) = (radius as f32, half_height as f32);
             let mut out = loop_of(shapes::circle(r, -h, 64));
             out.extend(sides(r, -h, 0.0, h));
-            out
-        }
-        PrimitiveShape::Capsule { radius, half_height } => {
-            let (r, h) = (radius as f32, half_height as f32);
-            let mut out = loop_of(shapes::circle(r, -h, 64));
-            out.extend(loop_of(shapes::circle(r, h, 64)));
-            out.extend(sides(r, -h, r, h));
             out
         }
     }
