@@ -1,5 +1,7 @@
 //! The background planner: a named thread that reruns the grasp search whenever it is asked,
-//! after a debounce, on a pool that leaves one core to the UI.
+//! after a debounce, on a pool that leaves one core to the UI. Its threads run at a lower
+//! scheduling priority ([`lower_priority`]), so the UI and the software rasteriser's own
+//! threads win the cores they share with it.
 //!
 //! In: [`PlanRequest`]s through a bounded channel; each bumps a shared generation counter,
 //! which cancels the run in progress (the planner's [`CancelToken`] watches that counter).
@@ -61,6 +63,26 @@ impl WorkerEvent {
 /// How the UI is woken.
 pub type Wake = Arc<dyn Fn() + Send + Sync>;
 
+/// The planner threads' priority on the crate's 0..=99 scale, which it maps linearly onto the
+/// niceness range 19..=-20 on Linux: 14 is niceness 13. Where the UI's frame and a software
+/// rasteriser's worker threads compete with the planner for a core, the scheduler gives them
+/// almost all of it (CFS weights 1024 against 56), and the planner still advances while the
+/// UI renders continuously. Measured with bench `app` on lavapipe (two cores; planning frame
+/// time over idle, slowest edit to first grasps drawn): niceness 0 gave 1.31–1.78×; 3 gave
+/// 1.23× and 218 ms; 10 gave 1.11–1.44× and 253 ms; 13 gave 1.07–1.12× and 254 ms; 15 gave
+/// 0.91–1.60× and 351 ms; 19 gave 0.94× and 313 ms.
+const PLANNER_PRIORITY: u8 = 14;
+
+/// Lowers the calling thread to [`PLANNER_PRIORITY`]. Lowering needs no privilege; where the
+/// platform refuses, the thread keeps its priority (the UI then shares the core, and is only
+/// slower).
+pub fn lower_priority() {
+    use thread_priority::{ThreadPriority, ThreadPriorityValue, set_current_thread_priority};
+    if let Ok(v) = ThreadPriorityValue::try_from(PLANNER_PRIORITY) {
+        let _ = set_current_thread_priority(ThreadPriority::Crossplatform(v));
+    }
+}
+
 /// The handle the UI keeps.
 pub struct PlannerWorker {
     requests: Option<Sender<(u64, Instant, PlanRequest)>>,
@@ -88,11 +110,13 @@ impl PlannerWorker {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
             .thread_name(|i| format!("semgrasp-plan-{i}"))
+            .start_handler(|_| lower_priority())
             .build()
             .map_err(std::io::Error::other)?;
-        let thread = std::thread::Builder::new()
-            .name("semgrasp-planner".into())
-            .spawn(move || run(req_rx, ev_tx, shared, pool, wake, debounce))?;
+        let thread = std::thread::Builder::new().name("semgrasp-planner".into()).spawn(move || {
+            lower_priority();
+            run(req_rx, ev_tx, shared, pool, wake, debounce)
+        })?;
         Ok(PlannerWorker { requests: Some(req_tx), events: ev_rx, counter, thread: Some(thread) })
     }
 
@@ -189,5 +213,55 @@ fn run(
         if !alive || !send(last) {
             return;
         }
+    }
+}
+
+#[cfg(all(test, target_os = "linux"))]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+
+    /// The niceness of each thread of this process whose name starts with `prefix`, read from
+    /// `/proc` (field 19 of `stat`), independently of the crate that set it.
+    fn niceness(prefix: &str) -> Vec<i64> {
+        let mut out = Vec::new();
+        for task in std::fs::read_dir("/proc/self/task").unwrap() {
+            let dir = task.unwrap().path();
+            let Ok(comm) = std::fs::read_to_string(dir.join("comm")) else { continue };
+            if !comm.trim_end().starts_with(prefix) {
+                continue;
+            }
+            let stat = std::fs::read_to_string(dir.join("stat")).unwrap();
+            // Fields after the parenthesised name start at field 3.
+            let rest = &stat[stat.rfind(')').unwrap() + 2..];
+            out.push(rest.split(' ').nth(16).unwrap().parse().unwrap());
+        }
+        out
+    }
+
+    #[test]
+    fn planner_threads_run_at_niceness_13() {
+        // A process started at a niceness above 13 cannot go back down without privilege.
+        let me = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
+        let rest = &me[me.rfind(')').unwrap() + 2..];
+        let own: i64 = rest.split(' ').nth(16).unwrap().parse().unwrap();
+        let want = own.max(13);
+        let worker = PlannerWorker::spawn(Arc::new(|| {}), DEBOUNCE, 2).unwrap();
+        let t = Instant::now();
+        let mut seen = (Vec::new(), Vec::new());
+        while t.elapsed() < Duration::from_secs(5) {
+            seen = (niceness("semgrasp-plan-"), niceness("semgrasp-planne"));
+            if seen.0.len() == 2 && seen.0.iter().chain(&seen.1).all(|&n| n == want) && seen.1.len() == 1 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert_eq!(seen.0, vec![want, want], "pool threads' niceness");
+        assert_eq!(seen.1, vec![want], "worker thread's niceness");
+        // The calling (UI) thread keeps its own.
+        let me = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
+        let rest = &me[me.rfind(')').unwrap() + 2..];
+        assert_eq!(rest.split(' ').nth(16).unwrap().parse::<i64>().unwrap(), own);
+        drop(worker);
     }
 }
