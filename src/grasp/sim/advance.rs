@@ -85,6 +85,8 @@ pub struct Advancer<'a> {
     dirs: Vec<Option<Vector3<f64>>>,
     /// Triangles behind a cluster's plane, with their gaps (reused buffer).
     deferred: Vec<(f64, u32)>,
+    /// The moving piece's vertices at its current pose (reused buffer).
+    world: Vec<parry3d_f64::math::Vector>,
 }
 
 struct Static<'s> {
@@ -106,6 +108,7 @@ impl<'a> Advancer<'a> {
             candidates: Vec::new(),
             dirs: vec![None; items * body.geoms.len()],
             deferred: Vec::new(),
+            world: Vec::new(),
         }
     }
 
@@ -185,7 +188,11 @@ impl<'a> Advancer<'a> {
         }
         self.candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ppose = convert::pose(&pose);
-        let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
+        let mut world = std::mem::take(&mut self.world);
+        world.clear();
+        world.extend(geom.points.iter().map(|p| convert::point(&(pose * p))));
+        let piece =
+            Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
         let mut eval = Eval { tau, bound, piece, center: sphere.center, queries: 0 };
         let candidates = std::mem::take(&mut self.candidates);
         let mut deferred = std::mem::take(&mut self.deferred);
@@ -360,5 +367,6 @@ impl<'a> Advancer<'a> {
         toc.distance_queries += eval.queries;
         self.candidates = candidates;
         self.deferred = deferred;
+        self.world = world;
     }
 }

@@ -11,8 +11,10 @@
 use super::body::HandBody;
 use super::convert;
 use super::distance::{Piece, gap};
+use super::gjk::{self, Outcome};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
+use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{ClosestPoints, PointQuery, closest_points};
 
 /// A contact on the object.
@@ -44,6 +46,7 @@ pub fn object_contacts(
     queries: &mut u32,
 ) -> Vec<SimContact> {
     let mut out = Vec::new();
+    let mut world = Vec::new();
     for (li, geoms) in body.link_geoms.iter().enumerate() {
         let mut found = Vec::new();
         for &g in geoms {
@@ -52,11 +55,14 @@ pub fn object_contacts(
             let ppose = convert::pose(&pose);
             let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
             let near = |s: &Sphere| (s.center - sphere.center).norm() - s.radius - sphere.radius < tau;
-            let piece = Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose };
+            world.clear();
+            world.extend(geom.points.iter().map(|p| convert::point(&(pose * p))));
+            let piece =
+                Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
-                    let (g, n) = gap(&piece, &parry3d_f64::math::Pose::IDENTITY, b, tau);
+                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau);
                     *queries += n;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
@@ -64,7 +70,7 @@ pub fn object_contacts(
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let (g, n) = gap(&piece, &parry3d_f64::math::Pose::IDENTITY, h, tau);
+                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau);
                         *queries += n;
                         match g {
                             Some(g) if g.lower >= tau => continue,
@@ -87,15 +93,19 @@ pub fn object_contacts(
                         }
                     }
                     *queries += 1;
-                    let res =
-                        closest_points(&ppose, &geom.shape, &parry3d_f64::math::Pose::IDENTITY, tri, tau);
-                    let (gap, a, b) = match res {
-                        Ok(ClosestPoints::WithinMargin(a, b)) => {
-                            let (a, b) = (convert::to_point(a), convert::to_point(b));
-                            ((b - a).norm(), a, b)
+                    let (gap, a, b) = match gjk::distance(&world, tri.vertices(), Vector::ZERO) {
+                        Outcome::Separated { upper, .. } if upper >= tau => continue,
+                        Outcome::Separated { a, b, upper, .. } => {
+                            (upper, convert::to_point(a), convert::to_point(b))
                         }
-                        Ok(ClosestPoints::Intersecting) => (0.0, Point3::origin(), Point3::origin()),
-                        _ => continue,
+                        _ => match closest_points(&ppose, &geom.shape, &Pose::IDENTITY, tri, tau) {
+                            Ok(ClosestPoints::WithinMargin(a, b)) => {
+                                let (a, b) = (convert::to_point(a), convert::to_point(b));
+                                ((b - a).norm(), a, b)
+                            }
+                            Ok(ClosestPoints::Intersecting) => (0.0, Point3::origin(), Point3::origin()),
+                            _ => continue,
+                        },
                     };
                     let n_out = object.normals[t as usize];
                     let corners = tri.vertices().map(convert::to_point);
@@ -114,12 +124,21 @@ pub fn object_contacts(
                             found.push((v - n_out * h, -n_out, h.max(0.0)));
                         }
                     }
-                    for c in &corners {
-                        let proj = geom.shape.project_point(&ppose, convert::point(c), true);
-                        let d = if proj.is_inside { 0.0 } else { (c - convert::to_point(proj.point)).norm() };
+                    for (c, v) in corners.iter().zip(tri.vertices()) {
+                        // The corner's nearest point on the piece (`None`: inside it).
+                        let near = match gjk::distance(&world, std::slice::from_ref(v), Vector::ZERO) {
+                            Outcome::Separated { a, .. } => Some(convert::to_point(a)),
+                            _ => {
+                                let proj = geom.shape.project_point(&ppose, *v, true);
+                                (!proj.is_inside).then(|| convert::to_point(proj.point))
+                            }
+                        };
+                        let d = near.map_or(0.0, |p| (c - p).norm());
                         if d < tau {
-                            let normal =
-                                if d > 1e-7 { (c - convert::to_point(proj.point)) / d } else { -n_out };
+                            let normal = match near {
+                                Some(p) if d > 1e-7 => (c - p) / d,
+                                _ => -n_out,
+                            };
                             found.push((*c, normal, d));
                         }
                     }

@@ -6,13 +6,17 @@
 //! supporting planes along n give the lower bound `min_item n·x − max_piece n·x`, which holds
 //! for any n. parry's f32 GJK can report an overlap that is not there, or stop short of the
 //! closest points (seen on a box against a triangle of the soup can); the query is then asked
-//! the other way round, and only the certified bounds are used.
+//! the other way round, and only the certified bounds are used. Pieces against triangles and
+//! polyhedra in the object frame go to semgrasp's own [`gjk`](super::gjk) on the vertices
+//! first (no dynamic dispatch, certified the same way); parry answers what it cannot.
 
 use super::convert;
+use super::gjk::{self, Outcome};
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::Pose;
+use parry3d_f64::math::Vector;
 use parry3d_f64::query::{ClosestPoints, closest_points};
-use parry3d_f64::shape::Shape;
+use parry3d_f64::shape::{ConvexPolyhedron, Shape, Triangle};
 
 /// A link piece placed in the world.
 pub struct Piece<'a> {
@@ -24,6 +28,8 @@ pub struct Piece<'a> {
     pub pose: &'a Isometry3<f64>,
     /// Its pose (parry).
     pub ppose: &'a Pose,
+    /// Its hull vertices placed at `pose` (parry vectors).
+    pub world: &'a [Vector],
 }
 
 impl Piece<'_> {
@@ -56,6 +62,9 @@ pub struct Gap {
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
 /// `need` is the lower bound wanted: a looser answer is asked again the other way round.
 pub fn gap(piece: &Piece, pose: &Pose, item: &dyn Shape, need: f64) -> (Option<Gap>, u32) {
+    if let Some(g) = vertex_gap(piece, pose, item) {
+        return (Some(g), 1);
+    }
     let first = witnesses(closest_points(piece.ppose, piece.shape, pose, item, f64::MAX).ok(), false);
     let first = first.map(|(a, b)| certify(piece, pose, item, a, b));
     if first.is_some_and(|g| g.lower >= need || g.upper <= need) {
@@ -68,6 +77,25 @@ pub fn gap(piece: &Piece, pose: &Pose, item: &dyn Shape, need: f64) -> (Option<G
         (f, s) => f.or(s),
     };
     (best, 2)
+}
+
+/// The gap by [`gjk`] when the item is a triangle or polyhedron in the object frame and the
+/// query converges to a separation; `None` leaves it to parry.
+fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape) -> Option<Gap> {
+    if *pose != Pose::IDENTITY {
+        return None;
+    }
+    let pts: &[Vector] = if let Some(t) = item.as_shape::<Triangle>() {
+        t.vertices()
+    } else {
+        item.as_shape::<ConvexPolyhedron>()?.points()
+    };
+    match gjk::distance(piece.world, pts, Vector::ZERO) {
+        Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
+            Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
+        }
+        _ => None,
+    }
 }
 
 fn witnesses(res: Option<ClosestPoints>, swapped: bool) -> Option<(Point3<f64>, Point3<f64>)> {

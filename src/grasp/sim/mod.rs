@@ -19,6 +19,7 @@ pub mod cast;
 pub mod contacts;
 pub mod convert;
 pub mod distance;
+pub mod gjk;
 pub mod motion;
 pub mod object;
 mod pair;
