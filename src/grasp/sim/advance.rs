@@ -240,7 +240,7 @@ impl<'a> Advancer<'a> {
                     // The box only clears the cluster (its bound is loose on curved patches);
                     // a cluster that limits the step is measured on its hull.
                     if let Some(b) = &cl.obb
-                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b)
+                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b, slot.as_ref())
                         && lo >= self.opts.switch_distance
                     {
                         let mut c2 = *cap;
@@ -262,10 +262,15 @@ impl<'a> Advancer<'a> {
                     }
                     let hull = match &cl.hull {
                         None => None,
-                        Some(h) => match eval.distance(&Pose::IDENTITY, h) {
+                        Some(h) => match eval.distance(&Pose::IDENTITY, h, slot.as_ref()) {
                             Some((lo, _, n)) if lo >= self.opts.switch_distance => {
                                 *slot = Some(n);
-                                eval.allow(lo, &n, cap, &Pose::IDENTITY, h);
+                                let mut st = *cap;
+                                eval.allow(lo, &n, &mut st, &Pose::IDENTITY, h);
+                                if st < *cap {
+                                    st = eval.predict(st, &n, h.points(), *cap);
+                                }
+                                *cap = cap.min(st);
                                 continue;
                             }
                             g => g,
@@ -285,7 +290,7 @@ impl<'a> Advancer<'a> {
                             };
                             d(*a).total_cmp(&d(*b))
                         })?;
-                        eval.distance(&Pose::IDENTITY, &self.scene.object.triangles[near as usize])
+                        eval.distance(&Pose::IDENTITY, &self.scene.object.triangles[near as usize], None)
                             .map(|(_, _, n)| n)
                     });
                     if let Some(n) = n {
@@ -305,41 +310,48 @@ impl<'a> Advancer<'a> {
                     let mut behind = f64::INFINITY;
                     deferred.clear();
                     let before = toc.touches.len();
-                    for &tri in &cl.triangles {
-                        if toc.touches.len() > before {
-                            break;
-                        }
-                        let (t, lb) = earliest(&self.scene.object.spheres[tri as usize]);
+                    'groups: for (range, gs) in &cl.groups {
+                        let (t, lb) = earliest(gs);
                         if t >= *cap && lb >= tau {
                             continue;
                         }
-                        let shape = &self.scene.object.triangles[tri as usize];
-                        let v = shape.vertices();
-                        let gap = |m: &Vector3<f64>, sup: f64| {
-                            v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min) - sup
-                        };
-                        let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
-                            let g = gap(m, *sup);
-                            g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap
-                        });
-                        if cleared {
-                            continue;
-                        }
-                        if lateral == 1 {
-                            let g = gap(&dirs[0].0, dirs[0].1);
-                            if g >= tau {
-                                behind = behind.min(g);
-                                deferred.push((g, tri));
+                        for &tri in &cl.triangles[range.clone()] {
+                            if toc.touches.len() > before {
+                                break 'groups;
+                            }
+                            let (t, lb) = earliest(&self.scene.object.spheres[tri as usize]);
+                            if t >= *cap && lb >= tau {
                                 continue;
                             }
+                            let shape = &self.scene.object.triangles[tri as usize];
+                            let v = shape.vertices();
+                            let gap = |m: &Vector3<f64>, sup: f64| {
+                                v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min)
+                                    - sup
+                            };
+                            let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
+                                let g = gap(m, *sup);
+                                g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap
+                            });
+                            if cleared {
+                                continue;
+                            }
+                            if lateral == 1 {
+                                let g = gap(&dirs[0].0, dirs[0].1);
+                                if g >= tau {
+                                    behind = behind.min(g);
+                                    deferred.push((g, tri));
+                                    continue;
+                                }
+                            }
+                            eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
+                                toc.touches.push(Touch {
+                                    link: geom.link,
+                                    what: Touched::Object(tri),
+                                    distance: d,
+                                })
+                            });
                         }
-                        eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
-                            toc.touches.push(Touch {
-                                link: geom.link,
-                                what: Touched::Object(tri),
-                                distance: d,
-                            })
-                        });
                     }
                     if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
                         // The nearest few limit: their own separation planes are tighter than

@@ -62,7 +62,7 @@ pub fn object_contacts(
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
-                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau);
+                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau, None);
                     *queries += n;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
@@ -70,7 +70,7 @@ pub fn object_contacts(
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau);
+                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau, None);
                         *queries += n;
                         match g {
                             Some(g) if g.lower >= tau => continue,

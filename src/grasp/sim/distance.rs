@@ -61,8 +61,16 @@ pub struct Gap {
 
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
 /// `need` is the lower bound wanted: a looser answer is asked again the other way round.
-pub fn gap(piece: &Piece, pose: &Pose, item: &dyn Shape, need: f64) -> (Option<Gap>, u32) {
-    if let Some(g) = vertex_gap(piece, pose, item) {
+/// `hint`, a guess of the direction from the piece to the item (the pair's last one), speeds
+/// up the vertex GJK.
+pub fn gap(
+    piece: &Piece,
+    pose: &Pose,
+    item: &dyn Shape,
+    need: f64,
+    hint: Option<&Vector3<f64>>,
+) -> (Option<Gap>, u32) {
+    if let Some(g) = vertex_gap(piece, pose, item, hint) {
         return (Some(g), 1);
     }
     let first = witnesses(closest_points(piece.ppose, piece.shape, pose, item, f64::MAX).ok(), false);
@@ -81,7 +89,7 @@ pub fn gap(piece: &Piece, pose: &Pose, item: &dyn Shape, need: f64) -> (Option<G
 
 /// The gap by [`gjk`] when the item is a triangle or polyhedron in the object frame and the
 /// query converges to a separation; `None` leaves it to parry.
-fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape) -> Option<Gap> {
+fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape, hint: Option<&Vector3<f64>>) -> Option<Gap> {
     if *pose != Pose::IDENTITY {
         return None;
     }
@@ -90,7 +98,7 @@ fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape) -> Option<Gap> {
     } else {
         item.as_shape::<ConvexPolyhedron>()?.points()
     };
-    match gjk::distance(piece.world, pts, Vector::ZERO) {
+    match gjk::distance(piece.world, pts, hint.map_or(Vector::ZERO, convert::vec)) {
         Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
         }

@@ -53,6 +53,9 @@ pub struct Cluster {
     pub obb: Option<ConvexPolyhedron>,
     /// Bounding sphere.
     pub sphere: Sphere,
+    /// Runs of nearby triangles (ranges into `triangles`, at most [`GROUP_SIZE`] each) with
+    /// their bounding spheres: one sphere test clears a run.
+    pub groups: Vec<(std::ops::Range<usize>, Sphere)>,
 }
 
 /// The object's collision geometry.
@@ -74,6 +77,8 @@ pub struct ObjectShape {
 
 /// Triangles per cluster at most.
 pub const CLUSTER_SIZE: usize = 512;
+/// Triangles per culling group within a cluster at most.
+pub const GROUP_SIZE: usize = 32;
 
 impl ObjectShape {
     /// Builds the collision geometry of `mesh`; degenerate triangles are skipped.
@@ -109,7 +114,9 @@ impl ObjectShape {
             .map_err(|e| SimError::Input(format!("the object mesh cannot be indexed: {e:?}")))?;
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
         let mut clusters = Vec::new();
-        split(&spheres, &mut order, &mut |tris| clusters.push(cluster(&triangles, &normals, tris)));
+        split(&spheres, &mut order, CLUSTER_SIZE, &mut |tris| {
+            clusters.push(cluster(&triangles, &normals, &spheres, tris))
+        });
         let sphere = Sphere::around(mesh.positions.iter());
         Ok(ObjectShape { triangles, normals, spheres, clusters, trimesh, sphere })
     }
@@ -126,8 +133,8 @@ impl ObjectShape {
 }
 
 /// Recursive median split of triangles on their sphere centres along the widest axis.
-fn split(spheres: &[Sphere], tris: &mut [u32], out: &mut dyn FnMut(&[u32])) {
-    if tris.len() <= CLUSTER_SIZE {
+fn split(spheres: &[Sphere], tris: &mut [u32], size: usize, out: &mut dyn FnMut(&mut [u32])) {
+    if tris.len() <= size {
         out(tris);
         return;
     }
@@ -142,11 +149,29 @@ fn split(spheres: &[Sphere], tris: &mut [u32], out: &mut dyn FnMut(&[u32])) {
         spheres[*a as usize].center[axis].total_cmp(&spheres[*b as usize].center[axis])
     });
     let (a, b) = tris.split_at_mut(mid);
-    split(spheres, a, out);
-    split(spheres, b, out);
+    split(spheres, a, size, out);
+    split(spheres, b, size, out);
 }
 
-fn cluster(triangles: &[Triangle], normals: &[Vector3<f64>], tris: &[u32]) -> Cluster {
+fn cluster(
+    triangles: &[Triangle],
+    normals: &[Vector3<f64>],
+    spheres: &[Sphere],
+    tris: &mut [u32],
+) -> Cluster {
+    // The same median split, continued inside the cluster, orders its triangles into groups.
+    let mut sizes = Vec::new();
+    split(spheres, tris, GROUP_SIZE, &mut |g| sizes.push(g.len()));
+    let mut groups = Vec::with_capacity(sizes.len());
+    let mut start = 0;
+    for n in sizes {
+        let corners: Vec<Point3<f64>> = tris[start..start + n]
+            .iter()
+            .flat_map(|&t| triangles[t as usize].vertices().map(convert::to_point))
+            .collect();
+        groups.push((start..start + n, Sphere::around(corners.iter())));
+        start += n;
+    }
     let mut pts: Vec<Vector> = tris.iter().flat_map(|&t| *triangles[t as usize].vertices()).collect();
     let corners: Vec<Point3<f64>> = pts.iter().map(|&v| convert::to_point(v)).collect();
     let sphere = Sphere::around(corners.iter());
@@ -172,5 +197,5 @@ fn cluster(triangles: &[Triangle], normals: &[Vector3<f64>], tris: &[u32]) -> Cl
         }
         ConvexPolyhedron::from_convex_hull(&corners)
     });
-    Cluster { triangles: tris.to_vec(), hull, obb, sphere }
+    Cluster { triangles: tris.to_vec(), hull, obb, sphere, groups }
 }

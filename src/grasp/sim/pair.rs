@@ -7,11 +7,16 @@
 
 use super::convert;
 use super::distance::{Piece, gap, lowest};
+use super::gjk;
 use super::motion::LinkBound;
 use super::object::Sphere;
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Pose;
+use parry3d_f64::math::Vector;
 use parry3d_f64::shape::Shape;
+
+/// Predicted planes tried per limiting pair at most.
+const PREDICT_ROUNDS: usize = 3;
 
 /// One moving piece's distance evaluations.
 pub(super) struct Eval<'e> {
@@ -25,8 +30,13 @@ pub(super) struct Eval<'e> {
 
 impl Eval<'_> {
     /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
-    pub(super) fn distance(&mut self, pose: &Pose, item: &dyn Shape) -> Option<(f64, f64, Vector3<f64>)> {
-        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau);
+    pub(super) fn distance(
+        &mut self,
+        pose: &Pose,
+        item: &dyn Shape,
+        hint: Option<&Vector3<f64>>,
+    ) -> Option<(f64, f64, Vector3<f64>)> {
+        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau, hint);
         self.queries += n;
         g.map(|g| (g.lower, g.upper, g.normal))
     }
@@ -47,7 +57,7 @@ impl Eval<'_> {
         {
             return;
         }
-        match self.distance(pose, item) {
+        match self.distance(pose, item, slot.as_ref()) {
             None => touch(0.0),
             Some((_, d, n)) if d < self.tau => {
                 *slot = Some(n);
@@ -177,6 +187,49 @@ impl Eval<'_> {
         let poly =
             item.as_shape::<parry3d_f64::shape::ConvexPolyhedron>().filter(|c| c.points().len() <= 8)?;
         Some(poly.points().iter().map(|&v| reach(v)).fold(f64::INFINITY, f64::min))
+    }
+
+    /// A better separating plane for a pair whose closest-point plane allows only `step`: the
+    /// closest-point direction where the piece will be at the end of the step. Any plane that
+    /// separates the pair now bounds their time of contact, and one taken near the contact
+    /// pose turns with the link far less, so its crossing time is much nearer the true one.
+    /// The candidate plane is checked against the piece's current vertices and stepped from
+    /// the current pose; repeated while it gains. Planar chains and vertex-set items only;
+    /// returns the largest step found (at least `step`).
+    pub(super) fn predict(&mut self, step: f64, n: &Vector3<f64>, item: &[Vector], cap: f64) -> f64 {
+        let Some(chain) = &self.bound.planar else { return step };
+        let mut best = step;
+        let mut hint = convert::vec(n);
+        let mut future = [Vector::ZERO; 16];
+        if self.piece.world.len() > future.len() {
+            return step;
+        }
+        let future = &mut future[..self.piece.world.len()];
+        for _ in 0..PREDICT_ROUNDS {
+            for (f, p) in future.iter_mut().zip(self.piece.world) {
+                *f = convert::point(&chain.point_at(&convert::to_point(*p), best));
+            }
+            self.queries += 1;
+            let gjk::Outcome::Separated { a, b, upper, .. } = gjk::distance(future, item, hint) else {
+                break;
+            };
+            let m = convert::to_vec((b - a) / upper);
+            let low = item.iter().map(|p| convert::to_vec(*p).dot(&m)).fold(f64::INFINITY, f64::min);
+            let d = low - self.support(&m);
+            if d <= 0.5 * self.tau {
+                break;
+            }
+            let st = self.vertex_step(d, &m, cap);
+            if st <= best * (1.0 + 1e-6) {
+                break;
+            }
+            best = st;
+            hint = b - a;
+            if best >= cap {
+                break;
+            }
+        }
+        best
     }
 
     /// The piece's support along `m` (the largest `m·x` over its points).

@@ -45,6 +45,22 @@ impl Planar {
         first_root(&terms[..self.len], gap, horizon, tol)
     }
 
+    /// Where the point `p`, carried by the chain's last link, is at time `t`:
+    /// `p + Σ_k (R(Θ_k t) − I) d_k`.
+    pub fn point_at(&self, p: &Point3<f64>, t: f64) -> Point3<f64> {
+        let mut out = *p;
+        let mut theta = 0.0;
+        for k in 0..self.len {
+            theta += self.rates[k];
+            let next = if k + 1 < self.len { self.origins[k + 1] } else { *p };
+            let d = next - self.origins[k];
+            let (sin, cos) = (theta * t).sin_cos();
+            let along = self.axis * self.axis.dot(&d);
+            out += (d - along) * (cos - 1.0) + self.axis.cross(&d) * sin;
+        }
+        out
+    }
+
     /// The first time at which the static point `p` has closed `gap` of its distance to the
     /// plane through `anchor` with normal `n` (pointing towards `p`), both carried by the
     /// chain's last link; `horizon` when it does not.
@@ -133,6 +149,27 @@ mod tests {
         assert!(t <= exact && exact - t < 1e-4 * exact, "{t} vs {exact}");
         // Out of reach: the point never advances 0.2 along y.
         assert_eq!(chain.first_crossing(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), 0.2, 10.0, 0.0), 10.0);
+    }
+
+    #[test]
+    fn a_carried_point_follows_its_joint_rotations() {
+        // Joint 1 at the origin, joint 2 at (0.1, 0, 0), rates 1 and 1, point at (0.15, 0, 0.02):
+        // it is R(t)(0.1, 0) + R(2t)(0.05, 0), its z unchanged.
+        let mut origins = [Point3::origin(); CHAIN];
+        origins[1] = Point3::new(0.1, 0.0, 0.0);
+        let mut rates = [0.0; CHAIN];
+        rates[0] = 1.0;
+        rates[1] = 1.0;
+        let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
+        for t in [0.0, 0.3, 1.2, -0.7] {
+            let p = chain.point_at(&Point3::new(0.15, 0.0, 0.02), t);
+            let want = Point3::new(
+                0.1 * t.cos() + 0.05 * (2.0 * t).cos(),
+                0.1 * t.sin() + 0.05 * (2.0 * t).sin(),
+                0.02,
+            );
+            assert!((p - want).norm() < 1e-15, "t = {t}: {p} vs {want}");
+        }
     }
 
     #[test]
