@@ -182,6 +182,7 @@ fn best_split(pts: &[Point3<f64>], parent: f64, opts: &DecomposeOptions) -> Opti
         max_iterations: opts.fit.max_iterations.min(20),
         probe_iterations: opts.fit.probe_iterations.min(4),
         robust_rounds: opts.fit.robust_rounds.min(1),
+        eval_points: opts.fit.eval_points.min(600),
     };
     let tried: Vec<Option<(f64, Half, Half)>> = cuts(pts, opts.min_points)
         .into_par_iter()

@@ -36,11 +36,19 @@ pub struct FitOptions {
     pub probe_iterations: usize,
     /// Reweighting rounds (0: plain least squares).
     pub robust_rounds: usize,
+    /// Points the reported error and coverage are measured on at most (an even subsample).
+    pub eval_points: usize,
 }
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { max_points: 200, max_iterations: 40, probe_iterations: 6, robust_rounds: 2 }
+        FitOptions {
+            max_points: 200,
+            max_iterations: 40,
+            probe_iterations: 6,
+            robust_rounds: 2,
+            eval_points: usize::MAX,
+        }
     }
 }
 
@@ -284,24 +292,31 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     let scale = pts.iter().map(|p| (p.coords - centroid).norm()).fold(0.0, f64::max);
     // Every initialisation gets a few iterations; the two best (by trimmed mean distance)
     // run to convergence, and the best of those wins.
-    let mut probes: Vec<(f64, Superquadric, Vec<f64>, usize)> = inits
+    // The probes only rank the starts: half the points do.
+    let few: Vec<Point3<f64>> = pts.iter().step_by(2).copied().collect();
+    let mut probes: Vec<(f64, Superquadric, usize)> = inits
         .into_par_iter()
         .map(|init| {
             let w = if opts.robust_rounds > 0 {
-                weights(&init, &pts, scale, 0.03 * scale)
+                weights(&init, &few, scale, 0.03 * scale)
             } else {
-                vec![1.0; pts.len()]
+                vec![1.0; few.len()]
             };
-            let (sq, it) = lm(init, &pts, &w, opts.probe_iterations, scale);
-            (trimmed_distance(&sq, &pts), sq, w, it)
+            let (sq, it) = lm(init, &few, &w, opts.probe_iterations, scale);
+            (trimmed_distance(&sq, &few), sq, it)
         })
         .collect();
     probes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut iterations: usize = probes.iter().map(|p| p.3).sum();
-    probes.truncate(5);
+    let mut iterations: usize = probes.iter().map(|p| p.2).sum();
+    probes.truncate(2);
     let finals: Vec<(f64, Superquadric, usize)> = probes
         .into_par_iter()
-        .map(|(_, mut sq, mut w, _)| {
+        .map(|(_, mut sq, _)| {
+            let mut w = if opts.robust_rounds > 0 {
+                weights(&sq, &pts, scale, 0.03 * scale)
+            } else {
+                vec![1.0; pts.len()]
+            };
             let mut it = 0;
             for round in 0..=opts.robust_rounds {
                 let (s, k) = lm(sq, &pts, &w, opts.max_iterations, scale);
@@ -322,9 +337,10 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|f| f.1)
         .ok_or(FitError::Degenerate)?;
-    let d: Vec<f64> = points.iter().map(|p| sq.radial_distance(p)).collect();
+    let stride = points.len().div_ceil(opts.eval_points.max(12));
+    let d: Vec<f64> = points.iter().step_by(stride).map(|p| sq.radial_distance(p)).collect();
     let error = d.iter().sum::<f64>() / d.len() as f64;
-    let stride = points.len().div_ceil(2000);
+    let stride = points.len().div_ceil(2000.min(opts.eval_points.max(12)));
     let cloud: Vec<&Point3<f64>> = points.iter().step_by(stride).collect();
     let samples = super::sample::even_surface(&sq, 100, &[], 0);
     let coverage = samples
