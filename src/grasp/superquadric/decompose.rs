@@ -178,11 +178,12 @@ type Half = (Vec<Point3<f64>>, Fit);
 /// halves are fitted again in full.
 fn best_split(pts: &[Point3<f64>], parent: f64, opts: &DecomposeOptions) -> Option<(Half, Half)> {
     let quick = FitOptions {
-        max_points: opts.fit.max_points.min(100),
+        max_points: opts.fit.max_points.min(60),
         max_iterations: opts.fit.max_iterations.min(20),
         probe_iterations: opts.fit.probe_iterations.min(4),
         robust_rounds: opts.fit.robust_rounds.min(1),
         eval_points: opts.fit.eval_points.min(600),
+        finals: 1,
     };
     let tried: Vec<Option<(f64, Half, Half)>> = cuts(pts, opts.min_points)
         .into_par_iter()

@@ -11,8 +11,8 @@
 //! median distance and recomputed between rounds, with a width floor that shrinks each round
 //! (far from the answer every point counts; near it the outliers drop out). Initialisations: the principal axes of the
 //! points, each one as the local z axis, with round (ε = 1), square (ε = 0.3) and mixed (a cylinder,
-//! a rounded box) exponents; a few iterations each, then the two best (by the mean radial distance of the
-//! nearest 85 % of the points) run to convergence. No half size may exceed the
+//! a rounded box) exponents; a few iterations each, then the `finals` best (by the mean radial
+//! distance of the nearest 85 % of the points) run to convergence. No half size may exceed the
 //! extent of the (weighted) points along its axis by more than 5 % plus 1 % of their radius (a
 //! patch of points must not be explained by a surface that runs far past it).
 
@@ -38,6 +38,8 @@ pub struct FitOptions {
     pub robust_rounds: usize,
     /// Points the reported error and coverage are measured on at most (an even subsample).
     pub eval_points: usize,
+    /// Starts run to convergence (the best after the probes).
+    pub finals: usize,
 }
 
 impl Default for FitOptions {
@@ -48,6 +50,7 @@ impl Default for FitOptions {
             probe_iterations: 6,
             robust_rounds: 2,
             eval_points: usize::MAX,
+            finals: 2,
         }
     }
 }
@@ -287,13 +290,13 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     }
     let stride = points.len().div_ceil(opts.max_points.max(12));
     let pts: Vec<Point3<f64>> = points.iter().step_by(stride).copied().collect();
-    let inits = initial(&pts)?;
     let centroid = pts.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / pts.len() as f64;
     let scale = pts.iter().map(|p| (p.coords - centroid).norm()).fold(0.0, f64::max);
-    // Every initialisation gets a few iterations; the two best (by trimmed mean distance)
-    // run to convergence, and the best of those wins.
+    // Every initialisation gets a few iterations; the `finals` best (by trimmed mean
+    // distance) run to convergence, and the best of those wins.
     // The probes only rank the starts: half the points do.
     let few: Vec<Point3<f64>> = pts.iter().step_by(2).copied().collect();
+    let inits = initial(&pts)?;
     let mut probes: Vec<(f64, Superquadric, usize)> = inits
         .into_par_iter()
         .map(|init| {
@@ -308,7 +311,7 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
         .collect();
     probes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut iterations: usize = probes.iter().map(|p| p.2).sum();
-    probes.truncate(2);
+    probes.truncate(opts.finals.max(1));
     let finals: Vec<(f64, Superquadric, usize)> = probes
         .into_par_iter()
         .map(|(_, mut sq, _)| {
