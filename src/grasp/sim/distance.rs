@@ -44,6 +44,18 @@ impl Piece<'_> {
 /// The smallest `n·x` over the item at `pose` (`None` for a shape without a support map, a
 /// half-space).
 pub fn lowest(pose: &Pose, item: &dyn Shape, n: &Vector3<f64>) -> Option<f64> {
+    // Triangles and polyhedra of the object (identity pose): their vertices directly.
+    if *pose == Pose::IDENTITY {
+        let m = convert::vec(n);
+        let pts: Option<&[Vector]> = if let Some(t) = item.as_shape::<Triangle>() {
+            Some(t.vertices())
+        } else {
+            item.as_shape::<ConvexPolyhedron>().map(|c| c.points())
+        };
+        if let Some(pts) = pts {
+            return Some(pts.iter().map(|p| p.dot(m)).fold(f64::INFINITY, f64::min));
+        }
+    }
     let sm = item.as_support_map()?;
     Some(convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n))
 }

@@ -110,8 +110,9 @@ fn first_root(terms: &[(f64, f64, f64)], gap: f64, horizon: f64, tol: f64) -> f6
         })
     };
     let mut t = 0.0;
-    for _ in 0..32 {
-        let (v, slope) = eval(t);
+    for k in 0..32 {
+        // At t = 0 every sine is 0 and every cosine 1.
+        let (v, slope) = if k == 0 { (0.0, terms.iter().map(|&(_, b, w)| w * b).sum()) } else { eval(t) };
         let left = gap - v;
         if left <= tol.max(1e-12) {
             return t;
