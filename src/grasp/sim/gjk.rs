@@ -68,15 +68,7 @@ fn argmax(pts: &[Vector], d: Vector) -> usize {
 
 /// Distance between hull(`a`) and hull(`b`); `hint` is a guess of the direction from A to B
 /// (any non-zero vector; the last query's separation direction makes it converge fastest).
-pub static STATS: [std::sync::atomic::AtomicU64; 8] = [const { std::sync::atomic::AtomicU64::new(0) }; 8];
 pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
-    let k = match b.len() {
-        1 => 0,
-        3 => 1,
-        8 => 2,
-        _ => 3,
-    };
-    STATS[2 * k].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     if a.is_empty() || b.is_empty() {
         return Outcome::Failed;
     }
@@ -88,7 +80,6 @@ pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
     let mut n = 1;
     let mut v = simplex[0].w;
     for _ in 0..MAX_ITERATIONS {
-        STATS[2 * k + 1].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let vv = v.length_squared();
         if vv <= 1e-30 {
             return Outcome::Overlap;
