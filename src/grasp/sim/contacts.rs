@@ -124,7 +124,16 @@ pub fn object_contacts(
                             found.push((v - n_out * h, -n_out, h.max(0.0)));
                         }
                     }
+                    // A corner beyond τ of the piece's supporting plane along the pair's
+                    // direction is beyond τ of the piece.
+                    let sep = (gap > 0.0).then(|| {
+                        let n = (b - a) / gap;
+                        (n, piece.support(&n))
+                    });
                     for (c, v) in corners.iter().zip(tri.vertices()) {
+                        if sep.is_some_and(|(n, sup)| n.dot(&c.coords) - sup >= tau) {
+                            continue;
+                        }
                         // The corner's nearest point on the piece (`None`: inside it).
                         let near = match gjk::distance(&world, std::slice::from_ref(v), Vector::ZERO) {
                             Outcome::Separated { a, .. } => Some(convert::to_point(a)),
