@@ -10,7 +10,9 @@
 //!
 //! Layout: [`object`] and [`scene`] build the static geometry, [`body`] the hand's convex
 //! pieces and reach bounds, [`motion`] the motions and their speed bounds, [`advance`] the
-//! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`]), [`cast`] the same query by parry's nonlinear shape cast (the baseline),
+//! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`] by
+//! [`gjk`] on vertex sets or parry), [`cast`] the same query by parry's nonlinear shape cast
+//! (the baseline),
 //! [`contacts`] the contact points, [`simulate`](mod@simulate) the approach-and-close algorithm.
 
 pub mod advance;
