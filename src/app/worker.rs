@@ -73,9 +73,9 @@ pub type Wake = Arc<dyn Fn() + Send + Sync>;
 /// 0.91–1.60× and 351 ms; 19 gave 0.94× and 313 ms.
 const PLANNER_PRIORITY: u8 = 14;
 
-/// Lowers the calling thread to `PLANNER_PRIORITY` (niceness 13). Lowering needs no privilege; where the
-/// platform refuses, the thread keeps its priority (the UI then shares the core, and is only
-/// slower).
+/// Lowers the calling thread to `PLANNER_PRIORITY` (niceness 13). Lowering needs no
+/// privilege; where the platform refuses, the thread keeps its priority (the UI then shares the
+/// core, and is only slower).
 pub fn lower_priority() {
     use thread_priority::{ThreadPriority, ThreadPriorityValue, set_current_thread_priority};
     if let Ok(v) = ThreadPriorityValue::try_from(PLANNER_PRIORITY) {
