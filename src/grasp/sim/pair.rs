@@ -206,8 +206,9 @@ impl Eval<'_> {
         }
         let future = &mut future[..self.piece.world.len()];
         for _ in 0..PREDICT_ROUNDS {
+            let turns = chain.turns(best);
             for (f, p) in future.iter_mut().zip(self.piece.world) {
-                *f = convert::point(&chain.point_at(&convert::to_point(*p), best));
+                *f = convert::point(&chain.turn_point(&convert::to_point(*p), &turns));
             }
             self.queries += 1;
             let gjk::Outcome::Separated { a, b, upper, .. } = gjk::distance(future, item, hint) else {

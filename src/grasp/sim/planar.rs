@@ -48,13 +48,26 @@ impl Planar {
     /// Where the point `p`, carried by the chain's last link, is at time `t`:
     /// `p + Σ_k (R(Θ_k t) − I) d_k`.
     pub fn point_at(&self, p: &Point3<f64>, t: f64) -> Point3<f64> {
-        let mut out = *p;
+        self.turn_point(p, &self.turns(t))
+    }
+
+    /// `(sin Θ_k t, cos Θ_k t)` for each joint: shared by every point carried at time `t`.
+    pub fn turns(&self, t: f64) -> [(f64, f64); CHAIN] {
+        let mut out = [(0.0, 1.0); CHAIN];
         let mut theta = 0.0;
-        for k in 0..self.len {
+        for (k, o) in out.iter_mut().enumerate().take(self.len) {
             theta += self.rates[k];
+            *o = (theta * t).sin_cos();
+        }
+        out
+    }
+
+    /// [`Planar::point_at`] with the joints' [`Planar::turns`] at that time.
+    pub fn turn_point(&self, p: &Point3<f64>, turns: &[(f64, f64); CHAIN]) -> Point3<f64> {
+        let mut out = *p;
+        for (k, &(sin, cos)) in turns.iter().enumerate().take(self.len) {
             let next = if k + 1 < self.len { self.origins[k + 1] } else { *p };
             let d = next - self.origins[k];
-            let (sin, cos) = (theta * t).sin_cos();
             let along = self.axis * self.axis.dot(&d);
             out += (d - along) * (cos - 1.0) + self.axis.cross(&d) * sin;
         }
