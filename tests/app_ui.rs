@@ -46,6 +46,13 @@ fn step_until(h: &mut Harness<'_, AppUi>, what: &str, done: impl Fn(&App) -> boo
     }
 }
 
+/// The app's whole UI in a 1400×900 harness, without a viewport renderer.
+fn harness(app: App) -> Harness<'static, AppUi> {
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None))
+}
+
 fn ids(grasps: &[Arc<PlannedGrasp>]) -> Vec<(u64, u64)> {
     grasps.iter().map(|g| (g.id, g.epsilon.to_bits())).collect()
 }
@@ -56,9 +63,7 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
     let object = LoadedObject::open(Some(&path)).unwrap();
     let model = object.model.clone();
     let app = App::new(object, Arc::new(|| {})).unwrap();
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let mut h = harness(app);
     // A smaller search than the default keeps the test short.
     let mut settings = h.state().app.doc.settings.clone();
     settings.candidates = 240;
@@ -130,9 +135,7 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     let props = object.model.properties.clone();
     let computed = props.stable_planes.len();
     let app = App::new(object, Arc::new(|| {})).unwrap();
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let mut h = harness(app);
     // Three points picked on the side of the body away from the handle (x = −R).
     let picked = [
         Point3::new(-RADIUS, -0.01, 0.02),
@@ -193,9 +196,7 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     let name = object.name.clone();
     let model = object.model.clone();
     let app = App::new(object, Arc::new(|| {})).unwrap();
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let mut h = harness(app);
     let mut settings = h.state().app.doc.settings.clone();
     settings.candidates = 160;
     h.state_mut().app.push(Action::SetSettings(settings));
@@ -241,9 +242,7 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
 fn dragging_the_gizmo_moves_the_selected_primitive_with_the_cursor_in_one_undo_step() {
     let object = LoadedObject::open(None).unwrap();
     let app = App::new(object, Arc::new(|| {})).unwrap();
-    let mut h = Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, s: &mut AppUi| s.ui(ui), AppUi::new(app, None));
+    let mut h = harness(app);
     let block = Annotation {
         name: "block".into(),
         shape: PrimitiveShape::Box { half_extents: [0.01, 0.01, 0.01] },

@@ -91,6 +91,23 @@ pub struct RunView {
     pub cancelled_generations: Vec<u64>,
 }
 
+impl RunView {
+    /// A generation just asked for, carrying the cancellation counts so far.
+    fn queued(generation: u64, cancelled: usize, cancelled_generations: Vec<u64>) -> RunView {
+        RunView {
+            generation,
+            state: RunState::Queued,
+            grasps: Vec::new(),
+            progress: (0, 0, 0),
+            result: None,
+            asked: Instant::now(),
+            first_grasp: None,
+            cancelled,
+            cancelled_generations,
+        }
+    }
+}
+
 /// An attached object database.
 #[derive(Debug)]
 pub struct StoreLink {
@@ -152,17 +169,7 @@ impl App {
             hands,
             assets,
             worker,
-            run: RunView {
-                generation: 0,
-                state: RunState::Queued,
-                grasps: Vec::new(),
-                progress: (0, 0, 0),
-                result: None,
-                asked: Instant::now(),
-                first_grasp: None,
-                cancelled: 0,
-                cancelled_generations: Vec::new(),
-            },
+            run: RunView::queued(0, 0, Vec::new()),
             camera,
             show: Show::default(),
             selected_primitive: None,
@@ -220,17 +227,8 @@ impl App {
         if matches!(self.run.state, RunState::Running | RunState::Queued) && self.run.generation != 0 {
             self.run.cancelled += 1;
         }
-        self.run = RunView {
-            generation,
-            state: RunState::Queued,
-            grasps: Vec::new(),
-            progress: (0, 0, 0),
-            result: None,
-            asked: Instant::now(),
-            first_grasp: None,
-            cancelled: self.run.cancelled,
-            cancelled_generations: std::mem::take(&mut self.run.cancelled_generations),
-        };
+        let cancelled_generations = std::mem::take(&mut self.run.cancelled_generations);
+        self.run = RunView::queued(generation, self.run.cancelled, cancelled_generations);
         self.selected_grasp = None;
     }
 

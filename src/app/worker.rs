@@ -231,20 +231,23 @@ mod tests {
             if !comm.trim_end().starts_with(prefix) {
                 continue;
             }
-            let stat = std::fs::read_to_string(dir.join("stat")).unwrap();
-            // Fields after the parenthesised name start at field 3.
-            let rest = &stat[stat.rfind(')').unwrap() + 2..];
-            out.push(rest.split(' ').nth(16).unwrap().parse().unwrap());
+            out.push(nice_in(&dir.join("stat")));
         }
         out
+    }
+
+    /// The niceness in a `/proc` `stat` file (field 19; the fields after the parenthesised
+    /// name start at field 3).
+    fn nice_in(stat: &std::path::Path) -> i64 {
+        let stat = std::fs::read_to_string(stat).unwrap();
+        let rest = &stat[stat.rfind(')').unwrap() + 2..];
+        rest.split(' ').nth(16).unwrap().parse().unwrap()
     }
 
     #[test]
     fn planner_threads_run_at_niceness_13() {
         // A process started at a niceness above 13 cannot go back down without privilege.
-        let me = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
-        let rest = &me[me.rfind(')').unwrap() + 2..];
-        let own: i64 = rest.split(' ').nth(16).unwrap().parse().unwrap();
+        let own = nice_in("/proc/thread-self/stat".as_ref());
         let want = own.max(13);
         let worker = PlannerWorker::spawn(Arc::new(|| {}), DEBOUNCE, 2).unwrap();
         let t = Instant::now();
@@ -259,9 +262,7 @@ mod tests {
         assert_eq!(seen.0, vec![want, want], "pool threads' niceness");
         assert_eq!(seen.1, vec![want], "worker thread's niceness");
         // The calling (UI) thread keeps its own.
-        let me = std::fs::read_to_string("/proc/thread-self/stat").unwrap();
-        let rest = &me[me.rfind(')').unwrap() + 2..];
-        assert_eq!(rest.split(' ').nth(16).unwrap().parse::<i64>().unwrap(), own);
+        assert_eq!(nice_in("/proc/thread-self/stat".as_ref()), own);
         drop(worker);
     }
 }

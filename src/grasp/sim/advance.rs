@@ -16,7 +16,7 @@
 //! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
-use super::distance::Piece;
+use super::distance::{Piece, lowest_of};
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
 use super::pair::{Eval, earliest};
@@ -324,11 +324,7 @@ impl<'a> Advancer<'a> {
                                 continue;
                             }
                             let shape = &self.scene.object.triangles[tri as usize];
-                            let v = shape.vertices();
-                            let gap = |m: &Vector3<f64>, sup: f64| {
-                                v.iter().map(|p| convert::to_vec(*p).dot(m)).fold(f64::INFINITY, f64::min)
-                                    - sup
-                            };
+                            let gap = |m: &Vector3<f64>, sup: f64| lowest_of(shape.vertices(), m) - sup;
                             let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
                                 let g = gap(m, *sup);
                                 g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap

@@ -44,20 +44,29 @@ impl Piece<'_> {
 /// The smallest `n·x` over the item at `pose` (`None` for a shape without a support map, a
 /// half-space).
 pub fn lowest(pose: &Pose, item: &dyn Shape, n: &Vector3<f64>) -> Option<f64> {
-    // Triangles and polyhedra of the object (identity pose): their vertices directly.
-    if *pose == Pose::IDENTITY {
-        let m = convert::vec(n);
-        let pts: Option<&[Vector]> = if let Some(t) = item.as_shape::<Triangle>() {
-            Some(t.vertices())
-        } else {
-            item.as_shape::<ConvexPolyhedron>().map(|c| c.points())
-        };
-        if let Some(pts) = pts {
-            return Some(pts.iter().map(|p| p.dot(m)).fold(f64::INFINITY, f64::min));
-        }
+    if let Some(pts) = object_vertices(pose, item) {
+        return Some(lowest_of(pts, n));
     }
     let sm = item.as_support_map()?;
     Some(convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n))
+}
+
+/// The smallest `n·x` over the points.
+pub fn lowest_of(pts: &[Vector], n: &Vector3<f64>) -> f64 {
+    let m = convert::vec(n);
+    pts.iter().map(|p| p.dot(m)).fold(f64::INFINITY, f64::min)
+}
+
+/// The vertices of a triangle or polyhedron of the object (identity pose), whose supports
+/// and distances are taken on the vertices directly; `None` for anything else.
+fn object_vertices<'s>(pose: &Pose, item: &'s dyn Shape) -> Option<&'s [Vector]> {
+    if *pose != Pose::IDENTITY {
+        return None;
+    }
+    match item.as_shape::<Triangle>() {
+        Some(t) => Some(t.vertices()),
+        None => item.as_shape::<ConvexPolyhedron>().map(|c| c.points()),
+    }
 }
 
 /// A certified gap.
@@ -102,14 +111,7 @@ pub fn gap(
 /// The gap by [`gjk`] when the item is a triangle or polyhedron in the object frame and the
 /// query converges to a separation; `None` leaves it to parry.
 fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape, hint: Option<&Vector3<f64>>) -> Option<Gap> {
-    if *pose != Pose::IDENTITY {
-        return None;
-    }
-    let pts: &[Vector] = if let Some(t) = item.as_shape::<Triangle>() {
-        t.vertices()
-    } else {
-        item.as_shape::<ConvexPolyhedron>()?.points()
-    };
+    let pts = object_vertices(pose, item)?;
     match gjk::distance(piece.world, pts, hint.map_or(Vector::ZERO, convert::vec)) {
         Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })

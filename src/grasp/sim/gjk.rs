@@ -207,15 +207,20 @@ fn triangle_weights(p: [Vector; 3]) -> ([f64; 3], Vector) {
 
 fn triangle(s: &mut [Vertex; 4], l: &mut [f64; 4]) -> (usize, Vector) {
     let (w, x) = triangle_weights([s[0].w, s[1].w, s[2].w]);
+    (keep_face(s, l, [0, 1, 2], w), x)
+}
+
+/// Keeps the vertices `face` of the simplex whose weights `w` are positive.
+fn keep_face(s: &mut [Vertex; 4], l: &mut [f64; 4], face: [usize; 3], w: [f64; 3]) -> usize {
     let mut which = [(0, 0.0); 3];
     let mut m = 0;
-    for (i, &t) in w.iter().enumerate() {
-        if t > 0.0 {
-            which[m] = (i, t);
+    for k in 0..3 {
+        if w[k] > 0.0 {
+            which[m] = (face[k], w[k]);
             m += 1;
         }
     }
-    (keep(s, l, &which[..m]), x)
+    keep(s, l, &which[..m])
 }
 
 fn tetrahedron(s: &mut [Vertex; 4], l: &mut [f64; 4]) -> Option<(usize, Vector)> {
@@ -242,13 +247,5 @@ fn tetrahedron(s: &mut [Vertex; 4], l: &mut [f64; 4]) -> Option<(usize, Vector)>
         }
     }
     let (_, f, w, x) = best?;
-    let mut which = [(0, 0.0); 3];
-    let mut m = 0;
-    for k in 0..3 {
-        if w[k] > 0.0 {
-            which[m] = (f[k], w[k]);
-            m += 1;
-        }
-    }
-    Some((keep(s, l, &which[..m]), x))
+    Some((keep_face(s, l, f, w), x))
 }

@@ -6,7 +6,7 @@
 //! culling times ([`earliest`]).
 
 use super::convert;
-use super::distance::{Piece, gap, lowest};
+use super::distance::{Piece, gap, lowest, lowest_of};
 use super::gjk;
 use super::motion::LinkBound;
 use super::object::Sphere;
@@ -215,8 +215,7 @@ impl Eval<'_> {
                 break;
             };
             let m = convert::to_vec((b - a) / upper);
-            let low = item.iter().map(|p| convert::to_vec(*p).dot(&m)).fold(f64::INFINITY, f64::min);
-            let d = low - self.support(&m);
+            let d = lowest_of(item, &m) - self.support(&m);
             if d <= 0.5 * self.tau {
                 break;
             }

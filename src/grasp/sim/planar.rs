@@ -45,13 +45,8 @@ impl Planar {
         first_root(&terms[..self.len], gap, horizon, tol)
     }
 
-    /// Where the point `p`, carried by the chain's last link, is at time `t`:
-    /// `p + Σ_k (R(Θ_k t) − I) d_k`.
-    pub fn point_at(&self, p: &Point3<f64>, t: f64) -> Point3<f64> {
-        self.turn_point(p, &self.turns(t))
-    }
-
-    /// `(sin Θ_k t, cos Θ_k t)` for each joint: shared by every point carried at time `t`.
+    /// `(sin Θ_k t, cos Θ_k t)` for each joint at time `t`: shared by every point the chain
+    /// carries ([`Planar::turn_point`]).
     pub fn turns(&self, t: f64) -> [(f64, f64); CHAIN] {
         let mut out = [(0.0, 1.0); CHAIN];
         let mut theta = 0.0;
@@ -62,7 +57,8 @@ impl Planar {
         out
     }
 
-    /// [`Planar::point_at`] with the joints' [`Planar::turns`] at that time.
+    /// Where the point `p`, carried by the chain's last link, is at the time of `turns`:
+    /// `p + Σ_k (R(Θ_k t) − I) d_k`.
     pub fn turn_point(&self, p: &Point3<f64>, turns: &[(f64, f64); CHAIN]) -> Point3<f64> {
         let mut out = *p;
         for (k, &(sin, cos)) in turns.iter().enumerate().take(self.len) {
@@ -165,18 +161,23 @@ mod tests {
         assert_eq!(chain.first_crossing(&Point3::new(0.1, 0.0, 0.0), &Vector3::y(), 0.2, 10.0, 0.0), 10.0);
     }
 
-    #[test]
-    fn a_carried_point_follows_its_joint_rotations() {
-        // Joint 1 at the origin, joint 2 at (0.1, 0, 0), rates 1 and 1, point at (0.15, 0, 0.02):
-        // it is R(t)(0.1, 0) + R(2t)(0.05, 0), its z unchanged.
+    /// Joint 1 at the origin, joint 2 at (0.1, 0, 0), both about z at 1 rad/s.
+    fn two_joints() -> Planar {
         let mut origins = [Point3::origin(); CHAIN];
         origins[1] = Point3::new(0.1, 0.0, 0.0);
         let mut rates = [0.0; CHAIN];
         rates[0] = 1.0;
         rates[1] = 1.0;
-        let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
+        Planar { axis: Vector3::z(), origins, rates, len: 2 }
+    }
+
+    #[test]
+    fn a_carried_point_follows_its_joint_rotations() {
+        // A point at (0.15, 0, 0.02) on the two-joint chain is R(t)(0.1, 0) + R(2t)(0.05, 0),
+        // its z unchanged.
+        let chain = two_joints();
         for t in [0.0, 0.3, 1.2, -0.7] {
-            let p = chain.point_at(&Point3::new(0.15, 0.0, 0.02), t);
+            let p = chain.turn_point(&Point3::new(0.15, 0.0, 0.02), &chain.turns(t));
             let want = Point3::new(
                 0.1 * t.cos() + 0.05 * (2.0 * t).cos(),
                 0.1 * t.sin() + 0.05 * (2.0 * t).sin(),
@@ -188,14 +189,9 @@ mod tests {
 
     #[test]
     fn two_parallel_joints_add_their_angles() {
-        // Joint 1 at the origin, joint 2 at (0.1, 0, 0), point at (0.15, 0, 0); rates 1 and 1:
-        // the point is R(t)(0.1, 0) + R(2t)(0.05, 0). Its y: 0.1 sin t + 0.05 sin 2t.
-        let mut origins = [Point3::origin(); CHAIN];
-        origins[1] = Point3::new(0.1, 0.0, 0.0);
-        let mut rates = [0.0; CHAIN];
-        rates[0] = 1.0;
-        rates[1] = 1.0;
-        let chain = Planar { axis: Vector3::z(), origins, rates, len: 2 };
+        // On the two-joint chain the point (0.15, 0, 0) is R(t)(0.1, 0) + R(2t)(0.05, 0). Its
+        // y: 0.1 sin t + 0.05 sin 2t.
+        let chain = two_joints();
         let y = |t: f64| 0.1 * t.sin() + 0.05 * (2.0 * t).sin();
         let t = chain.first_crossing(&Point3::new(0.15, 0.0, 0.0), &Vector3::y(), 0.08, 10.0, 0.0);
         assert!(y(t) <= 0.08 + 1e-12 && 0.08 - y(t) < 1e-5, "y({t}) = {}", y(t));

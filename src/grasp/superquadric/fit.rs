@@ -280,6 +280,12 @@ fn weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, floor: f64) -> Ve
     d.iter().map(|d| 1.0 / (1.0 + (d / c).powi(2))).collect()
 }
 
+/// The first round's weights from `sq`: the widest Cauchy weights, or all ones without
+/// robust rounds.
+fn start_weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, opts: &FitOptions) -> Vec<f64> {
+    if opts.robust_rounds > 0 { weights(sq, pts, scale, 0.03 * scale) } else { vec![1.0; pts.len()] }
+}
+
 /// Fits one superquadric to the points.
 pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     if points.len() < 12 {
@@ -300,11 +306,7 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     let mut probes: Vec<(f64, Superquadric, usize)> = inits
         .into_par_iter()
         .map(|init| {
-            let w = if opts.robust_rounds > 0 {
-                weights(&init, &few, scale, 0.03 * scale)
-            } else {
-                vec![1.0; few.len()]
-            };
+            let w = start_weights(&init, &few, scale, opts);
             let (sq, it) = lm(init, &few, &w, opts.probe_iterations, scale);
             (trimmed_distance(&sq, &few), sq, it)
         })
@@ -315,11 +317,7 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     let finals: Vec<(f64, Superquadric, usize)> = probes
         .into_par_iter()
         .map(|(_, mut sq, _)| {
-            let mut w = if opts.robust_rounds > 0 {
-                weights(&sq, &pts, scale, 0.03 * scale)
-            } else {
-                vec![1.0; pts.len()]
-            };
+            let mut w = start_weights(&sq, &pts, scale, opts);
             let mut it = 0;
             for round in 0..=opts.robust_rounds {
                 let (s, k) = lm(sq, &pts, &w, opts.max_iterations, scale);
