@@ -10,7 +10,10 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp::grasp::sim::gjk::{Outcome, distance};
+use semgrasp::grasp::sim::gjk::{Outcome, distance, distance_until, query};
+use semgrasp::grasp::sim::object::Sphere;
+use semgrasp::grasp::sim::{ObjectShape, convert};
+use semgrasp::semantics::{LoadOptions, ObjectModel};
 
 fn v(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x, y, z)
@@ -156,4 +159,102 @@ fn agrees_with_parry_on_flat_and_needle_triangles() {
     let mut rng = Rng(11);
     let separated = compare(&mut rng, 1500, true);
     assert!((400..1450).contains(&separated), "{separated} of 1500 separated");
+}
+
+#[test]
+fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_overlap() {
+    // distance_until(.., 0) ends once some plane separates: its lower bound is positive and
+    // still below the true distance; an overlapping pair never gets one.
+    let mut rng = Rng(23);
+    let (mut apart, mut early) = (0, 0);
+    for k in 0..2000 {
+        let a = random_box(&mut rng);
+        let b = random_triangle(&mut rng, 0.03, false).to_vec();
+        let full = distance(&a, &b, Vector::ZERO);
+        match (distance_until(&a, &b, Vector::ZERO, 0.0), full) {
+            (Outcome::Separated { lower, upper, .. }, Outcome::Separated { lower: l, upper: u, .. }) => {
+                apart += 1;
+                assert!(lower > 0.0 && lower <= u + 1e-15, "pair {k}: lower {lower} against [{l}, {u}]");
+                assert!(upper >= u - 1e-15, "pair {k}: upper {upper} below the distance {u}");
+                early += usize::from(upper - lower > 1e-6);
+            }
+            (Outcome::Separated { lower, .. }, other) => {
+                panic!("pair {k}: separated by {lower} but the full query says {other:?}")
+            }
+            _ => {}
+        }
+    }
+    assert!(apart > 500, "{apart} separated pairs");
+    // Most tests stop long before the interval closes (else it is no cheaper).
+    assert!(early > apart / 2, "{early} of {apart} stopped early");
+}
+
+#[test]
+fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
+    // Cluster hulls of the YCB mug (30–120 vertices) against random boxes around them: the
+    // climb on the hull's vertex graph must certify the same interval as the full scan.
+    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
+    let shape = ObjectShape::new(&m.mesh).unwrap();
+    let mut rng = Rng(31);
+    let mut compared = 0;
+    for (c, cl) in shape.clusters.iter().enumerate() {
+        let Some(h) = &cl.hull else { continue };
+        let hull = h.points();
+        for k in 0..40 {
+            let centre =
+                convert::point(&(cl.sphere.center + rng.unit() * cl.sphere.radius * (0.6 + rng.next())));
+            let a: Vec<Vector> = random_box(&mut rng).into_iter().map(|p| p + centre).collect();
+            let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
+            let scan = distance(&a, hull, hint);
+            let climb = query(&a, hull, Some(&cl.graph), hint, f64::INFINITY);
+            match (scan, climb) {
+                (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
+                    compared += 1;
+                    assert!(lower <= u + 1e-12, "cluster {c}, box {k}: lower {lower} above {u}");
+                    assert!(
+                        (upper - u).abs() <= 1e-9_f64.max(1e-8 * u),
+                        "cluster {c}, box {k}: {upper} vs {u}"
+                    );
+                }
+                (Outcome::Separated { .. }, _) | (_, Outcome::Separated { .. }) => {
+                    panic!("cluster {c}, box {k}: scan {scan:?}, climb {climb:?}")
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(compared > 400, "{compared} separated pairs compared");
+}
+
+#[test]
+fn the_culled_overlap_test_agrees_with_parrys_on_the_mug() {
+    // ObjectShape::overlaps skips only what a certified plane clears, so it must answer as
+    // parry's BVH intersection test on the whole mesh, for boxes in, across and off the surface.
+    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
+    let shape = ObjectShape::new(&m.mesh).unwrap();
+    let mut rng = Rng(37);
+    let (mut hits, mut misses) = (0, 0);
+    for k in 0..400 {
+        let t = (k % 3) as f64 / 3.0;
+        let p =
+            m.mesh.positions[(rng.next() * m.mesh.positions.len() as f64) as usize % m.mesh.positions.len()];
+        let centre = convert::point(&(p + rng.unit() * 0.06 * t));
+        let pts: Vec<Vector> = random_box(&mut rng).into_iter().map(|q| q + centre).collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&pts).unwrap();
+        let local: Vec<nalgebra::Point3<f64>> = pts.iter().map(|q| convert::to_point(*q)).collect();
+        let sphere = Sphere::around(local.iter());
+        let mut exact = |tri: &Triangle| {
+            query::intersection_test(&Pose::IDENTITY, &hull, &Pose::IDENTITY, tri).unwrap().intersecting
+        };
+        let mut n = 0;
+        let ours = shape.overlaps(&pts, &sphere, &mut exact, &mut n);
+        let parry = query::intersection_test(&Pose::IDENTITY, &hull, &Pose::IDENTITY, &shape.trimesh)
+            .unwrap()
+            .intersecting;
+        assert_eq!(ours, parry, "box {k} at {centre:?}");
+        if ours { hits += 1 } else { misses += 1 }
+    }
+    assert!(hits > 60 && misses > 60, "{hits} crossing, {misses} clear");
 }

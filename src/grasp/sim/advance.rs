@@ -206,14 +206,14 @@ impl<'a> Advancer<'a> {
             match item {
                 Item::Obstacle(i) => {
                     let ob = &self.scene.obstacles[i];
-                    eval.pair(&mut dirs[n_clusters + i], &ob.pose, ob.shape.as_ref(), cap, |d| {
+                    eval.pair(&mut dirs[n_clusters + i], None, &ob.pose, ob.shape.as_ref(), cap, |d| {
                         toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
                     });
                 }
                 Item::Link(k, og) => {
                     let other = &self.body.geoms[og];
                     let op = convert::pose(&statics.geoms[k].1);
-                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], &op, &other.shape, cap, |d| {
+                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], None, &op, &other.shape, cap, |d| {
                         toc.touches.push(Touch {
                             link: geom.link,
                             what: Touched::Link(other.link),
@@ -240,7 +240,7 @@ impl<'a> Advancer<'a> {
                     // The box only clears the cluster (its bound is loose on curved patches);
                     // a cluster that limits the step is measured on its hull.
                     if let Some(b) = &cl.obb
-                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b, slot.as_ref())
+                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b, slot.as_ref(), None)
                         && lo >= self.opts.switch_distance
                     {
                         let mut c2 = *cap;
@@ -262,13 +262,13 @@ impl<'a> Advancer<'a> {
                     }
                     let hull = match &cl.hull {
                         None => None,
-                        Some(h) => match eval.distance(&Pose::IDENTITY, h, slot.as_ref()) {
+                        Some(h) => match eval.distance(&Pose::IDENTITY, h, slot.as_ref(), Some(&cl.graph)) {
                             Some((lo, _, n)) if lo >= self.opts.switch_distance => {
                                 *slot = Some(n);
                                 let mut st = *cap;
                                 eval.allow(lo, &n, &mut st, &Pose::IDENTITY, h);
                                 if st < *cap {
-                                    st = eval.predict(st, &n, h.points(), *cap);
+                                    st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
                                 }
                                 *cap = cap.min(st);
                                 continue;
@@ -290,8 +290,13 @@ impl<'a> Advancer<'a> {
                             };
                             d(*a).total_cmp(&d(*b))
                         })?;
-                        eval.distance(&Pose::IDENTITY, &self.scene.object.triangles[near as usize], None)
-                            .map(|(_, _, n)| n)
+                        eval.distance(
+                            &Pose::IDENTITY,
+                            &self.scene.object.triangles[near as usize],
+                            None,
+                            None,
+                        )
+                        .map(|(_, _, n)| n)
                     });
                     if let Some(n) = n {
                         dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
@@ -307,6 +312,7 @@ impl<'a> Advancer<'a> {
                     // motion clear them outright; the others behind the main plane are
                     // gathered into one plane at their smallest gap, stepped exactly once.
                     let lateral = if n.is_some() { 1 } else { 0 };
+                    let guess = n;
                     let mut behind = f64::INFINITY;
                     deferred.clear();
                     let before = toc.touches.len();
@@ -340,7 +346,7 @@ impl<'a> Advancer<'a> {
                                     continue;
                                 }
                             }
-                            eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
+                            eval.pair(&mut None, guess.as_ref(), &Pose::IDENTITY, shape, cap, |d| {
                                 toc.touches.push(Touch {
                                     link: geom.link,
                                     what: Touched::Object(tri),
@@ -356,7 +362,7 @@ impl<'a> Advancer<'a> {
                         let own = deferred.iter().take_while(|(g, _)| *g <= 6.0 * behind).take(32).count();
                         for &(_, tri) in &deferred[..own] {
                             let shape = &self.scene.object.triangles[tri as usize];
-                            eval.pair(&mut None, &Pose::IDENTITY, shape, cap, |d| {
+                            eval.pair(&mut None, guess.as_ref(), &Pose::IDENTITY, shape, cap, |d| {
                                 toc.touches.push(Touch {
                                     link: geom.link,
                                     what: Touched::Object(tri),

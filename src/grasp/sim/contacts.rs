@@ -14,8 +14,9 @@ use super::distance::{Piece, gap};
 use super::gjk::{self, Outcome};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::Pose;
 use parry3d_f64::query::{ClosestPoints, PointQuery, closest_points};
+use parry3d_f64::shape::ConvexPolyhedron;
 
 /// A contact on the object.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +38,27 @@ pub const SAME_NORMAL: f64 = 1e-3;
 /// Points closer than this (m) with the same normal are the same contact.
 pub const SAME_POINT: f64 = 3e-4;
 
+/// The face planes of `shape` placed at `pose`: outward unit normal n and offset c, the
+/// piece lying where `n·x ≤ c`.
+fn face_planes(shape: &ConvexPolyhedron, pose: &Isometry3<f64>, out: &mut Vec<(Vector3<f64>, f64)>) {
+    out.clear();
+    let adj = shape.vertices_adj_to_face();
+    for f in shape.faces() {
+        let n = pose.rotation * convert::to_vec(f.normal);
+        let v = pose * convert::to_point(shape.points()[adj[f.first_vertex_or_edge as usize] as usize]);
+        out.push((n, n.dot(&v.coords)));
+    }
+}
+
+/// A lower bound on the distance between the piece of `faces` and the convex hull of `pts`:
+/// the largest gap, over the face planes, by which every point lies beyond one.
+fn beyond(faces: &[(Vector3<f64>, f64)], pts: &[Point3<f64>]) -> f64 {
+    faces
+        .iter()
+        .map(|(n, c)| pts.iter().map(|p| n.dot(&p.coords) - c).fold(f64::INFINITY, f64::min))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// All contacts of the links at `poses` with the object; `queries` counts distance queries.
 pub fn object_contacts(
     body: &HandBody,
@@ -47,6 +69,7 @@ pub fn object_contacts(
 ) -> Vec<SimContact> {
     let mut out = Vec::new();
     let mut world = Vec::new();
+    let mut faces = Vec::new();
     for (li, geoms) in body.link_geoms.iter().enumerate() {
         let mut found = Vec::new();
         for &g in geoms {
@@ -57,12 +80,13 @@ pub fn object_contacts(
             let near = |s: &Sphere| (s.center - sphere.center).norm() - s.radius - sphere.radius < tau;
             world.clear();
             world.extend(geom.points.iter().map(|p| convert::point(&(pose * p))));
+            face_planes(&geom.shape, &pose, &mut faces);
             let piece =
                 Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
-                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau, None);
+                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau, None, None);
                     *queries += n;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
@@ -70,7 +94,7 @@ pub fn object_contacts(
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau, None);
+                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau, None, Some(&cl.graph));
                         *queries += n;
                         match g {
                             Some(g) if g.lower >= tau => continue,
@@ -92,8 +116,22 @@ pub fn object_contacts(
                             continue;
                         }
                     }
+                    // Separating axes first: a face plane of the piece with all three corners τ
+                    // beyond it, or the triangle's plane with the piece τ outside it, bounds
+                    // the distance at τ or more, so GJK would find the pair too far apart.
+                    let corners = tri.vertices().map(convert::to_point);
+                    let n_out = object.normals[t as usize];
+                    let above = world
+                        .iter()
+                        .map(|v| n_out.dot(&(convert::to_point(*v) - corners[0])))
+                        .fold(f64::INFINITY, f64::min);
+                    if above >= tau || beyond(&faces, &corners) >= tau {
+                        continue;
+                    }
                     *queries += 1;
-                    let (gap, a, b) = match gjk::distance(&world, tri.vertices(), Vector::ZERO) {
+                    // From the piece to a triangle it touches is mostly into the object.
+                    let into = convert::vec(&-object.normals[t as usize]);
+                    let (gap, a, b) = match gjk::distance(&world, tri.vertices(), into) {
                         Outcome::Separated { upper, .. } if upper >= tau => continue,
                         Outcome::Separated { a, b, upper, .. } => {
                             (upper, convert::to_point(a), convert::to_point(b))
@@ -107,8 +145,6 @@ pub fn object_contacts(
                             _ => continue,
                         },
                     };
-                    let n_out = object.normals[t as usize];
-                    let corners = tri.vertices().map(convert::to_point);
                     if gap > 0.0 {
                         let normal = if inside(&corners, &n_out, &b, 1e-6) || gap < 1e-7 {
                             -n_out
@@ -131,11 +167,14 @@ pub fn object_contacts(
                         (n, piece.support(&n))
                     });
                     for (c, v) in corners.iter().zip(tri.vertices()) {
-                        if sep.is_some_and(|(n, sup)| n.dot(&c.coords) - sup >= tau) {
+                        if sep.is_some_and(|(n, sup)| n.dot(&c.coords) - sup >= tau)
+                            || beyond(&faces, std::slice::from_ref(c)) >= tau
+                        {
                             continue;
                         }
                         // The corner's nearest point on the piece (`None`: inside it).
-                        let near = match gjk::distance(&world, std::slice::from_ref(v), Vector::ZERO) {
+                        let hint = sep.map_or(into, |(n, _)| convert::vec(&n));
+                        let near = match gjk::distance(&world, std::slice::from_ref(v), hint) {
                             Outcome::Separated { a, .. } => Some(convert::to_point(a)),
                             _ => {
                                 let proj = geom.shape.project_point(&ppose, *v, true);

@@ -10,6 +10,7 @@
 //! polyhedra in the object frame go to semgrasp's own [`gjk`](super::gjk) on the vertices
 //! first (no dynamic dispatch, certified the same way); parry answers what it cannot.
 
+use super::climb::Graph;
 use super::convert;
 use super::gjk::{self, Outcome};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -83,15 +84,17 @@ pub struct Gap {
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
 /// `need` is the lower bound wanted: a looser answer is asked again the other way round.
 /// `hint`, a guess of the direction from the piece to the item (the pair's last one), speeds
-/// up the vertex GJK.
+/// up the vertex GJK; `graph`, the vertex graph of a polyhedron item, lets it climb to
+/// supports instead of scanning every vertex.
 pub fn gap(
     piece: &Piece,
     pose: &Pose,
     item: &dyn Shape,
     need: f64,
     hint: Option<&Vector3<f64>>,
+    graph: Option<&Graph>,
 ) -> (Option<Gap>, u32) {
-    if let Some(g) = vertex_gap(piece, pose, item, hint) {
+    if let Some(g) = vertex_gap(piece, pose, item, hint, graph) {
         return (Some(g), 1);
     }
     let first = witnesses(closest_points(piece.ppose, piece.shape, pose, item, f64::MAX).ok(), false);
@@ -110,9 +113,15 @@ pub fn gap(
 
 /// The gap by [`gjk`] when the item is a triangle or polyhedron in the object frame and the
 /// query converges to a separation; `None` leaves it to parry.
-fn vertex_gap(piece: &Piece, pose: &Pose, item: &dyn Shape, hint: Option<&Vector3<f64>>) -> Option<Gap> {
+fn vertex_gap(
+    piece: &Piece,
+    pose: &Pose,
+    item: &dyn Shape,
+    hint: Option<&Vector3<f64>>,
+    graph: Option<&Graph>,
+) -> Option<Gap> {
     let pts = object_vertices(pose, item)?;
-    match gjk::distance(piece.world, pts, hint.map_or(Vector::ZERO, convert::vec)) {
+    match gjk::query(piece.world, pts, graph, hint.map_or(Vector::ZERO, convert::vec), f64::INFINITY) {
         Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
         }

@@ -15,6 +15,7 @@
 //! §5.1.5 and §5.1.6); a support point already in the simplex ends the loop (no progress is
 //! possible on a polytope).
 
+use super::climb::Graph;
 use parry3d_f64::math::Vector;
 
 /// The result of one query.
@@ -69,31 +70,64 @@ fn argmax(pts: &[Vector], d: Vector) -> usize {
 /// Distance between hull(`a`) and hull(`b`); `hint` is a guess of the direction from A to B
 /// (any non-zero vector; the last query's separation direction makes it converge fastest).
 pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
-    if a.is_empty() || b.is_empty() {
+    query(a, b, None, hint, f64::INFINITY)
+}
+
+/// [`distance`], but ends as soon as the certified lower bound exceeds `enough` (the upper
+/// bound is then not yet tight): `enough = 0` makes it a separation test.
+pub fn distance_until(a: &[Vector], b: &[Vector], hint: Vector, enough: f64) -> Outcome {
+    query(a, b, None, hint, enough)
+}
+
+/// The query behind [`distance`] and [`distance_until`]. With `graph` (B's vertex graph, B a
+/// convex polytope's vertices) B's supports are found by climbing from the last one, and the
+/// support that ends the loop is confirmed by a full scan, so the answer is certified the
+/// same way.
+pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, enough: f64) -> Outcome {
+    if a.is_empty() || b.is_empty() || graph.is_some_and(|g| g.len() != b.len()) {
         return Outcome::Failed;
     }
+    let support_b = |d: Vector, from: usize| match graph {
+        Some(g) => g.climb(b, d, from),
+        None => argmax(b, d),
+    };
     // v is the current point of A − B nearest the origin; start at the support along −hint.
     let d = if hint.length_squared() > 0.0 { hint } else { b[0] - a[0] };
-    let (ia, ib) = (argmax(a, d), argmax(b, -d));
+    let (ia, ib) = (argmax(a, d), support_b(-d, 0));
     let mut simplex = [Vertex { w: a[ia] - b[ib], ia: ia as u32, ib: ib as u32 }; 4];
     let mut lambda = [1.0, 0.0, 0.0, 0.0];
     let mut n = 1;
     let mut v = simplex[0].w;
+    let mut last_b = ib;
     for _ in 0..MAX_ITERATIONS {
         let vv = v.length_squared();
         if vv <= 1e-30 {
             return Outcome::Overlap;
         }
-        let (ia, ib) = (argmax(a, -v), argmax(b, v));
-        let w = a[ia] - b[ib];
-        let vw = v.dot(w);
         let upper = vv.sqrt();
-        let lower = vw / upper;
-        let repeated = simplex[..n].iter().any(|s| s.ia == ia as u32 && s.ib == ib as u32);
-        if repeated || upper - lower <= ABS_TOLERANCE.max(REL_TOLERANCE * upper) {
+        let ia = argmax(a, -v);
+        let mut ib = support_b(v, last_b);
+        let ends = |ib: usize| {
+            let w = a[ia] - b[ib];
+            let lower = v.dot(w) / upper;
+            let repeated = simplex[..n].iter().any(|s| s.ia == ia as u32 && s.ib == ib as u32);
+            let done =
+                repeated || lower > enough || upper - lower <= ABS_TOLERANCE.max(REL_TOLERANCE * upper);
+            (w, lower, done)
+        };
+        let (mut w, mut lower, mut done) = ends(ib);
+        if done && graph.is_some() {
+            let scan = argmax(b, v);
+            if b[scan].dot(v) > b[ib].dot(v) {
+                ib = scan;
+                (w, lower, done) = ends(ib);
+            }
+        }
+        if done {
             let (pa, pb) = witnesses(a, b, &simplex[..n], &lambda[..n]);
             return Outcome::Separated { a: pa, b: pb, lower: lower.min(upper), upper };
         }
+        last_b = ib;
         simplex[n] = Vertex { w, ia: ia as u32, ib: ib as u32 };
         n += 1;
         let Some((m, next)) = reduce(&mut simplex, n, &mut lambda) else {

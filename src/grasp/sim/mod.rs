@@ -18,6 +18,7 @@
 pub mod advance;
 pub mod body;
 pub mod cast;
+pub mod climb;
 pub mod contacts;
 pub mod convert;
 pub mod distance;

@@ -9,7 +9,9 @@
 //! take over near contact.
 
 use super::SimError;
+use super::climb::Graph;
 use super::convert;
+use super::gjk;
 use crate::semantics::Mesh;
 use crate::semantics::obb::oriented_bounding_box;
 use nalgebra::{Point3, Vector3};
@@ -51,6 +53,8 @@ pub struct Cluster {
     /// An oriented box around the hull: 8 vertices, so its GJK is several times cheaper; its
     /// distance bounds the hull's from below, enough while the link is far.
     pub obb: Option<ConvexPolyhedron>,
+    /// The hull's vertex graph (empty without a hull): supports by climbing.
+    pub graph: Graph,
     /// Bounding sphere.
     pub sphere: Sphere,
     /// Runs of nearby triangles (ranges into `triangles`, at most [`GROUP_SIZE`] each) with
@@ -123,6 +127,53 @@ impl ObjectShape {
 }
 
 impl ObjectShape {
+    /// Whether the convex hull of `world` (points in the object frame, all within `sphere`)
+    /// overlaps some triangle. Whatever a separating plane clears is skipped: clusters whose
+    /// sphere, box or hull it misses, groups and triangles whose sphere it misses, triangles
+    /// [`gjk`] certifies apart. Each remaining triangle is asked of `exact`, and the first yes
+    /// ends the search. `queries` counts the GJK calls.
+    pub fn overlaps(
+        &self,
+        world: &[Vector],
+        sphere: &Sphere,
+        exact: &mut dyn FnMut(&Triangle) -> bool,
+        queries: &mut u32,
+    ) -> bool {
+        let apart = |pts: &[Vector], graph: Option<&Graph>, towards: &Point3<f64>, queries: &mut u32| {
+            *queries += 1;
+            let hint = convert::vec(&(towards - sphere.center));
+            matches!(gjk::query(world, pts, graph, hint, 0.0), gjk::Outcome::Separated { lower, .. } if lower > 0.0)
+        };
+        let near = |s: &Sphere| (s.center - sphere.center).norm() <= s.radius + sphere.radius;
+        for c in &self.clusters {
+            if !near(&c.sphere) {
+                continue;
+            }
+            let clear = |shape: &Option<ConvexPolyhedron>, graph: Option<&Graph>, queries: &mut u32| {
+                shape.as_ref().is_some_and(|h| apart(h.points(), graph, &c.sphere.center, queries))
+            };
+            if clear(&c.obb, None, queries) || clear(&c.hull, Some(&c.graph), queries) {
+                continue;
+            }
+            for (range, s) in &c.groups {
+                if !near(s) {
+                    continue;
+                }
+                for &t in &c.triangles[range.clone()] {
+                    let t = t as usize;
+                    let tri = &self.triangles[t];
+                    if near(&self.spheres[t])
+                        && !apart(tri.vertices(), None, &self.spheres[t].center, queries)
+                        && exact(tri)
+                    {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
     /// Whether `p` lies inside the (closed, outward-wound) surface.
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         let aabb = self.trimesh.local_aabb();
@@ -197,5 +248,6 @@ fn cluster(
         }
         ConvexPolyhedron::from_convex_hull(&corners)
     });
-    Cluster { triangles: tris.to_vec(), hull, obb, sphere, groups }
+    let graph = hull.as_ref().map(Graph::of).unwrap_or_default();
+    Cluster { triangles: tris.to_vec(), hull, obb, graph, sphere, groups }
 }

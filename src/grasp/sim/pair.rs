@@ -5,6 +5,7 @@
 //! item, a touch (gap under τ) or the largest step that keeps it beyond τ/2; bounding-sphere
 //! culling times ([`earliest`]).
 
+use super::climb::Graph;
 use super::convert;
 use super::distance::{Piece, gap, lowest, lowest_of};
 use super::gjk;
@@ -35,18 +36,21 @@ impl Eval<'_> {
         pose: &Pose,
         item: &dyn Shape,
         hint: Option<&Vector3<f64>>,
+        graph: Option<&Graph>,
     ) -> Option<(f64, f64, Vector3<f64>)> {
-        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau, hint);
+        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau, hint, graph);
         self.queries += n;
         g.map(|g| (g.lower, g.upper, g.normal))
     }
 
     /// Evaluates one pair: a touch when within τ, otherwise the step it allows. `slot` holds
     /// the pair's last separation direction: when its plane already allows the whole `cap`,
-    /// GJK is skipped.
+    /// GJK is skipped. `guess`, a direction from the piece to the item, starts GJK when the
+    /// slot is empty.
     pub(super) fn pair(
         &mut self,
         slot: &mut Option<Vector3<f64>>,
+        guess: Option<&Vector3<f64>>,
         pose: &Pose,
         item: &dyn Shape,
         cap: &mut f64,
@@ -57,7 +61,7 @@ impl Eval<'_> {
         {
             return;
         }
-        match self.distance(pose, item, slot.as_ref()) {
+        match self.distance(pose, item, slot.as_ref().or(guess), None) {
             None => touch(0.0),
             Some((_, d, n)) if d < self.tau => {
                 *slot = Some(n);
@@ -196,7 +200,14 @@ impl Eval<'_> {
     /// The candidate plane is checked against the piece's current vertices and stepped from
     /// the current pose; repeated while it gains. Planar chains and vertex-set items only;
     /// returns the largest step found (at least `step`).
-    pub(super) fn predict(&mut self, step: f64, n: &Vector3<f64>, item: &[Vector], cap: f64) -> f64 {
+    pub(super) fn predict(
+        &mut self,
+        step: f64,
+        n: &Vector3<f64>,
+        item: &[Vector],
+        graph: &Graph,
+        cap: f64,
+    ) -> f64 {
         let Some(chain) = &self.bound.planar else { return step };
         let mut best = step;
         let mut hint = convert::vec(n);
@@ -211,7 +222,9 @@ impl Eval<'_> {
                 *f = convert::point(&chain.turn_point(&convert::to_point(*p), &turns));
             }
             self.queries += 1;
-            let gjk::Outcome::Separated { a, b, upper, .. } = gjk::distance(future, item, hint) else {
+            let gjk::Outcome::Separated { a, b, upper, .. } =
+                gjk::query(future, item, Some(graph), hint, f64::INFINITY)
+            else {
                 break;
             };
             let m = convert::to_vec((b - a) / upper);

@@ -11,11 +11,13 @@ use super::advance::{Advancer, Toc, Touched};
 use super::body::HandBody;
 use super::contacts::{SimContact, object_contacts};
 use super::motion::{Motion, Spin};
+use super::object::Sphere;
 use super::scene::Scene;
-use super::{SimError, SimOptions, TocEngine, cast};
+use super::{SimError, SimOptions, TocEngine, cast, convert};
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use nalgebra::{Isometry3, Translation3, Vector3};
+use parry3d_f64::shape::Triangle;
 use std::time::{Duration, Instant};
 
 /// Where and how a grasp starts.
@@ -311,21 +313,30 @@ pub fn simulate(
     })
 }
 
-/// Whether some link piece crosses the object's surface (parry's exact intersection test on
-/// the triangle mesh's BVH).
+/// Whether some link piece crosses the object's surface: [`ObjectShape::overlaps`] culls
+/// with certified separating planes, and parry's exact intersection test decides each
+/// triangle that is left.
+///
+/// [`ObjectShape::overlaps`]: super::object::ObjectShape::overlaps
 fn crosses_object(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion, stats: &mut SimStats) -> bool {
     let (mut q, mut poses) = (Vec::new(), Vec::new());
     m.poses_at(hand, 0.0, &mut q, &mut poses);
+    let mut world = Vec::new();
     body.geoms.iter().any(|g| {
-        stats.distance_queries += 1;
-        let pose = super::convert::pose(&poses[g.link]);
-        parry3d_f64::query::intersection_test(
-            &pose,
-            &g.shape,
-            &parry3d_f64::math::Pose::IDENTITY,
-            &scene.object.trimesh,
-        )
-        .is_ok_and(|i| i.intersecting)
+        let pose = &poses[g.link];
+        world.clear();
+        world.extend(g.points.iter().map(|p| convert::point(&(pose * p))));
+        let sphere = Sphere { center: pose * g.sphere.center, radius: g.sphere.radius };
+        let ppose = convert::pose(pose);
+        let mut exact = |tri: &Triangle| {
+            stats.distance_queries += 1;
+            parry3d_f64::query::intersection_test(&ppose, &g.shape, &parry3d_f64::math::Pose::IDENTITY, tri)
+                .is_ok_and(|i| i.intersecting)
+        };
+        let mut queries = 0;
+        let hit = scene.object.overlaps(&world, &sphere, &mut exact, &mut queries);
+        stats.distance_queries += queries;
+        hit
     })
 }
 
