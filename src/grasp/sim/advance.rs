@@ -16,7 +16,7 @@
 //! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
-use super::distance::{Piece, lowest_of};
+use super::distance::{Piece, Target, lowest_of};
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
 use super::pair::{Eval, earliest};
@@ -24,7 +24,7 @@ use super::scene::Scene;
 use super::{SimOptions, convert};
 use crate::grasp::hand::Hand;
 use nalgebra::{Isometry3, Vector3};
-use parry3d_f64::math::Pose;
+use parry3d_f64::math::Vector;
 
 /// What a link touched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,6 +91,19 @@ pub struct Advancer<'a> {
 
 struct Static<'s> {
     geoms: &'s [(usize, Isometry3<f64>, Sphere)],
+    /// Each static piece's hull vertices placed at its pose, [`PIECE_POINTS`] slots each.
+    placed: &'s [Vector],
+    counts: &'s [usize],
+}
+
+/// Room for one static piece's vertices; pieces with more are left to parry.
+const PIECE_POINTS: usize = 16;
+
+impl Static<'_> {
+    /// The placed vertices of static piece `k` (empty when it has too many).
+    fn points(&self, k: usize) -> &[Vector] {
+        &self.placed[k * PIECE_POINTS..k * PIECE_POINTS + self.counts[k]]
+    }
 }
 
 impl<'a> Advancer<'a> {
@@ -126,7 +139,18 @@ impl<'a> Advancer<'a> {
                 (g, p, Sphere { center: p * s.center, radius: s.radius })
             })
             .collect();
-        let statics = Static { geoms: &statics };
+        let mut placed = vec![Vector::ZERO; statics.len() * PIECE_POINTS];
+        let mut counts = vec![0; statics.len()];
+        for (k, (g, p, _)) in statics.iter().enumerate() {
+            let pts = &self.body.geoms[*g].points;
+            if pts.len() <= PIECE_POINTS {
+                for (slot, q) in placed[k * PIECE_POINTS..].iter_mut().zip(pts) {
+                    *slot = convert::point(&(p * q));
+                }
+                counts[k] = pts.len();
+            }
+        }
+        let statics = Static { geoms: &statics, placed: &placed, counts: &counts };
         let translation = motion.is_translation();
         let mut s = 0.0;
         loop {
@@ -206,14 +230,18 @@ impl<'a> Advancer<'a> {
             match item {
                 Item::Obstacle(i) => {
                     let ob = &self.scene.obstacles[i];
-                    eval.pair(&mut dirs[n_clusters + i], None, &ob.pose, ob.shape.as_ref(), cap, |d| {
+                    let item = Target { pose: &ob.pose, shape: ob.shape.as_ref(), points: None, graph: None };
+                    eval.pair(&mut dirs[n_clusters + i], None, &item, cap, |d| {
                         toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
                     });
                 }
                 Item::Link(k, og) => {
                     let other = &self.body.geoms[og];
                     let op = convert::pose(&statics.geoms[k].1);
-                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], None, &op, &other.shape, cap, |d| {
+                    let pts = statics.points(k);
+                    let points = (!pts.is_empty()).then_some(pts);
+                    let item = Target { pose: &op, shape: &other.shape, points, graph: None };
+                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], None, &item, cap, |d| {
                         toc.touches.push(Touch {
                             link: geom.link,
                             what: Touched::Link(other.link),
@@ -232,7 +260,7 @@ impl<'a> Advancer<'a> {
                     let slot = &mut dirs[c];
                     if let (Some(n), Some(b)) = (*slot, &cl.obb)
                         && eval
-                            .plane_step(&n, &Pose::IDENTITY, b, self.opts.switch_distance)
+                            .plane_step(&n, &Target::object(b), self.opts.switch_distance)
                             .is_some_and(|st| st >= *cap)
                     {
                         continue;
@@ -240,11 +268,11 @@ impl<'a> Advancer<'a> {
                     // The box only clears the cluster (its bound is loose on curved patches);
                     // a cluster that limits the step is measured on its hull.
                     if let Some(b) = &cl.obb
-                        && let Some((lo, _, n)) = eval.distance(&Pose::IDENTITY, b, slot.as_ref(), None)
+                        && let Some((lo, _, n)) = eval.distance(&Target::object(b), slot.as_ref())
                         && lo >= self.opts.switch_distance
                     {
                         let mut c2 = *cap;
-                        eval.allow(lo, &n, &mut c2, &Pose::IDENTITY, b);
+                        eval.allow(lo, &n, &mut c2, &Target::object(b));
                         if c2 >= *cap {
                             *slot = Some(n);
                             continue;
@@ -255,26 +283,28 @@ impl<'a> Advancer<'a> {
                     // to the piece.
                     if let (Some(n), Some(h)) = (*slot, &cl.hull)
                         && eval
-                            .plane_step(&n, &Pose::IDENTITY, h, self.opts.switch_distance)
+                            .plane_step(&n, &Target::object(h), self.opts.switch_distance)
                             .is_some_and(|st| st >= *cap)
                     {
                         continue;
                     }
                     let hull = match &cl.hull {
                         None => None,
-                        Some(h) => match eval.distance(&Pose::IDENTITY, h, slot.as_ref(), Some(&cl.graph)) {
-                            Some((lo, _, n)) if lo >= self.opts.switch_distance => {
-                                *slot = Some(n);
-                                let mut st = *cap;
-                                eval.allow(lo, &n, &mut st, &Pose::IDENTITY, h);
-                                if st < *cap {
-                                    st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
+                        Some(h) => {
+                            match eval.distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref()) {
+                                Some((lo, _, n)) if lo >= self.opts.switch_distance => {
+                                    *slot = Some(n);
+                                    let mut st = *cap;
+                                    eval.allow(lo, &n, &mut st, &Target::object(h));
+                                    if st < *cap {
+                                        st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
+                                    }
+                                    *cap = cap.min(st);
+                                    continue;
                                 }
-                                *cap = cap.min(st);
-                                continue;
+                                g => g,
                             }
-                            g => g,
-                        },
+                        }
                     };
                     // Directions whose gap bounds every triangle of the cluster at 3 dot
                     // products each: the hull's separation direction, and a planar motion's axis.
@@ -290,13 +320,8 @@ impl<'a> Advancer<'a> {
                             };
                             d(*a).total_cmp(&d(*b))
                         })?;
-                        eval.distance(
-                            &Pose::IDENTITY,
-                            &self.scene.object.triangles[near as usize],
-                            None,
-                            None,
-                        )
-                        .map(|(_, _, n)| n)
+                        eval.distance(&Target::object(&self.scene.object.triangles[near as usize]), None)
+                            .map(|(_, _, n)| n)
                     });
                     if let Some(n) = n {
                         dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
@@ -346,7 +371,7 @@ impl<'a> Advancer<'a> {
                                     continue;
                                 }
                             }
-                            eval.pair(&mut None, guess.as_ref(), &Pose::IDENTITY, shape, cap, |d| {
+                            eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
                                 toc.touches.push(Touch {
                                     link: geom.link,
                                     what: Touched::Object(tri),
@@ -362,7 +387,7 @@ impl<'a> Advancer<'a> {
                         let own = deferred.iter().take_while(|(g, _)| *g <= 6.0 * behind).take(32).count();
                         for &(_, tri) in &deferred[..own] {
                             let shape = &self.scene.object.triangles[tri as usize];
-                            eval.pair(&mut None, guess.as_ref(), &Pose::IDENTITY, shape, cap, |d| {
+                            eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
                                 toc.touches.push(Touch {
                                     link: geom.link,
                                     what: Touched::Object(tri),

@@ -10,7 +10,7 @@
 
 use super::body::HandBody;
 use super::convert;
-use super::distance::{Piece, gap};
+use super::distance::{Piece, Target, gap};
 use super::gjk::{self, Outcome};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
@@ -86,7 +86,7 @@ pub fn object_contacts(
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
-                    let (g, n) = gap(&piece, &Pose::IDENTITY, b, tau, None, None);
+                    let (g, n) = gap(&piece, &Target::object(b), tau, None);
                     *queries += n;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
@@ -94,7 +94,7 @@ pub fn object_contacts(
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let (g, n) = gap(&piece, &Pose::IDENTITY, h, tau, None, Some(&cl.graph));
+                        let (g, n) = gap(&piece, &Target::object(h).with_graph(&cl.graph), tau, None);
                         *queries += n;
                         match g {
                             Some(g) if g.lower >= tau => continue,

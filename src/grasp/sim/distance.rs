@@ -42,32 +42,52 @@ impl Piece<'_> {
     }
 }
 
-/// The smallest `n·x` over the item at `pose` (`None` for a shape without a support map, a
-/// half-space).
-pub fn lowest(pose: &Pose, item: &dyn Shape, n: &Vector3<f64>) -> Option<f64> {
-    if let Some(pts) = object_vertices(pose, item) {
+/// A static item a piece is measured against: a shape at a pose, with its vertices placed
+/// in the object frame where it has them (the object's triangles and polyhedra, other links'
+/// pieces), so that supports and GJK work on the vertices directly.
+#[derive(Clone, Copy)]
+pub struct Target<'a> {
+    /// Its pose.
+    pub pose: &'a Pose,
+    /// Its shape.
+    pub shape: &'a dyn Shape,
+    /// Its vertices at `pose` (`None`: parry's support map and queries).
+    pub points: Option<&'a [Vector]>,
+    /// The vertex graph of `points` (a polytope's), for climbing supports.
+    pub graph: Option<&'a Graph>,
+}
+
+impl<'a> Target<'a> {
+    /// A triangle or polyhedron of the object (identity pose), or any other shape there.
+    pub fn object(shape: &'a dyn Shape) -> Target<'a> {
+        let points = match shape.as_shape::<Triangle>() {
+            Some(t) => Some(&t.vertices()[..]),
+            None => shape.as_shape::<ConvexPolyhedron>().map(|c| c.points()),
+        };
+        Target { pose: &IDENTITY, shape, points, graph: None }
+    }
+
+    /// The same item with its vertex graph.
+    pub fn with_graph(self, graph: &'a Graph) -> Target<'a> {
+        Target { graph: Some(graph), ..self }
+    }
+}
+
+static IDENTITY: Pose = Pose::IDENTITY;
+
+/// The smallest `n·x` over the item (`None` for a shape without a support map, a half-space).
+pub fn lowest(item: &Target, n: &Vector3<f64>) -> Option<f64> {
+    if let Some(pts) = item.points {
         return Some(lowest_of(pts, n));
     }
-    let sm = item.as_support_map()?;
-    Some(convert::to_point(sm.support_point(pose, convert::vec(&-n))).coords.dot(n))
+    let sm = item.shape.as_support_map()?;
+    Some(convert::to_point(sm.support_point(item.pose, convert::vec(&-n))).coords.dot(n))
 }
 
 /// The smallest `n·x` over the points.
 pub fn lowest_of(pts: &[Vector], n: &Vector3<f64>) -> f64 {
     let m = convert::vec(n);
     pts.iter().map(|p| p.dot(m)).fold(f64::INFINITY, f64::min)
-}
-
-/// The vertices of a triangle or polyhedron of the object (identity pose), whose supports
-/// and distances are taken on the vertices directly; `None` for anything else.
-fn object_vertices<'s>(pose: &Pose, item: &'s dyn Shape) -> Option<&'s [Vector]> {
-    if *pose != Pose::IDENTITY {
-        return None;
-    }
-    match item.as_shape::<Triangle>() {
-        Some(t) => Some(t.vertices()),
-        None => item.as_shape::<ConvexPolyhedron>().map(|c| c.points()),
-    }
 }
 
 /// A certified gap.
@@ -84,26 +104,19 @@ pub struct Gap {
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
 /// `need` is the lower bound wanted: a looser answer is asked again the other way round.
 /// `hint`, a guess of the direction from the piece to the item (the pair's last one), speeds
-/// up the vertex GJK; `graph`, the vertex graph of a polyhedron item, lets it climb to
-/// supports instead of scanning every vertex.
-pub fn gap(
-    piece: &Piece,
-    pose: &Pose,
-    item: &dyn Shape,
-    need: f64,
-    hint: Option<&Vector3<f64>>,
-    graph: Option<&Graph>,
-) -> (Option<Gap>, u32) {
-    if let Some(g) = vertex_gap(piece, pose, item, hint, graph) {
+/// up the vertex GJK (which climbs to supports on the item's vertex graph where it has one).
+pub fn gap(piece: &Piece, item: &Target, need: f64, hint: Option<&Vector3<f64>>) -> (Option<Gap>, u32) {
+    if let Some(g) = vertex_gap(piece, item, hint) {
         return (Some(g), 1);
     }
-    let first = witnesses(closest_points(piece.ppose, piece.shape, pose, item, f64::MAX).ok(), false);
-    let first = first.map(|(a, b)| certify(piece, pose, item, a, b));
+    let (pose, shape) = (item.pose, item.shape);
+    let first = witnesses(closest_points(piece.ppose, piece.shape, pose, shape, f64::MAX).ok(), false);
+    let first = first.map(|(a, b)| certify(piece, item, a, b));
     if first.is_some_and(|g| g.lower >= need || g.upper <= need) {
         return (first, 1);
     }
-    let second = witnesses(closest_points(pose, item, piece.ppose, piece.shape, f64::MAX).ok(), true);
-    let second = second.map(|(a, b)| certify(piece, pose, item, a, b));
+    let second = witnesses(closest_points(pose, shape, piece.ppose, piece.shape, f64::MAX).ok(), true);
+    let second = second.map(|(a, b)| certify(piece, item, a, b));
     let best = match (first, second) {
         (Some(f), Some(s)) => Some(if s.lower > f.lower { s } else { f }),
         (f, s) => f.or(s),
@@ -111,17 +124,11 @@ pub fn gap(
     (best, 2)
 }
 
-/// The gap by [`gjk`] when the item is a triangle or polyhedron in the object frame and the
-/// query converges to a separation; `None` leaves it to parry.
-fn vertex_gap(
-    piece: &Piece,
-    pose: &Pose,
-    item: &dyn Shape,
-    hint: Option<&Vector3<f64>>,
-    graph: Option<&Graph>,
-) -> Option<Gap> {
-    let pts = object_vertices(pose, item)?;
-    match gjk::query(piece.world, pts, graph, hint.map_or(Vector::ZERO, convert::vec), f64::INFINITY) {
+/// The gap by [`gjk`] when the item has its vertices and the query converges to a
+/// separation; `None` leaves it to parry.
+fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>) -> Option<Gap> {
+    let pts = item.points?;
+    match gjk::query(piece.world, pts, item.graph, hint.map_or(Vector::ZERO, convert::vec), f64::INFINITY) {
         Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
         }
@@ -139,11 +146,11 @@ fn witnesses(res: Option<ClosestPoints>, swapped: bool) -> Option<(Point3<f64>, 
     }
 }
 
-fn certify(piece: &Piece, pose: &Pose, item: &dyn Shape, a: Point3<f64>, b: Point3<f64>) -> Gap {
+fn certify(piece: &Piece, item: &Target, a: Point3<f64>, b: Point3<f64>) -> Gap {
     let v = b - a;
     let upper = v.norm();
     let normal = if upper > 0.0 { v / upper } else { Vector3::z() };
-    let lower = match lowest(pose, item, &normal) {
+    let lower = match lowest(item, &normal) {
         Some(far) if upper > 0.0 => (far - piece.support(&normal)).min(upper),
         // Half-spaces: parry's distance to them is exact.
         _ => upper,

@@ -7,14 +7,12 @@
 
 use super::climb::Graph;
 use super::convert;
-use super::distance::{Piece, gap, lowest, lowest_of};
+use super::distance::{Piece, Target, gap, lowest, lowest_of};
 use super::gjk;
 use super::motion::LinkBound;
 use super::object::Sphere;
 use nalgebra::{Point3, Vector3};
-use parry3d_f64::math::Pose;
 use parry3d_f64::math::Vector;
-use parry3d_f64::shape::Shape;
 
 /// Predicted planes tried per limiting pair at most.
 const PREDICT_ROUNDS: usize = 3;
@@ -33,12 +31,10 @@ impl Eval<'_> {
     /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
     pub(super) fn distance(
         &mut self,
-        pose: &Pose,
-        item: &dyn Shape,
+        item: &Target,
         hint: Option<&Vector3<f64>>,
-        graph: Option<&Graph>,
     ) -> Option<(f64, f64, Vector3<f64>)> {
-        let (g, n) = gap(&self.piece, pose, item, 0.5 * self.tau, hint, graph);
+        let (g, n) = gap(&self.piece, item, 0.5 * self.tau, hint);
         self.queries += n;
         g.map(|g| (g.lower, g.upper, g.normal))
     }
@@ -51,17 +47,16 @@ impl Eval<'_> {
         &mut self,
         slot: &mut Option<Vector3<f64>>,
         guess: Option<&Vector3<f64>>,
-        pose: &Pose,
-        item: &dyn Shape,
+        item: &Target,
         cap: &mut f64,
         touch: impl FnOnce(f64),
     ) {
         if let Some(n) = *slot
-            && self.plane_step(&n, pose, item, self.tau).is_some_and(|st| st >= *cap)
+            && self.plane_step(&n, item, self.tau).is_some_and(|st| st >= *cap)
         {
             return;
         }
-        match self.distance(pose, item, slot.as_ref().or(guess), None) {
+        match self.distance(item, slot.as_ref().or(guess)) {
             None => touch(0.0),
             Some((_, d, n)) if d < self.tau => {
                 *slot = Some(n);
@@ -70,37 +65,31 @@ impl Eval<'_> {
             Some((lo, d, _)) if lo <= 0.5 * self.tau => touch(d),
             Some((lo, _, n)) => {
                 *slot = Some(n);
-                self.allow(lo, &n, cap, pose, item)
+                self.allow(lo, &n, cap, item)
             }
         }
     }
 
     /// The step the plane normal to `n` allows when the item's gap along it is at least
     /// `least` (else `None`).
-    pub(super) fn plane_step(
-        &self,
-        n: &Vector3<f64>,
-        pose: &Pose,
-        item: &dyn Shape,
-        least: f64,
-    ) -> Option<f64> {
-        let g = lowest(pose, item, n)? - self.support(n);
+    pub(super) fn plane_step(&self, n: &Vector3<f64>, item: &Target, least: f64) -> Option<f64> {
+        let g = lowest(item, n)? - self.support(n);
         (g >= least).then(|| self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n))
     }
 
     /// Shrinks `cap` to the step a gap `d` along `n` allows. For a planar motion the item's
     /// gap along the plane's axis is tried too: no point moves along it, so a positive gap
     /// there keeps the item out of reach for the whole motion.
-    pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, pose: &Pose, item: &dyn Shape) {
+    pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, item: &Target) {
         let mut st = self.vertex_step(d, n, *cap);
         if st < *cap
-            && let Some(other) = self.link_plane_step(n, pose, item, *cap)
+            && let Some(other) = self.link_plane_step(n, item, *cap)
         {
             st = st.max(other);
         }
         if let Some(a) = self.bound.plane_axis() {
             for m in [a, -a] {
-                if let Some(lateral) = self.plane_step(&m, pose, item, 0.5 * self.tau) {
+                if let Some(lateral) = self.plane_step(&m, item, 0.5 * self.tau) {
                     st = st.max(lateral);
                 }
             }
@@ -171,8 +160,10 @@ impl Eval<'_> {
     /// carried by the piece. The item cannot touch the piece before one of its vertices reaches
     /// that plane; for a small item (a triangle, a box) beside a long link this is the tighter
     /// bound. Planar chains and items of at most 8 vertices only; `None` otherwise.
-    fn link_plane_step(&self, n: &Vector3<f64>, pose: &Pose, item: &dyn Shape, cap: f64) -> Option<f64> {
+    fn link_plane_step(&self, n: &Vector3<f64>, item: &Target, cap: f64) -> Option<f64> {
         let chain = self.bound.planar.as_ref()?;
+        // A few vertices only: each is a root find.
+        let pts = item.points.filter(|p| p.len() <= 8)?;
         let local_n = self.piece.pose.rotation.inverse() * n;
         let top = self
             .piece
@@ -181,16 +172,11 @@ impl Eval<'_> {
             .max_by(|a, b| a.coords.dot(&local_n).total_cmp(&b.coords.dot(&local_n)))?;
         let anchor = self.piece.pose * top;
         let half = 0.5 * self.tau;
-        let reach = |v: parry3d_f64::math::Vector| {
-            let p = convert::to_point(pose.transform_point(v));
+        let reach = |v: &Vector| {
+            let p = convert::to_point(*v);
             chain.plane_reaches(&anchor, n, &p, n.dot(&(p - anchor)) - half, cap, 0.25 * self.tau)
         };
-        if let Some(t) = item.as_shape::<parry3d_f64::shape::Triangle>() {
-            return Some(t.vertices().iter().map(|&v| reach(v)).fold(f64::INFINITY, f64::min));
-        }
-        let poly =
-            item.as_shape::<parry3d_f64::shape::ConvexPolyhedron>().filter(|c| c.points().len() <= 8)?;
-        Some(poly.points().iter().map(|&v| reach(v)).fold(f64::INFINITY, f64::min))
+        Some(pts.iter().map(reach).fold(f64::INFINITY, f64::min))
     }
 
     /// A better separating plane for a pair whose closest-point plane allows only `step`: the
