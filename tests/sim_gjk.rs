@@ -10,7 +10,7 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp::grasp::sim::gjk::{Outcome, distance, distance_until, query};
+use semgrasp::grasp::sim::gjk::{Outcome, Stop, distance, distance_until, query};
 use semgrasp::grasp::sim::object::Sphere;
 use semgrasp::grasp::sim::{ObjectShape, convert};
 use semgrasp::semantics::{LoadOptions, ObjectModel};
@@ -207,7 +207,7 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
             let a: Vec<Vector> = random_box(&mut rng).into_iter().map(|p| p + centre).collect();
             let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
             let scan = distance(&a, hull, hint);
-            let climb = query(&a, hull, Some(&cl.graph), hint, f64::INFINITY);
+            let climb = query(&a, hull, Some(&cl.graph), hint, Stop::EXACT);
             match (scan, climb) {
                 (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
                     compared += 1;

@@ -268,7 +268,7 @@ impl<'a> Advancer<'a> {
                     // The box only clears the cluster (its bound is loose on curved patches);
                     // a cluster that limits the step is measured on its hull.
                     if let Some(b) = &cl.obb
-                        && let Some((lo, _, n)) = eval.distance(&Target::object(b), slot.as_ref())
+                        && let Some((lo, _, n)) = eval.cover_distance(&Target::object(b), slot.as_ref())
                         && lo >= self.opts.switch_distance
                     {
                         let mut c2 = *cap;
@@ -291,7 +291,8 @@ impl<'a> Advancer<'a> {
                     let hull = match &cl.hull {
                         None => None,
                         Some(h) => {
-                            match eval.distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref()) {
+                            match eval.cover_distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref())
+                            {
                                 Some((lo, _, n)) if lo >= self.opts.switch_distance => {
                                     *slot = Some(n);
                                     let mut st = *cap;

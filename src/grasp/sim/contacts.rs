@@ -10,7 +10,7 @@
 
 use super::body::HandBody;
 use super::convert;
-use super::distance::{Piece, Target, gap};
+use super::distance::{Piece, Target, vertex_gap};
 use super::gjk::{self, Outcome};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
@@ -86,16 +86,16 @@ pub fn object_contacts(
             for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
                 // The hull's separation plane clears most triangles at 3 dot products each.
                 if let Some(b) = &cl.obb {
-                    let (g, n) = gap(&piece, &Target::object(b), tau, None);
-                    *queries += n;
+                    let g = vertex_gap(&piece, &Target::object(b), None);
+                    *queries += 1;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
                     }
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let (g, n) = gap(&piece, &Target::object(h).with_graph(&cl.graph), tau, None);
-                        *queries += n;
+                        let g = vertex_gap(&piece, &Target::object(h).with_graph(&cl.graph), None);
+                        *queries += 1;
                         match g {
                             Some(g) if g.lower >= tau => continue,
                             Some(g) => Some((g.normal, piece.support(&g.normal))),

@@ -125,10 +125,12 @@ pub fn gap(piece: &Piece, item: &Target, need: f64, hint: Option<&Vector3<f64>>)
 }
 
 /// The gap by [`gjk`] when the item has its vertices and the query converges to a
-/// separation; `None` leaves it to parry.
-fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>) -> Option<Gap> {
+/// separation; `None` leaves it to parry. Conservative covers (a cluster's box or hull) use it
+/// alone: where GJK finds no separation the cover cannot help, and the triangles decide.
+pub fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>) -> Option<Gap> {
     let pts = item.points?;
-    match gjk::query(piece.world, pts, item.graph, hint.map_or(Vector::ZERO, convert::vec), f64::INFINITY) {
+    match gjk::query(piece.world, pts, item.graph, hint.map_or(Vector::ZERO, convert::vec), gjk::Stop::EXACT)
+    {
         Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
         }

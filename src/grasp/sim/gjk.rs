@@ -70,20 +70,34 @@ fn argmax(pts: &[Vector], d: Vector) -> usize {
 /// Distance between hull(`a`) and hull(`b`); `hint` is a guess of the direction from A to B
 /// (any non-zero vector; the last query's separation direction makes it converge fastest).
 pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
-    query(a, b, None, hint, f64::INFINITY)
+    query(a, b, None, hint, Stop::EXACT)
 }
 
 /// [`distance`], but ends as soon as the certified lower bound exceeds `enough` (the upper
 /// bound is then not yet tight): `enough = 0` makes it a separation test.
 pub fn distance_until(a: &[Vector], b: &[Vector], hint: Vector, enough: f64) -> Outcome {
-    query(a, b, None, hint, enough)
+    query(a, b, None, hint, Stop { above: enough, ..Stop::EXACT })
+}
+
+/// When a query may end, besides a repeated support point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stop {
+    /// Once the certified lower bound exceeds this (m).
+    pub above: f64,
+    /// Once the gap interval is within this fraction of the distance (or 1e-10 m).
+    pub rel: f64,
+}
+
+impl Stop {
+    /// The closest points, to 1e-9 of the distance.
+    pub const EXACT: Stop = Stop { above: f64::INFINITY, rel: REL_TOLERANCE };
 }
 
 /// The query behind [`distance`] and [`distance_until`]. With `graph` (B's vertex graph, B a
 /// convex polytope's vertices) B's supports are found by climbing from the last one, and the
 /// support that ends the loop is confirmed by a full scan, so the answer is certified the
 /// same way.
-pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, enough: f64) -> Outcome {
+pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, stop: Stop) -> Outcome {
     if a.is_empty() || b.is_empty() || graph.is_some_and(|g| g.len() != b.len()) {
         return Outcome::Failed;
     }
@@ -111,8 +125,7 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, en
             let w = a[ia] - b[ib];
             let lower = v.dot(w) / upper;
             let repeated = simplex[..n].iter().any(|s| s.ia == ia as u32 && s.ib == ib as u32);
-            let done =
-                repeated || lower > enough || upper - lower <= ABS_TOLERANCE.max(REL_TOLERANCE * upper);
+            let done = repeated || lower > stop.above || upper - lower <= ABS_TOLERANCE.max(stop.rel * upper);
             (w, lower, done)
         };
         let (mut w, mut lower, mut done) = ends(ib);
@@ -265,7 +278,12 @@ fn tetrahedron(s: &mut [Vertex; 4], l: &mut [f64; 4]) -> Option<(usize, Vector)>
     let scale = (p[1] - p[0]).length() * (p[2] - p[0]).length() * (p[3] - p[0]).length();
     let flat = volume.abs() <= 1e-12 * scale;
     let mut best: Option<(f64, [usize; 3], [f64; 3], Vector)> = None;
-    for (f, opp) in FACES {
+    // The face without the newest vertex (index 3) was the last simplex, its nearest point
+    // strictly inside it; the origin and the new support point lie on the same side of it
+    // (else the loop would have ended), so the nearest point is on one of the other faces.
+    // A flat tetrahedron tries all four.
+    let faces = if flat { &FACES[..] } else { &FACES[1..] };
+    for &(f, opp) in faces {
         let (a, b, c) = (p[f[0]], p[f[1]], p[f[2]]);
         let n = (b - a).cross(c - a);
         // The origin is beyond this face when it and the opposite vertex lie on different

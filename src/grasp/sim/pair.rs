@@ -7,7 +7,7 @@
 
 use super::climb::Graph;
 use super::convert;
-use super::distance::{Piece, Target, gap, lowest, lowest_of};
+use super::distance::{Piece, Target, gap, lowest, lowest_of, vertex_gap};
 use super::gjk;
 use super::motion::LinkBound;
 use super::object::Sphere;
@@ -16,6 +16,9 @@ use parry3d_f64::math::Vector;
 
 /// Predicted planes tried per limiting pair at most.
 const PREDICT_ROUNDS: usize = 3;
+/// A predicted plane needs only a good direction (its gap is then measured exactly): GJK
+/// stops at 0.1 % of the distance.
+const PREDICT_STOP: gjk::Stop = gjk::Stop { above: f64::INFINITY, rel: 1e-3 };
 
 /// One moving piece's distance evaluations.
 pub(super) struct Eval<'e> {
@@ -37,6 +40,17 @@ impl Eval<'_> {
         let (g, n) = gap(&self.piece, item, 0.5 * self.tau, hint);
         self.queries += n;
         g.map(|g| (g.lower, g.upper, g.normal))
+    }
+
+    /// The certified gap to a conservative cover (a cluster's box or hull) by
+    /// [`vertex_gap`] alone; `None` when it finds no separation.
+    pub(super) fn cover_distance(
+        &mut self,
+        item: &Target,
+        hint: Option<&Vector3<f64>>,
+    ) -> Option<(f64, f64, Vector3<f64>)> {
+        self.queries += 1;
+        vertex_gap(&self.piece, item, hint).map(|g| (g.lower, g.upper, g.normal))
     }
 
     /// Evaluates one pair: a touch when within τ, otherwise the step it allows. `slot` holds
@@ -209,7 +223,7 @@ impl Eval<'_> {
             }
             self.queries += 1;
             let gjk::Outcome::Separated { a, b, upper, .. } =
-                gjk::query(future, item, Some(graph), hint, f64::INFINITY)
+                gjk::query(future, item, Some(graph), hint, PREDICT_STOP)
             else {
                 break;
             };
