@@ -194,19 +194,26 @@ impl<'a> Advancer<'a> {
         let tau = self.opts.threshold;
         let earliest = |other: &Sphere| earliest(&sphere, other, bound, translation, tau);
         self.candidates.clear();
+        // Items out of reach within the step are never evaluated (the loop below would stop
+        // before them), so they are not gathered either.
+        let reach = |t: f64, lb: f64| t < *cap || lb < tau;
         for (i, ob) in self.scene.obstacles.iter().enumerate() {
             let (t, lb) = ob.sphere.map_or((0.0, 0.0), |s| earliest(&s));
-            self.candidates.push((t, lb, Item::Obstacle(i)));
+            if reach(t, lb) {
+                self.candidates.push((t, lb, Item::Obstacle(i)));
+            }
         }
         for (k, (og, _, s)) in statics.geoms.iter().enumerate() {
             if !self.body.ignored(geom.link, self.body.geoms[*og].link) {
                 let (t, lb) = earliest(s);
-                self.candidates.push((t, lb, Item::Link(k, *og)));
+                if reach(t, lb) {
+                    self.candidates.push((t, lb, Item::Link(k, *og)));
+                }
             }
         }
         for (c, cl) in self.scene.object.clusters.iter().enumerate() {
             let (t, lb) = earliest(&cl.sphere);
-            if t < *cap || lb < tau {
+            if reach(t, lb) {
                 self.candidates.push((t, lb, Item::Cluster(c)));
             }
         }
@@ -384,8 +391,21 @@ impl<'a> Advancer<'a> {
                     if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
                         // The nearest few limit: their own separation planes are tighter than
                         // the cluster's; the rest stay behind the cluster plane.
-                        deferred.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                        let own = deferred.iter().take_while(|(g, _)| *g <= 6.0 * behind).take(32).count();
+                        // Only those few are ordered: the near ones (within 6× the nearest gap)
+                        // to the front, the nearest 32 of them selected, then sorted.
+                        let by_gap = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0);
+                        let mut near = 0;
+                        for i in 0..deferred.len() {
+                            if deferred[i].0 <= 6.0 * behind {
+                                deferred.swap(i, near);
+                                near += 1;
+                            }
+                        }
+                        let own = near.min(32);
+                        if near > own {
+                            deferred[..near].select_nth_unstable_by(own, by_gap);
+                        }
+                        deferred[..own].sort_unstable_by(by_gap);
                         for &(_, tri) in &deferred[..own] {
                             let shape = &self.scene.object.triangles[tri as usize];
                             eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
@@ -396,7 +416,8 @@ impl<'a> Advancer<'a> {
                                 })
                             });
                         }
-                        if let Some(&(rest, _)) = deferred.get(own) {
+                        let rest = deferred[own..].iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
+                        if rest.is_finite() {
                             let st = eval.vertex_step(rest, &dirs[0].0, *cap);
                             *cap = cap.min(st);
                         }
