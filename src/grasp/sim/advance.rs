@@ -17,9 +17,10 @@
 
 use super::body::HandBody;
 use super::distance::{Piece, Target, lowest_of};
+use super::known::Known;
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
-use super::pair::{Eval, earliest};
+use super::pair::{Clear, Eval, earliest};
 use super::scene::Scene;
 use super::{SimOptions, convert};
 use crate::grasp::hand::Hand;
@@ -83,6 +84,12 @@ pub struct Advancer<'a> {
     /// Last separation direction per (moving piece, item): any direction gives a valid plane
     /// bound, and last iteration's is usually tight, so most pairs need no GJK.
     dirs: Vec<Option<Vector3<f64>>>,
+    /// Per (moving piece, item), what this query's earlier iterations proved: the time up to
+    /// which the pair stays beyond τ/2, and up to which it stays beyond τ ([`Known`]).
+    safe: Vec<(f64, f64)>,
+    /// The same per moving piece for the triangles it was measured against: `(triangle,
+    /// beyond τ/2 until, beyond τ until)`, a short list searched in order.
+    tri_known: Vec<Vec<(u32, f64, f64)>>,
     /// Triangles behind a cluster's plane, with their gaps (reused buffer).
     deferred: Vec<(f64, u32)>,
     /// The moving piece's vertices at its current pose (reused buffer).
@@ -120,6 +127,8 @@ impl<'a> Advancer<'a> {
             rates: Vec::new(),
             candidates: Vec::new(),
             dirs: vec![None; items * body.geoms.len()],
+            safe: vec![Known::NOTHING; items * body.geoms.len()],
+            tri_known: vec![Vec::new(); body.geoms.len()],
             deferred: Vec::new(),
             world: Vec::new(),
         }
@@ -129,6 +138,8 @@ impl<'a> Advancer<'a> {
     /// and the `fixed` links (held at their poses at the motion's start).
     pub fn time_of_contact(&mut self, motion: &Motion, moving: &[usize], fixed: &[usize]) -> Toc {
         let mut toc = Toc::default();
+        self.safe.fill(Known::NOTHING);
+        self.tri_known.iter_mut().for_each(Vec::clear);
         motion.poses_at(self.hand, 0.0, &mut self.q, &mut self.poses);
         let statics: Vec<(usize, Isometry3<f64>, Sphere)> = fixed
             .iter()
@@ -157,11 +168,12 @@ impl<'a> Advancer<'a> {
             toc.iterations += 1;
             motion.poses_at(self.hand, s, &mut self.q, &mut self.poses);
             motion.rates_at(s, &mut self.rates);
-            let mut cap = motion.next_event(s) - s;
+            let horizon = motion.next_event(s);
+            let mut cap = horizon - s;
             for &l in moving {
                 let bound = motion.link_bound(self.hand, self.body, l, s, &self.poses, &self.rates);
                 for &g in &self.body.link_geoms[l] {
-                    self.piece(g, &bound, translation, &statics, &mut cap, &mut toc);
+                    self.piece(g, &bound, &statics, (s, horizon, translation), &mut cap, &mut toc);
                 }
             }
             if !toc.touches.is_empty() {
@@ -178,13 +190,14 @@ impl<'a> Advancer<'a> {
     }
 
     /// Evaluates one moving piece against every item it could reach within `cap`; shrinks
-    /// `cap` and records touches.
+    /// `cap` and records touches. `(s, horizon, translation)`: the motion parameter now, the
+    /// end of its segment, whether the motion is a pure translation.
     fn piece(
         &mut self,
         g: usize,
         bound: &LinkBound,
-        translation: bool,
         statics: &Static,
+        (s, horizon, translation): (f64, f64, bool),
         cap: &mut f64,
         toc: &mut Toc,
     ) {
@@ -230,31 +243,44 @@ impl<'a> Advancer<'a> {
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
         let (n_clusters, n_obstacles) = (self.scene.object.clusters.len(), self.scene.obstacles.len());
         let dirs = &mut self.dirs[g * n_items..(g + 1) * n_items];
+        let safe = &mut self.safe[g * n_items..(g + 1) * n_items];
+        let tris = &mut self.tri_known[g];
+        let known = Known { s, horizon, tau, speed: bound.speed };
         for &(t, lb, item) in &candidates {
             if t >= *cap && lb >= tau {
                 break;
             }
             match item {
                 Item::Obstacle(i) => {
+                    let at = n_clusters + i;
+                    if known.cached(&safe[at], *cap) {
+                        continue;
+                    }
                     let ob = &self.scene.obstacles[i];
                     let item = Target { pose: &ob.pose, shape: ob.shape.as_ref(), points: None, graph: None };
-                    eval.pair(&mut dirs[n_clusters + i], None, &item, cap, |d| {
+                    let clear = eval.pair(&mut dirs[at], None, &item, cap, |d| {
                         toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
                     });
+                    known.record(&mut safe[at], clear);
                 }
                 Item::Link(k, og) => {
+                    let at = n_clusters + n_obstacles + og;
+                    if known.cached(&safe[at], *cap) {
+                        continue;
+                    }
                     let other = &self.body.geoms[og];
                     let op = convert::pose(&statics.geoms[k].1);
                     let pts = statics.points(k);
                     let points = (!pts.is_empty()).then_some(pts);
                     let item = Target { pose: &op, shape: &other.shape, points, graph: None };
-                    eval.pair(&mut dirs[n_clusters + n_obstacles + og], None, &item, cap, |d| {
+                    let clear = eval.pair(&mut dirs[at], None, &item, cap, |d| {
                         toc.touches.push(Touch {
                             link: geom.link,
                             what: Touched::Link(other.link),
                             distance: d,
                         })
                     });
+                    known.record(&mut safe[at], clear);
                 }
                 Item::Cluster(c) => {
                     // One object touch per link is all the closing rule needs (contacts are
@@ -263,13 +289,17 @@ impl<'a> Advancer<'a> {
                     {
                         continue;
                     }
+                    if known.cached(&safe[c], *cap) {
+                        continue;
+                    }
                     let cl = &self.scene.object.clusters[c];
                     let slot = &mut dirs[c];
                     if let (Some(n), Some(b)) = (*slot, &cl.obb)
-                        && eval
-                            .plane_step(&n, &Target::object(b), self.opts.switch_distance)
-                            .is_some_and(|st| st >= *cap)
+                        && let Some(clear) =
+                            eval.plane_clear(&n, &Target::object(b), self.opts.switch_distance)
+                        && clear.step >= *cap
                     {
+                        known.record(&mut safe[c], Some(clear));
                         continue;
                     }
                     // The box only clears the cluster (its bound is loose on curved patches);
@@ -278,10 +308,10 @@ impl<'a> Advancer<'a> {
                         && let Some((lo, _, n)) = eval.cover_distance(&Target::object(b), slot.as_ref())
                         && lo >= self.opts.switch_distance
                     {
-                        let mut c2 = *cap;
-                        eval.allow(lo, &n, &mut c2, &Target::object(b));
-                        if c2 >= *cap {
+                        let step = eval.allow_step(lo, &n, *cap, &Target::object(b));
+                        if step >= *cap {
                             *slot = Some(n);
+                            known.record(&mut safe[c], Some(Clear { step, gap: lo }));
                             continue;
                         }
                     }
@@ -289,10 +319,11 @@ impl<'a> Advancer<'a> {
                     // evaluation instead of a GJK, enough when the hull hardly moved relative
                     // to the piece.
                     if let (Some(n), Some(h)) = (*slot, &cl.hull)
-                        && eval
-                            .plane_step(&n, &Target::object(h), self.opts.switch_distance)
-                            .is_some_and(|st| st >= *cap)
+                        && let Some(clear) =
+                            eval.plane_clear(&n, &Target::object(h), self.opts.switch_distance)
+                        && clear.step >= *cap
                     {
+                        known.record(&mut safe[c], Some(clear));
                         continue;
                     }
                     let hull = match &cl.hull {
@@ -302,12 +333,12 @@ impl<'a> Advancer<'a> {
                             {
                                 Some((lo, _, n)) if lo >= self.opts.switch_distance => {
                                     *slot = Some(n);
-                                    let mut st = *cap;
-                                    eval.allow(lo, &n, &mut st, &Target::object(h));
+                                    let mut st = eval.allow_step(lo, &n, *cap, &Target::object(h));
                                     if st < *cap {
                                         st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
                                     }
                                     *cap = cap.min(st);
+                                    known.record(&mut safe[c], Some(Clear { step: st, gap: lo }));
                                     continue;
                                 }
                                 g => g,
@@ -379,13 +410,18 @@ impl<'a> Advancer<'a> {
                                     continue;
                                 }
                             }
-                            eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                                toc.touches.push(Touch {
-                                    link: geom.link,
-                                    what: Touched::Object(tri),
-                                    distance: d,
-                                })
-                            });
+                            if known.cached_in(tris, tri, *cap) {
+                                continue;
+                            }
+                            let clear =
+                                eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
+                                    toc.touches.push(Touch {
+                                        link: geom.link,
+                                        what: Touched::Object(tri),
+                                        distance: d,
+                                    })
+                                });
+                            known.record_in(tris, tri, clear);
                         }
                     }
                     if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
@@ -408,13 +444,18 @@ impl<'a> Advancer<'a> {
                         deferred[..own].sort_unstable_by(by_gap);
                         for &(_, tri) in &deferred[..own] {
                             let shape = &self.scene.object.triangles[tri as usize];
-                            eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                                toc.touches.push(Touch {
-                                    link: geom.link,
-                                    what: Touched::Object(tri),
-                                    distance: d,
-                                })
-                            });
+                            if known.cached_in(tris, tri, *cap) {
+                                continue;
+                            }
+                            let clear =
+                                eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
+                                    toc.touches.push(Touch {
+                                        link: geom.link,
+                                        what: Touched::Object(tri),
+                                        distance: d,
+                                    })
+                                });
+                            known.record_in(tris, tri, clear);
                         }
                         let rest = deferred[own..].iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
                         if rest.is_finite() {

@@ -23,6 +23,7 @@ pub mod contacts;
 pub mod convert;
 pub mod distance;
 pub mod gjk;
+mod known;
 pub mod motion;
 pub mod object;
 mod pair;

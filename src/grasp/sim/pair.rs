@@ -20,6 +20,14 @@ const PREDICT_ROUNDS: usize = 3;
 /// stops at 0.1 % of the distance.
 const PREDICT_STOP: gjk::Stop = gjk::Stop { above: f64::INFINITY, rel: 1e-3 };
 
+/// What an evaluation proved about a pair that is not touching: it stays beyond τ/2 for
+/// `step`, and its gap now is at least `gap`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Clear {
+    pub(super) step: f64,
+    pub(super) gap: f64,
+}
+
 /// One moving piece's distance evaluations.
 pub(super) struct Eval<'e> {
     pub(super) tau: f64,
@@ -53,10 +61,11 @@ impl Eval<'_> {
         vertex_gap(&self.piece, item, hint).map(|g| (g.lower, g.upper, g.normal))
     }
 
-    /// Evaluates one pair: a touch when within τ, otherwise the step it allows. `slot` holds
-    /// the pair's last separation direction: when its plane already allows the whole `cap`,
-    /// GJK is skipped. `guess`, a direction from the piece to the item, starts GJK when the
-    /// slot is empty.
+    /// Evaluates one pair: a touch when within τ, otherwise the step it allows, which shrinks
+    /// `cap` and is returned with the pair's gap (a lower bound). `slot` holds the pair's
+    /// last separation direction: when its plane already allows the whole `cap`, GJK is
+    /// skipped. `guess`, a direction from the piece to the item, starts GJK when the slot is
+    /// empty.
     pub(super) fn pair(
         &mut self,
         slot: &mut Option<Vector3<f64>>,
@@ -64,11 +73,12 @@ impl Eval<'_> {
         item: &Target,
         cap: &mut f64,
         touch: impl FnOnce(f64),
-    ) {
+    ) -> Option<Clear> {
         if let Some(n) = *slot
-            && self.plane_step(&n, item, self.tau).is_some_and(|st| st >= *cap)
+            && let Some(clear) = self.plane_clear(&n, item, self.tau)
+            && clear.step >= *cap
         {
-            return;
+            return Some(clear);
         }
         match self.distance(item, slot.as_ref().or(guess)) {
             None => touch(0.0),
@@ -79,22 +89,33 @@ impl Eval<'_> {
             Some((lo, d, _)) if lo <= 0.5 * self.tau => touch(d),
             Some((lo, _, n)) => {
                 *slot = Some(n);
-                self.allow(lo, &n, cap, item)
+                let step = self.allow_step(lo, &n, *cap, item);
+                *cap = cap.min(step);
+                return Some(Clear { step, gap: lo });
             }
         }
+        None
     }
 
     /// The step the plane normal to `n` allows when the item's gap along it is at least
     /// `least` (else `None`).
     pub(super) fn plane_step(&self, n: &Vector3<f64>, item: &Target, least: f64) -> Option<f64> {
-        let g = lowest(item, n)? - self.support(n);
-        (g >= least).then(|| self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n))
+        self.plane_clear(n, item, least).map(|c| c.step)
     }
 
-    /// Shrinks `cap` to the step a gap `d` along `n` allows. For a planar motion the item's
-    /// gap along the plane's axis is tried too: no point moves along it, so a positive gap
-    /// there keeps the item out of reach for the whole motion.
-    pub(super) fn allow(&self, d: f64, n: &Vector3<f64>, cap: &mut f64, item: &Target) {
+    /// [`Eval::plane_step`] with the gap along the plane.
+    pub(super) fn plane_clear(&self, n: &Vector3<f64>, item: &Target, least: f64) -> Option<Clear> {
+        let g = lowest(item, n)? - self.support(n);
+        (g >= least)
+            .then(|| Clear { step: self.bound.step(g - 0.5 * self.tau, self.support_speed(n), n), gap: g })
+    }
+
+    /// The step a gap `d` along `n` allows (exact where it could be below `cap`, else
+    /// possibly only a bound above it). For a planar motion the item's gap along the plane's
+    /// axis is tried too: no point moves along it, so a positive gap there keeps the item out
+    /// of reach for the whole motion.
+    pub(super) fn allow_step(&self, d: f64, n: &Vector3<f64>, cap: f64, item: &Target) -> f64 {
+        let cap = &cap;
         let mut st = self.vertex_step(d, n, *cap);
         if st < *cap
             && let Some(other) = self.link_plane_step(n, item, *cap)
@@ -108,7 +129,7 @@ impl Eval<'_> {
                 }
             }
         }
-        *cap = cap.min(st);
+        st
     }
 
     /// The step a plane normal to `n` at gap `d` from the piece allows, vertex by vertex: the

@@ -1,0 +1,60 @@
+//! What a query's earlier iterations proved about its pairs, so later iterations can skip them.
+//!
+//! In: per evaluated pair (moving piece against an item or a triangle) the step it allowed
+//! and its gap, at the motion parameter s₀ of that iteration. Out: whether a later iteration
+//! at s, about to step by `cap`, may skip the pair.
+
+use super::pair::Clear;
+
+/// Reuse of a pair's earlier evaluation within one query. A step Δ a pair allowed at time s₀
+/// holds for the whole motion segment: the pair stays beyond τ/2 until s₀ + Δ. Its gap g
+/// then, with μ the largest speed of any point of the moving link over the segment, keeps it
+/// beyond τ (no touch) until s₀ + (g − τ)/μ. A later iteration at s whose step would end by
+/// the first time, at an s before the second, learns nothing new from the pair: it is
+/// skipped, and the query's touches are the same.
+pub(super) struct Known {
+    pub(super) s: f64,
+    pub(super) horizon: f64,
+    pub(super) tau: f64,
+    pub(super) speed: f64,
+}
+
+impl Known {
+    /// Nothing known yet.
+    pub(super) const NOTHING: (f64, f64) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+
+    /// Whether `slot` already covers a step `cap` from now.
+    pub(super) fn cached(&self, slot: &(f64, f64), cap: f64) -> bool {
+        slot.0 >= self.s + cap && slot.1 >= self.s
+    }
+
+    /// [`Known::cached`] for triangle `tri` of a piece's list.
+    pub(super) fn cached_in(&self, list: &[(u32, f64, f64)], tri: u32, cap: f64) -> bool {
+        list.iter().find(|e| e.0 == tri).is_some_and(|e| self.cached(&(e.1, e.2), cap))
+    }
+
+    /// [`Known::record`] for triangle `tri` of a piece's list.
+    pub(super) fn record_in(&self, list: &mut Vec<(u32, f64, f64)>, tri: u32, clear: Option<Clear>) {
+        if clear.is_none() {
+            return;
+        }
+        let at = match list.iter().position(|e| e.0 == tri) {
+            Some(i) => i,
+            None => {
+                list.push((tri, Known::NOTHING.0, Known::NOTHING.1));
+                list.len() - 1
+            }
+        };
+        let mut slot = (list[at].1, list[at].2);
+        self.record(&mut slot, clear);
+        (list[at].1, list[at].2) = slot;
+    }
+
+    /// Records what an evaluation proved (both times end at the segment's end).
+    pub(super) fn record(&self, slot: &mut (f64, f64), clear: Option<Clear>) {
+        let Some(c) = clear else { return };
+        let free = if self.speed > 0.0 { self.s + (c.gap - self.tau) / self.speed } else { f64::INFINITY };
+        slot.0 = slot.0.max((self.s + c.step).min(self.horizon));
+        slot.1 = slot.1.max(free.min(self.horizon));
+    }
+}
