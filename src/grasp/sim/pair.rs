@@ -15,7 +15,9 @@ use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Vector;
 
 /// Predicted planes tried per limiting pair at most.
-const PREDICT_ROUNDS: usize = 3;
+const PREDICT_ROUNDS: usize = 8;
+/// A prediction round must lengthen the step by this fraction to go on.
+const PREDICT_GAIN: f64 = 1e-6;
 /// A predicted plane needs only a good direction (its gap is then measured exactly): GJK
 /// stops at 0.1 % of the distance.
 const PREDICT_STOP: gjk::Stop = gjk::Stop { above: f64::INFINITY, rel: 1e-3 };
@@ -254,7 +256,7 @@ impl Eval<'_> {
                 break;
             }
             let st = self.vertex_step(d, &m, cap);
-            if st <= best * (1.0 + 1e-6) {
+            if st <= best * (1.0 + PREDICT_GAIN) {
                 break;
             }
             best = st;
