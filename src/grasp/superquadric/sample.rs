@@ -53,21 +53,25 @@ pub fn even_surface(
     }
     let mut rng = Rng::new(seed);
     let mut picked = vec![rng.below(dense.len())];
-    let mut nearest: Vec<f64> = dense.iter().map(|(p, _)| (p - dense[picked[0]].0).norm_squared()).collect();
-    while picked.len() < n.min(dense.len()) {
-        let (i, d) = nearest
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
-            .map(|(i, d)| (i, *d))
-            .unwrap_or((0, 0.0));
-        if d <= 0.0 {
-            break;
+    // Positions alone, packed: the loop below reads them n times.
+    let pos: Vec<[f64; 3]> = dense.iter().map(|(p, _)| [p.x, p.y, p.z]).collect();
+    let dist =
+        |a: &[f64; 3], b: &[f64; 3]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
+    let mut nearest: Vec<f64> = pos.iter().map(|p| dist(p, &pos[picked[0]])).collect();
+    // The farthest point so far: the first of those at the largest nearest distance. Kept as
+    // separate passes (update, maximum, first index at it), which the compiler vectorises.
+    let farthest = |nearest: &[f64]| {
+        let d = nearest.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (nearest.iter().position(|&e| e == d).unwrap_or(0), d)
+    };
+    let (mut far, mut d) = farthest(&nearest);
+    while picked.len() < n.min(dense.len()) && d > 0.0 {
+        picked.push(far);
+        let c = pos[far];
+        for (p, near) in pos.iter().zip(nearest.iter_mut()) {
+            *near = near.min(dist(p, &c));
         }
-        picked.push(i);
-        for (k, (p, _)) in dense.iter().enumerate() {
-            nearest[k] = nearest[k].min((p - dense[i].0).norm_squared());
-        }
+        (far, d) = farthest(&nearest);
     }
     picked.into_iter().map(|i| dense[i]).collect()
 }
