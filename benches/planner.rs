@@ -57,11 +57,22 @@ fn bench(c: &mut Criterion) {
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
     for name in ["ycb_003_cracker_box", "ycb_005_tomato_soup_can", "ycb_006_mustard_bottle", "ycb_025_mug"] {
         let m = model(name);
-        let t = Instant::now();
-        let d = decompose_mesh(&m.mesh, &DecomposeOptions::default()).unwrap();
+        // The median of 5 runs: single runs on a shared two-core machine vary by ±20 %.
+        let mut times = Vec::new();
+        let mut d = None;
+        for _ in 0..5 {
+            let t = Instant::now();
+            d = Some(decompose_mesh(&m.mesh, &DecomposeOptions::default()).unwrap());
+            times.push(t.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        let d = d.unwrap();
         println!(
-            "planner decomposition {name}: {:.1} ms on {cores} threads (goal < 50 ms), {} parts, error {:.2} mm",
-            t.elapsed().as_secs_f64() * 1e3,
+            "planner decomposition {name}: median {:.1} ms of 5 runs (min {:.1}, max {:.1}) on {cores} threads \
+             (goal < 50 ms), {} parts, error {:.2} mm",
+            times[2] * 1e3,
+            times[0] * 1e3,
+            times[4] * 1e3,
             d.parts.len(),
             d.error * 1e3
         );

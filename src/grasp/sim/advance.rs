@@ -16,11 +16,12 @@
 //! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
-use super::distance::{Piece, Target, lowest_of};
+use super::cluster::{Pass, Slots};
+use super::distance::{Piece, Target};
 use super::known::Known;
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
-use super::pair::{Clear, Eval, earliest};
+use super::pair::{Eval, earliest};
 use super::scene::Scene;
 use super::{SimOptions, convert};
 use crate::grasp::hand::Hand;
@@ -292,177 +293,18 @@ impl<'a> Advancer<'a> {
                     if known.cached(&safe[c], *cap) {
                         continue;
                     }
-                    let cl = &self.scene.object.clusters[c];
-                    let slot = &mut dirs[c];
-                    if let (Some(n), Some(b)) = (*slot, &cl.obb)
-                        && let Some(clear) =
-                            eval.plane_clear(&n, &Target::object(b), self.opts.switch_distance)
-                        && clear.step >= *cap
-                    {
-                        known.record(&mut safe[c], Some(clear));
-                        continue;
-                    }
-                    // The box only clears the cluster (its bound is loose on curved patches);
-                    // a cluster that limits the step is measured on its hull.
-                    if let Some(b) = &cl.obb
-                        && let Some((lo, _, n)) = eval.cover_distance(&Target::object(b), slot.as_ref())
-                        && lo >= self.opts.switch_distance
-                    {
-                        let step = eval.allow_step(lo, &n, *cap, &Target::object(b));
-                        if step >= *cap {
-                            *slot = Some(n);
-                            known.record(&mut safe[c], Some(Clear { step, gap: lo }));
-                            continue;
-                        }
-                    }
-                    // The last direction's plane against the hull itself: one support
-                    // evaluation instead of a GJK, enough when the hull hardly moved relative
-                    // to the piece.
-                    if let (Some(n), Some(h)) = (*slot, &cl.hull)
-                        && let Some(clear) =
-                            eval.plane_clear(&n, &Target::object(h), self.opts.switch_distance)
-                        && clear.step >= *cap
-                    {
-                        known.record(&mut safe[c], Some(clear));
-                        continue;
-                    }
-                    let hull = match &cl.hull {
-                        None => None,
-                        Some(h) => {
-                            match eval.cover_distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref())
-                            {
-                                Some((lo, _, n)) if lo >= self.opts.switch_distance => {
-                                    *slot = Some(n);
-                                    let mut st = eval.allow_step(lo, &n, *cap, &Target::object(h));
-                                    if st < *cap {
-                                        st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
-                                    }
-                                    *cap = cap.min(st);
-                                    known.record(&mut safe[c], Some(Clear { step: st, gap: lo }));
-                                    continue;
-                                }
-                                g => g,
-                            }
-                        }
+                    let pass = Pass {
+                        object: &self.scene.object,
+                        switch: self.opts.switch_distance,
+                        tau,
+                        link: geom.link,
+                        sphere,
+                        known: &known,
+                        earliest: &earliest,
                     };
-                    // Directions whose gap bounds every triangle of the cluster at 3 dot
-                    // products each: the hull's separation direction, and a planar motion's axis.
-                    let mut dirs: [(Vector3<f64>, f64, f64); 3] = [(Vector3::zeros(), 0.0, 0.0); 3];
-                    let mut nd = 0;
-                    // Where the piece overlaps the hull (near contact on a rough scan), the
-                    // direction to the cluster's nearest triangle serves instead.
-                    let n = hull.map(|(_, _, n)| n).or_else(|| {
-                        let near = cl.triangles.iter().copied().min_by(|a, b| {
-                            let d = |t: u32| {
-                                (self.scene.object.spheres[t as usize].center - sphere.center).norm()
-                                    - self.scene.object.spheres[t as usize].radius
-                            };
-                            d(*a).total_cmp(&d(*b))
-                        })?;
-                        eval.distance(&Target::object(&self.scene.object.triangles[near as usize]), None)
-                            .map(|(_, _, n)| n)
-                    });
-                    if let Some(n) = n {
-                        dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
-                        nd = 1;
-                    }
-                    if let Some(a) = eval.bound.plane_axis() {
-                        for m in [a, -a] {
-                            dirs[nd] = (m, eval.support(&m), eval.support_speed(&m));
-                            nd += 1;
-                        }
-                    }
-                    // Triangles a plane clears need no GJK: the lateral planes of a planar
-                    // motion clear them outright; the others behind the main plane are
-                    // gathered into one plane at their smallest gap, stepped exactly once.
-                    let lateral = if n.is_some() { 1 } else { 0 };
-                    let guess = n;
-                    let mut behind = f64::INFINITY;
-                    deferred.clear();
-                    let before = toc.touches.len();
-                    'groups: for (range, gs) in &cl.groups {
-                        let (t, lb) = earliest(gs);
-                        if t >= *cap && lb >= tau {
-                            continue;
-                        }
-                        for &tri in &cl.triangles[range.clone()] {
-                            if toc.touches.len() > before {
-                                break 'groups;
-                            }
-                            let (t, lb) = earliest(&self.scene.object.spheres[tri as usize]);
-                            if t >= *cap && lb >= tau {
-                                continue;
-                            }
-                            let shape = &self.scene.object.triangles[tri as usize];
-                            let gap = |m: &Vector3<f64>, sup: f64| lowest_of(shape.vertices(), m) - sup;
-                            let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
-                                let g = gap(m, *sup);
-                                g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap
-                            });
-                            if cleared {
-                                continue;
-                            }
-                            if lateral == 1 {
-                                let g = gap(&dirs[0].0, dirs[0].1);
-                                if g >= tau {
-                                    behind = behind.min(g);
-                                    deferred.push((g, tri));
-                                    continue;
-                                }
-                            }
-                            if known.cached_in(tris, tri, *cap) {
-                                continue;
-                            }
-                            let clear =
-                                eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                                    toc.touches.push(Touch {
-                                        link: geom.link,
-                                        what: Touched::Object(tri),
-                                        distance: d,
-                                    })
-                                });
-                            known.record_in(tris, tri, clear);
-                        }
-                    }
-                    if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
-                        // The nearest few limit: their own separation planes are tighter than
-                        // the cluster's; the rest stay behind the cluster plane.
-                        // Only those few are ordered: the near ones (within 6× the nearest gap)
-                        // to the front, the nearest 32 of them selected, then sorted.
-                        let by_gap = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0);
-                        let mut near = 0;
-                        for i in 0..deferred.len() {
-                            if deferred[i].0 <= 6.0 * behind {
-                                deferred.swap(i, near);
-                                near += 1;
-                            }
-                        }
-                        let own = near.min(32);
-                        if near > own {
-                            deferred[..near].select_nth_unstable_by(own, by_gap);
-                        }
-                        deferred[..own].sort_unstable_by(by_gap);
-                        for &(_, tri) in &deferred[..own] {
-                            let shape = &self.scene.object.triangles[tri as usize];
-                            if known.cached_in(tris, tri, *cap) {
-                                continue;
-                            }
-                            let clear =
-                                eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                                    toc.touches.push(Touch {
-                                        link: geom.link,
-                                        what: Touched::Object(tri),
-                                        distance: d,
-                                    })
-                                });
-                            known.record_in(tris, tri, clear);
-                        }
-                        let rest = deferred[own..].iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
-                        if rest.is_finite() {
-                            let st = eval.vertex_step(rest, &dirs[0].0, *cap);
-                            *cap = cap.min(st);
-                        }
-                    }
+                    let slots =
+                        Slots { dir: &mut dirs[c], safe: &mut safe[c], tris, deferred: &mut deferred };
+                    pass.cluster(c, &mut eval, slots, cap, &mut toc.touches);
                 }
             }
         }

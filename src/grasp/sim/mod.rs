@@ -19,6 +19,7 @@ pub mod advance;
 pub mod body;
 pub mod cast;
 pub mod climb;
+mod cluster;
 pub mod contacts;
 pub mod convert;
 pub mod distance;

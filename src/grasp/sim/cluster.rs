@@ -1,0 +1,212 @@
+//! One moving piece against one cluster of the object: its box and hull first, then its
+//! triangles.
+//!
+//! In: the cluster, the piece's [`Eval`], the pair's slots (last direction, what this query
+//! proved, the triangles' records), the step so far. Out: the step shrunk to what the cluster
+//! allows, touches of triangles within τ. A box or hull whose certified gap is at least the
+//! switch distance and allows the whole step clears the cluster; one that limits the step is
+//! stepped on (with predicted planes for fingers); otherwise the triangles are measured, those
+//! a plane clears skipped and those behind the hull's plane gathered into one bound.
+
+use super::advance::{Touch, Touched};
+use super::distance::{Target, lowest_of};
+use super::known::Known;
+use super::object::{ObjectShape, Sphere};
+use super::pair::{Clear, Eval};
+use nalgebra::Vector3;
+
+/// What one piece's pass over the clusters shares.
+pub(super) struct Pass<'p> {
+    pub(super) object: &'p ObjectShape,
+    pub(super) switch: f64,
+    pub(super) tau: f64,
+    /// The moving piece's link.
+    pub(super) link: usize,
+    /// Its bounding sphere now.
+    pub(super) sphere: Sphere,
+    pub(super) known: &'p Known,
+    /// The earliest time the piece can come within τ of a sphere, and their gap now.
+    pub(super) earliest: &'p dyn Fn(&Sphere) -> (f64, f64),
+}
+
+/// One (piece, cluster) pair's state.
+pub(super) struct Slots<'s> {
+    /// Its last separation direction.
+    pub(super) dir: &'s mut Option<Vector3<f64>>,
+    /// What this query proved about it ([`Known`]).
+    pub(super) safe: &'s mut (f64, f64),
+    /// The same for the piece's triangles.
+    pub(super) tris: &'s mut Vec<(u32, f64, f64)>,
+    /// A reused buffer: triangles behind the hull's plane.
+    pub(super) deferred: &'s mut Vec<(f64, u32)>,
+}
+
+impl Pass<'_> {
+    /// Evaluates cluster `c` against the piece of `eval`; shrinks `cap`, pushes touches.
+    pub(super) fn cluster(
+        &self,
+        c: usize,
+        eval: &mut Eval,
+        slots: Slots,
+        cap: &mut f64,
+        touches: &mut Vec<Touch>,
+    ) {
+        let Slots { dir, safe, tris, deferred } = slots;
+        let tau = self.tau;
+        let cl = &self.object.clusters[c];
+        let slot = dir;
+        if let (Some(n), Some(b)) = (*slot, &cl.obb)
+            && let Some(clear) = eval.plane_clear(&n, &Target::object(b), self.switch)
+            && clear.step >= *cap
+        {
+            self.known.record(safe, Some(clear));
+            return;
+        }
+        // The box only clears the cluster (its bound is loose on curved patches);
+        // a cluster that limits the step is measured on its hull.
+        if let Some(b) = &cl.obb
+            && let Some((lo, _, n)) = eval.cover_distance(&Target::object(b), slot.as_ref())
+            && lo >= self.switch
+        {
+            let step = eval.allow_step(lo, &n, *cap, &Target::object(b));
+            if step >= *cap {
+                *slot = Some(n);
+                self.known.record(safe, Some(Clear { step, gap: lo }));
+                return;
+            }
+        }
+        // The last direction's plane against the hull itself: one support
+        // evaluation instead of a GJK, enough when the hull hardly moved relative
+        // to the piece.
+        if let (Some(n), Some(h)) = (*slot, &cl.hull)
+            && let Some(clear) = eval.plane_clear(&n, &Target::object(h), self.switch)
+            && clear.step >= *cap
+        {
+            self.known.record(safe, Some(clear));
+            return;
+        }
+        let hull = match &cl.hull {
+            None => None,
+            Some(h) => match eval.cover_distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref()) {
+                Some((lo, _, n)) if lo >= self.switch => {
+                    *slot = Some(n);
+                    let mut st = eval.allow_step(lo, &n, *cap, &Target::object(h));
+                    if st < *cap {
+                        st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
+                    }
+                    *cap = cap.min(st);
+                    self.known.record(safe, Some(Clear { step: st, gap: lo }));
+                    return;
+                }
+                g => g,
+            },
+        };
+        // Directions whose gap bounds every triangle of the cluster at 3 dot
+        // products each: the hull's separation direction, and a planar motion's axis.
+        let mut dirs: [(Vector3<f64>, f64, f64); 3] = [(Vector3::zeros(), 0.0, 0.0); 3];
+        let mut nd = 0;
+        // Where the piece overlaps the hull (near contact on a rough scan), the
+        // direction to the cluster's nearest triangle serves instead.
+        let n = hull.map(|(_, _, n)| n).or_else(|| {
+            let near = cl.triangles.iter().copied().min_by(|a, b| {
+                let d = |t: u32| {
+                    (self.object.spheres[t as usize].center - self.sphere.center).norm()
+                        - self.object.spheres[t as usize].radius
+                };
+                d(*a).total_cmp(&d(*b))
+            })?;
+            eval.distance(&Target::object(&self.object.triangles[near as usize]), None).map(|(_, _, n)| n)
+        });
+        if let Some(n) = n {
+            dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
+            nd = 1;
+        }
+        if let Some(a) = eval.bound.plane_axis() {
+            for m in [a, -a] {
+                dirs[nd] = (m, eval.support(&m), eval.support_speed(&m));
+                nd += 1;
+            }
+        }
+        // Triangles a plane clears need no GJK: the lateral planes of a planar
+        // motion clear them outright; the others behind the main plane are
+        // gathered into one plane at their smallest gap, stepped exactly once.
+        let lateral = if n.is_some() { 1 } else { 0 };
+        let guess = n;
+        let mut behind = f64::INFINITY;
+        deferred.clear();
+        let before = touches.len();
+        'groups: for (range, gs) in &cl.groups {
+            let (t, lb) = (self.earliest)(gs);
+            if t >= *cap && lb >= tau {
+                continue;
+            }
+            for &tri in &cl.triangles[range.clone()] {
+                if touches.len() > before {
+                    break 'groups;
+                }
+                let (t, lb) = (self.earliest)(&self.object.spheres[tri as usize]);
+                if t >= *cap && lb >= tau {
+                    continue;
+                }
+                let shape = &self.object.triangles[tri as usize];
+                let gap = |m: &Vector3<f64>, sup: f64| lowest_of(shape.vertices(), m) - sup;
+                let cleared = dirs[lateral..nd].iter().any(|(m, sup, rho)| {
+                    let g = gap(m, *sup);
+                    g >= tau && eval.bound.step(g - 0.5 * tau, *rho, m) >= *cap
+                });
+                if cleared {
+                    continue;
+                }
+                if lateral == 1 {
+                    let g = gap(&dirs[0].0, dirs[0].1);
+                    if g >= tau {
+                        behind = behind.min(g);
+                        deferred.push((g, tri));
+                        continue;
+                    }
+                }
+                if self.known.cached_in(tris, tri, *cap) {
+                    continue;
+                }
+                let clear = eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
+                    touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
+                });
+                self.known.record_in(tris, tri, clear);
+            }
+        }
+        if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
+            // The nearest few limit: their own separation planes are tighter than
+            // the cluster's; the rest stay behind the cluster plane.
+            // Only those few are ordered: the near ones (within 6× the nearest gap)
+            // to the front, the nearest 32 of them selected, then sorted.
+            let by_gap = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0);
+            let mut near = 0;
+            for i in 0..deferred.len() {
+                if deferred[i].0 <= 6.0 * behind {
+                    deferred.swap(i, near);
+                    near += 1;
+                }
+            }
+            let own = near.min(32);
+            if near > own {
+                deferred[..near].select_nth_unstable_by(own, by_gap);
+            }
+            deferred[..own].sort_unstable_by(by_gap);
+            for &(_, tri) in &deferred[..own] {
+                let shape = &self.object.triangles[tri as usize];
+                if self.known.cached_in(tris, tri, *cap) {
+                    continue;
+                }
+                let clear = eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
+                    touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
+                });
+                self.known.record_in(tris, tri, clear);
+            }
+            let rest = deferred[own..].iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
+            if rest.is_finite() {
+                let st = eval.vertex_step(rest, &dirs[0].0, *cap);
+                *cap = cap.min(st);
+            }
+        }
+    }
+}
