@@ -140,7 +140,9 @@ fn sah_preshapes_put_the_fingertips_where_forward_kinematics_does() {
     }
 }
 
-fn soup_can_grasp() -> (Prepared, semgrasp::grasp::hand::Hand, semgrasp::grasp::planner::PlannedGrasp, f64) {
+/// The planner's best grasps (up to 5) on the soup can, best first.
+fn soup_can_grasps()
+-> (Prepared, semgrasp::grasp::hand::Hand, Vec<semgrasp::grasp::planner::PlannedGrasp>, f64) {
     use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
     use semgrasp::grasp::superquadric::DecomposeOptions;
     let model = ycb("ycb_005_tomato_soup_can");
@@ -153,10 +155,11 @@ fn soup_can_grasp() -> (Prepared, semgrasp::grasp::hand::Hand, semgrasp::grasp::
         |_| {},
     )
     .unwrap();
-    let g = result.grasps.first().expect("a force-closure grasp on the soup can").clone();
+    assert!(!result.grasps.is_empty(), "a force-closure grasp on the soup can");
+    let grasps = result.grasps.clone();
     let friction = result.friction.first().copied().unwrap_or(0.5);
     let hand = Arc::unwrap_or_clone(hands.into_iter().next().unwrap().hand);
-    (prepare(model), hand, g, friction)
+    (prepare(model), hand, grasps, friction)
 }
 
 #[test]
@@ -164,7 +167,8 @@ fn a_grasp_shows_its_hand_contacts_and_friction_cones() {
     let Some(ctx) = context() else { return };
     let mut r = Renderer::new(&ctx);
     let assets = Assets::default();
-    let (p, hand, g, friction) = soup_can_grasp();
+    let (p, hand, grasps, friction) = soup_can_grasps();
+    let g = &grasps[0];
     let meshes = HandMeshes::new(&hand, &assets);
     let contacts: Vec<([f64; 3], [f64; 3])> =
         g.contacts.iter().map(|c| (c.point.coords.into(), c.normal.into())).collect();
@@ -188,13 +192,13 @@ fn a_grasp_shows_its_hand_contacts_and_friction_cones() {
     // Without the hand (it hides most contacts): contact spheres are lit contact colour where
     // they face the camera, and each cone blends its colour over the picture without cones.
     let size = (p.model.mesh.diagonal() as f32 * 0.08).clamp(0.004, 0.02);
-    let bare = |cone_of: Option<usize>| {
+    let bare = |contacts: &[([f64; 3], [f64; 3])], cone_of: Option<usize>| {
         let mut s = RenderScene::default();
         scene::add_object(&mut s, &p.mesh, p.texture.as_ref());
         scene::add_contacts(
             &mut s,
             &assets,
-            &contacts,
+            contacts,
             friction,
             size,
             &Show { contacts: true, ..Show::none() },
@@ -213,43 +217,50 @@ fn a_grasp_shows_its_hand_contacts_and_friction_cones() {
     };
     let (lo, hi) = p.model.mesh.bounds().unwrap();
     let camera = Camera::framing(lo.cast(), hi.cast(), View::Iso, W as f32 / H as f32);
-    let without = shoot(&ctx, &mut r, &bare(None), &camera);
+    // Every kept grasp's contacts, so that some face the camera over a flat background
+    // whichever grasp ranks first.
     let (mut spheres, mut cones) = (0, 0);
-    for (k, (point, normal)) in contacts.iter().enumerate() {
-        let c = Point3::from(*point).cast::<f32>();
-        let out = -Vector3::from(*normal).cast::<f32>().normalize();
-        let to_eye = (camera.eye - c).normalize();
-        // Facing the camera, but not so squarely that the normal line covers the sphere.
-        if !(0.3..0.9).contains(&out.dot(&to_eye)) {
-            continue;
+    for g in &grasps {
+        let contacts: Vec<([f64; 3], [f64; 3])> =
+            g.contacts.iter().map(|c| (c.point.coords.into(), c.normal.into())).collect();
+        let without = shoot(&ctx, &mut r, &bare(&contacts, None), &camera);
+        for (k, (point, normal)) in contacts.iter().enumerate() {
+            let c = Point3::from(*point).cast::<f32>();
+            let out = -Vector3::from(*normal).cast::<f32>().normalize();
+            let to_eye = (camera.eye - c).normalize();
+            // Facing the camera, but not so squarely that the normal line covers the sphere.
+            if !(0.3..0.9).contains(&out.dot(&to_eye)) {
+                continue;
+            }
+            let (px, _) = camera.project(&c, W, H).unwrap();
+            let fits = (-1i64..=1)
+                .flat_map(|dy| (-1i64..=1).map(move |dx| (dx, dy)))
+                .filter(|(dx, dy)| {
+                    let pix = rgb(&without, (px[0] as i64 + dx) as u32, (px[1] as i64 + dy) as u32);
+                    fit_lit_over(pix, palette::contact(), [0.0; 3], AMBIENT).1 <= 4
+                })
+                .count();
+            assert!(fits >= 5, "contact at {point:?}: {fits} of 9 pixels have the contact colour");
+            spheres += 1;
+            // Inside the cone, off its axis (where the normal line runs).
+            let side = out.cross(&to_eye).normalize();
+            let q = c + out * (size * 0.5) + side * (size * 0.5 * friction as f32 * 0.5);
+            let (qx, _) = camera.project(&q, W, H).unwrap();
+            let (x, y) = (qx[0] as u32, qx[1] as u32);
+            let with = shoot(&ctx, &mut r, &bare(&contacts, Some(k)), &camera);
+            // Only where the picture behind is flat: the resolve of mixed-coverage pixels need not
+            // be linear, so edges of lines and spheres are no place for a blending check.
+            let flat = (y - 1..=y + 1).all(|yy| {
+                (x - 1..=x + 1).all(|xx| level_diff(rgb(&without, xx, yy), rgb(&without, x, y)) <= 6)
+            });
+            if !flat {
+                continue;
+            }
+            let (a, b) = (rgb(&with, x, y), rgb(&without, x, y));
+            let (_, err) = fit_lit_over(a, palette::cone(), to_linear(b), AMBIENT);
+            assert!(err <= 4, "cone at {point:?}: {a:?} is not the cone blended over {b:?} (off {err})");
+            cones += 1;
         }
-        let (px, _) = camera.project(&c, W, H).unwrap();
-        let fits = (-1i64..=1)
-            .flat_map(|dy| (-1i64..=1).map(move |dx| (dx, dy)))
-            .filter(|(dx, dy)| {
-                let pix = rgb(&without, (px[0] as i64 + dx) as u32, (px[1] as i64 + dy) as u32);
-                fit_lit_over(pix, palette::contact(), [0.0; 3], AMBIENT).1 <= 4
-            })
-            .count();
-        assert!(fits >= 5, "contact at {point:?}: {fits} of 9 pixels have the contact colour");
-        spheres += 1;
-        // Inside the cone, off its axis (where the normal line runs).
-        let side = out.cross(&to_eye).normalize();
-        let q = c + out * (size * 0.5) + side * (size * 0.5 * friction as f32 * 0.5);
-        let (qx, _) = camera.project(&q, W, H).unwrap();
-        let (x, y) = (qx[0] as u32, qx[1] as u32);
-        let with = shoot(&ctx, &mut r, &bare(Some(k)), &camera);
-        // Only where the picture behind is flat: the resolve of mixed-coverage pixels need not
-        // be linear, so edges of lines and spheres are no place for a blending check.
-        let flat = (y - 1..=y + 1)
-            .all(|yy| (x - 1..=x + 1).all(|xx| level_diff(rgb(&without, xx, yy), rgb(&without, x, y)) <= 6));
-        if !flat {
-            continue;
-        }
-        let (a, b) = (rgb(&with, x, y), rgb(&without, x, y));
-        let (_, err) = fit_lit_over(a, palette::cone(), to_linear(b), AMBIENT);
-        assert!(err <= 4, "cone at {point:?}: {a:?} is not the cone blended over {b:?} (off {err})");
-        cones += 1;
     }
     assert!(spheres >= 1 && cones >= 1, "{spheres} spheres and {cones} cones checked");
 }
