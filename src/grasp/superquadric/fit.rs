@@ -92,9 +92,28 @@ pub enum FitError {
     Degenerate,
 }
 
-/// The residual of one point and, if asked, its gradient with respect to the 11 parameters.
-fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
-    let p = sq.local(q);
+/// One point's powers and logarithms at a superquadric: the residual needs them, and its
+/// gradient reuses them (so a point measured for the cost needs no second pass).
+#[derive(Debug, Clone, Copy, Default)]
+struct Terms {
+    /// The point in the superquadric's frame.
+    p: Vector3<f64>,
+    lax: f64,
+    lay: f64,
+    laz: f64,
+    u: f64,
+    v: f64,
+    s: f64,
+    ls: f64,
+    a: f64,
+    b: f64,
+    f: f64,
+    lf: f64,
+    g: f64,
+}
+
+fn terms(sq: &Superquadric, q: &Point3<f64>) -> Terms {
+    let p = sq.local(q).coords;
     let [a1, a2, a3] = sq.size;
     let (e1, e2) = (sq.eps1, sq.eps2);
     let (ax, ay, az) = ((p.x / a1).abs(), (p.y / a2).abs(), (p.z / a3).abs());
@@ -110,6 +129,20 @@ fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
     let f = (a + b).max(1e-300);
     let lf = f.ln();
     let g = (e1 * lf).exp();
+    Terms { p, lax, lay, laz, u, v, s, ls, a, b, f, lf, g }
+}
+
+/// The residual of one point and, if asked, its gradient with respect to the 11 parameters.
+#[cfg(test)]
+fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
+    residual_of(sq, &terms(sq, q), jac)
+}
+
+/// [`residual`] from the point's [`Terms`] at `sq`.
+fn residual_of(sq: &Superquadric, t: &Terms, jac: Option<&mut V11>) -> f64 {
+    let Terms { p, lax, lay, laz, u, v, s, ls, a, b, f, lf, g } = *t;
+    let [a1, a2, a3] = sq.size;
+    let (e1, e2) = (sq.eps1, sq.eps2);
     let k = (a1 * a2 * a3).sqrt();
     let r = k * (g - 1.0);
     let Some(j) = jac else { return r };
@@ -132,7 +165,7 @@ fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
     j[3] = k * (g * lf + dgdf * dfde1);
     j[4] = k * dgdf * dfde2;
     let dt = -(sq.pose.rotation * grad) * (k * dgdf);
-    let dw = grad.cross(&p.coords) * (k * dgdf);
+    let dw = grad.cross(&p) * (k * dgdf);
     for i in 0..3 {
         j[5 + i] = dt[i];
         j[8 + i] = dw[i];
@@ -140,8 +173,11 @@ fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
     r
 }
 
-fn cost(sq: &Superquadric, pts: &[Point3<f64>], w: &[f64]) -> f64 {
-    pts.iter().zip(w).map(|(p, w)| w * residual(sq, p, None).powi(2)).sum()
+/// The weighted sum of squared residuals; `keep` receives every point's [`Terms`].
+fn cost(sq: &Superquadric, pts: &[Point3<f64>], w: &[f64], keep: &mut Vec<Terms>) -> f64 {
+    keep.clear();
+    keep.extend(pts.iter().map(|p| terms(sq, p)));
+    keep.iter().zip(w).map(|(t, w)| w * residual_of(sq, t, None).powi(2)).sum()
 }
 
 /// Applies a step; half sizes stay in `[lo, hi[i]]`.
@@ -170,7 +206,9 @@ fn lm(
     iters: usize,
     scale: f64,
 ) -> (Superquadric, usize) {
-    let mut c = cost(&sq, pts, w);
+    // The terms at `sq` (its Jacobian needs no new powers) and at the step tried.
+    let (mut here, mut there) = (Vec::with_capacity(pts.len()), Vec::with_capacity(pts.len()));
+    let mut c = cost(&sq, pts, w, &mut here);
     let mut lambda = 1e-3;
     let mut jac = V11::zeros();
     for it in 0..iters {
@@ -188,11 +226,11 @@ fn lm(
         let hi = hi.map(|h| if h > 0.0 { 1.05 * h + 0.01 * scale } else { 1.5 * scale });
         let mut h = M11::zeros();
         let mut g = V11::zeros();
-        for (p, &wi) in pts.iter().zip(w) {
+        for (t, &wi) in here.iter().zip(w) {
             if wi <= 0.0 {
                 continue;
             }
-            let r = residual(&sq, p, Some(&mut jac));
+            let r = residual_of(&sq, t, Some(&mut jac));
             h.syger(wi, &jac, &jac, 1.0);
             g += jac * (wi * r);
         }
@@ -207,10 +245,11 @@ fn lm(
                 continue;
             };
             let cand = apply(&sq, &(-ch.solve(&g)), 1e-3 * scale, hi);
-            let cc = cost(&cand, pts, w);
+            let cc = cost(&cand, pts, w, &mut there);
             if cc.is_finite() && cc < c {
                 let rel = (c - cc) / c.max(1e-300);
                 sq = cand;
+                std::mem::swap(&mut here, &mut there);
                 c = cc;
                 lambda = (lambda * 0.3).max(1e-9);
                 improved = rel > 1e-4;

@@ -88,16 +88,33 @@ impl Superquadric {
     }
 
     /// A dense grid of surface points and normals: `rows` latitudes × `2·rows` longitudes
-    /// (not evenly spaced on the surface; see [`super::sample`] for that).
+    /// (not evenly spaced on the surface; see [`super::sample`] for that). The same points as
+    /// [`Superquadric::surface`] at those angles: its powers of each latitude's and each
+    /// longitude's sine and cosine are taken once per row and column.
     pub fn grid(&self, rows: usize) -> Vec<(Point3<f64>, Unit<Vector3<f64>>)> {
         let rows = rows.max(2);
         let cols = 2 * rows;
+        let [a1, a2, a3] = self.size;
+        let (e1, e2) = (self.eps1, self.eps2);
+        // Per longitude: cos and sin to the powers ε₂ and 2 − ε₂.
+        let lon: Vec<[f64; 4]> = (0..cols)
+            .map(|j| {
+                let omega = -std::f64::consts::PI + std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
+                let (co, so) = (omega.cos(), omega.sin());
+                [spow(co, e2), spow(so, e2), spow(co, 2.0 - e2), spow(so, 2.0 - e2)]
+            })
+            .collect();
         let mut out = Vec::with_capacity(rows * cols);
         for i in 0..rows {
             let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
-            for j in 0..cols {
-                let omega = -std::f64::consts::PI + std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
-                out.push(self.surface(eta, omega));
+            let (ce, se) = (eta.cos(), eta.sin());
+            let (pc, ps) = (spow(ce, e1), spow(se, e1));
+            let (nc, ns) = (spow(ce, 2.0 - e1), spow(se, 2.0 - e1));
+            for [pco, pso, nco, nso] in &lon {
+                let p = Point3::new(a1 * pc * pco, a2 * pc * pso, a3 * ps);
+                let n = Vector3::new(nc * nco / a1, nc * nso / a2, ns / a3);
+                let n = Unit::try_new(n, 1e-300).unwrap_or(Vector3::z_axis());
+                out.push((self.pose * p, self.pose.rotation * n));
             }
         }
         out
@@ -147,5 +164,27 @@ mod tests {
         let p = Point3::new(0.3, 0.4, 0.0);
         assert!((s.radial_distance(&p) - 0.4).abs() < 1e-12);
         assert!((s.radial_distance(&Point3::new(0.0, 0.05, 0.0)) - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_grid_holds_the_surface_points_at_its_angles() {
+        let mut s = sq(0.4, 1.6);
+        s.pose = Isometry3::new(Vector3::new(0.01, -0.02, 0.03), Vector3::new(0.3, -0.2, 0.5));
+        let rows = 7;
+        let g = s.grid(rows);
+        assert_eq!(g.len(), rows * 2 * rows);
+        for i in 0..rows {
+            let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
+            for j in 0..2 * rows {
+                let omega =
+                    -std::f64::consts::PI + std::f64::consts::TAU * (j as f64 + 0.5) / (2 * rows) as f64;
+                let (p, n) = s.surface(eta, omega);
+                let (q, m) = g[i * 2 * rows + j];
+                assert!(
+                    (p - q).norm() < 1e-15 && (n.into_inner() - m.into_inner()).norm() < 1e-15,
+                    "({i}, {j})"
+                );
+            }
+        }
     }
 }
