@@ -264,6 +264,12 @@ fn lm(
     (sq, iters)
 }
 
+/// The median as [`percentile`] gives it, by selection instead of a full sort.
+fn median_of(mut v: Vec<f64>) -> f64 {
+    let k = ((v.len() - 1) as f64 * 0.5).round() as usize;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
 fn percentile(mut v: Vec<f64>, q: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     v[((v.len() - 1) as f64 * q).round() as usize]
@@ -314,7 +320,7 @@ fn trimmed_distance(sq: &Superquadric, pts: &[Point3<f64>]) -> f64 {
 /// point in play (graduated non-convexity), later ones shut the outliers out.
 fn weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, floor: f64) -> Vec<f64> {
     let d: Vec<f64> = pts.iter().map(|p| sq.radial_distance(p)).collect();
-    let sigma = 1.4826 * percentile(d.clone(), 0.5) + 1e-4 * scale;
+    let sigma = 1.4826 * median_of(d.clone()) + 1e-4 * scale;
     let c = (2.385 * sigma).max(floor);
     d.iter().map(|d| 1.0 / (1.0 + (d / c).powi(2))).collect()
 }
@@ -323,6 +329,27 @@ fn weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, floor: f64) -> Ve
 /// robust rounds.
 fn start_weights(sq: &Superquadric, pts: &[Point3<f64>], scale: f64, opts: &FitOptions) -> Vec<f64> {
     if opts.robust_rounds > 0 { weights(sq, pts, scale, 0.03 * scale) } else { vec![1.0; pts.len()] }
+}
+
+/// The distance from `q` to the nearest point of `cloud` (sorted by x): a scan outwards from
+/// q's x that stops where the x gap alone reaches the best squared distance, so it finds the
+/// minimum a full scan finds.
+fn nearest_sorted(cloud: &[Point3<f64>], q: &Point3<f64>) -> f64 {
+    let start = cloud.partition_point(|p| p.x < q.x);
+    let mut best = f64::INFINITY;
+    for p in &cloud[start..] {
+        if (p.x - q.x).powi(2) >= best {
+            break;
+        }
+        best = best.min((p - q).norm_squared());
+    }
+    for p in cloud[..start].iter().rev() {
+        if (q.x - p.x).powi(2) >= best {
+            break;
+        }
+        best = best.min((p - q).norm_squared());
+    }
+    best.sqrt()
 }
 
 /// Fits one superquadric to the points.
@@ -381,19 +408,43 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
     let d: Vec<f64> = points.iter().step_by(stride).map(|p| sq.radial_distance(p)).collect();
     let error = d.iter().sum::<f64>() / d.len() as f64;
     let stride = points.len().div_ceil(2000.min(opts.eval_points.max(12)));
-    let cloud: Vec<&Point3<f64>> = points.iter().step_by(stride).collect();
+    let mut cloud: Vec<Point3<f64>> = points.iter().step_by(stride).copied().collect();
+    cloud.sort_by(|a, b| a.x.total_cmp(&b.x));
     let samples = super::sample::even_surface(&sq, 100, &[], 0);
-    let coverage = samples
-        .iter()
-        .map(|(s, _)| cloud.iter().map(|p| (*p - s).norm_squared()).fold(f64::INFINITY, f64::min).sqrt())
-        .sum::<f64>()
-        / samples.len().max(1) as f64;
+    let coverage =
+        samples.iter().map(|(s, _)| nearest_sorted(&cloud, s)).sum::<f64>() / samples.len().max(1) as f64;
     Ok(Fit { sq, error, median: percentile(d, 0.5), coverage, iterations })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pruned_nearest_point_and_the_selected_median_match_full_scans() {
+        let mut rng = crate::grasp::rng::Rng::new(5);
+        let mut cloud: Vec<Point3<f64>> =
+            (0..500).map(|_| Point3::new(rng.uniform(), rng.uniform(), rng.uniform() * 0.1)).collect();
+        let full: Vec<f64> = (0..200)
+            .map(|k| {
+                let q = Point3::new(rng.uniform() * 1.2 - 0.1, rng.uniform(), f64::from(k) * 1e-3);
+                cloud.iter().map(|p| (p - q).norm_squared()).fold(f64::INFINITY, f64::min).sqrt()
+            })
+            .collect();
+        let mut rng = crate::grasp::rng::Rng::new(5);
+        for _ in 0..1500 {
+            rng.uniform();
+        }
+        cloud.sort_by(|a, b| a.x.total_cmp(&b.x));
+        for (k, want) in full.iter().enumerate() {
+            let q = Point3::new(rng.uniform() * 1.2 - 0.1, rng.uniform(), k as f64 * 1e-3);
+            assert_eq!(nearest_sorted(&cloud, &q), *want, "sample {k}");
+        }
+        for n in [1, 2, 7, 200, 201] {
+            let v: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 + 0.5 * i as f64).collect();
+            assert_eq!(median_of(v.clone()), percentile(v, 0.5), "{n} values");
+        }
+    }
 
     #[test]
     fn analytic_gradient_matches_finite_differences() {
