@@ -61,7 +61,15 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
         eprintln!("skipping: Xvfb or xwd missing");
         return;
     }
-    let display = format!(":{}", 90 + std::process::id() % 100);
+    // A display no other server holds: a killed Xvfb leaves its lock and socket behind, and a
+    // new one on that number would fail while the stale socket made it look started.
+    let free = |n: u32| {
+        !std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            && !std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+    };
+    let first_try = 90 + std::process::id() % 100;
+    let number = (first_try..first_try + 400).find(|&n| free(n)).expect("a free X display number");
+    let display = format!(":{number}");
     let mut xvfb = Command::new("Xvfb")
         .args([display.as_str(), "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
         .stdout(Stdio::null())
@@ -72,6 +80,7 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     let t = Instant::now();
     while !std::path::Path::new(&socket).exists() {
         assert!(t.elapsed() < Duration::from_secs(20), "Xvfb did not start");
+        assert!(xvfb.try_wait().ok().flatten().is_none(), "Xvfb exited on display {display}");
         std::thread::sleep(Duration::from_millis(50));
     }
     let mut app = Command::new(env!("CARGO_BIN_EXE_semgrasp"))
@@ -89,22 +98,6 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
         }
     });
     let first = rx.recv_timeout(Duration::from_secs(120));
-    // A few more frames, then the screenshot.
-    std::thread::sleep(Duration::from_millis(800));
-    let shot = Command::new("xwd").args(["-root", "-silent", "-display", &display]).output().unwrap();
-    let _ = app.kill();
-    let _ = app.wait();
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
-    let first = first.expect("the app printed nothing within 120 s");
-    assert!(first.starts_with("first grasps drawn"), "{first}");
-    assert!(shot.status.success());
-    let (w, h, px) = parse_xwd(&shot.stdout);
-    assert_eq!((w, h), (1400, 900));
-    let mut colours: Vec<[u8; 3]> = px.clone();
-    colours.sort_unstable();
-    colours.dedup();
-    assert!(colours.len() > 500, "only {} colours: a blank window", colours.len());
     // The default mug's label: its blue band and red dots, lit.
     let model = semgrasp::semantics::default_object::default_model(&Default::default()).unwrap();
     let tex = &model.texture.as_ref().unwrap().image;
@@ -121,10 +114,40 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
         .take(2)
         .collect();
     assert!(!saturated.is_empty());
-    let label = px.iter().filter(|p| saturated.iter().any(|c| lit(**p, *c))).count();
-    let hand = px.iter().filter(|p| lit(**p, [165, 170, 180]) || lit(**p, [120, 150, 220])).count();
-    let approach = px.iter().filter(|p| (0..3).all(|k| p[k].abs_diff([60, 110, 200][k]) <= 12)).count();
-    assert!(label > 3000, "{label} pixels of the mug's label colours {saturated:?}");
-    assert!(hand > 3000, "{hand} pixels of the hand");
-    assert!(approach > 30, "{approach} pixels of approach lines");
+    // A few more frames, then screenshots. The hand drawn is the best grasp so far, which
+    // changes while the planner runs; one of them may hide the label, so up to six shots
+    // 0.7 s apart are taken and the first that shows label, hand and approach lines counts.
+    let mut seen = Vec::new();
+    for _ in 0..6 {
+        std::thread::sleep(Duration::from_millis(700));
+        let shot = Command::new("xwd").args(["-root", "-silent", "-display", &display]).output().unwrap();
+        assert!(shot.status.success());
+        let (w, h, px) = parse_xwd(&shot.stdout);
+        assert_eq!((w, h), (1400, 900));
+        let mut colours: Vec<[u8; 3]> = px.clone();
+        colours.sort_unstable();
+        colours.dedup();
+        let label = px.iter().filter(|p| saturated.iter().any(|c| lit(**p, *c))).count();
+        let hand = px.iter().filter(|p| lit(**p, [165, 170, 180]) || lit(**p, [120, 150, 220])).count();
+        let approach = px.iter().filter(|p| (0..3).all(|k| p[k].abs_diff([60, 110, 200][k]) <= 12)).count();
+        seen.push((colours.len(), label, hand, approach));
+        if colours.len() > 500 && label > 3000 && hand > 3000 && approach > 30 {
+            break;
+        }
+    }
+    let _ = app.kill();
+    let _ = app.wait();
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    // Killed, it cannot remove its lock and socket: do it for it.
+    let _ = std::fs::remove_file(format!("/tmp/.X{number}-lock"));
+    let _ = std::fs::remove_file(&socket);
+    let first = first.expect("the app printed nothing within 120 s");
+    assert!(first.starts_with("first grasps drawn"), "{first}");
+    let &(colours, label, hand, approach) = seen.last().unwrap();
+    let shots = format!("(colours, label, hand, approach) per shot: {seen:?}");
+    assert!(colours > 500, "only {colours} colours: a blank window; {shots}");
+    assert!(label > 3000, "{label} pixels of the mug's label colours {saturated:?}; {shots}");
+    assert!(hand > 3000, "{hand} pixels of the hand; {shots}");
+    assert!(approach > 30, "{approach} pixels of approach lines; {shots}");
 }
