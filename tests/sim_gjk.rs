@@ -10,7 +10,7 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp::grasp::sim::gjk::{Outcome, Stop, distance, distance_until, query};
+use semgrasp::grasp::sim::gjk::{Outcome, Stop, distance, query};
 use semgrasp::grasp::sim::object::Sphere;
 use semgrasp::grasp::sim::{ObjectShape, convert};
 use semgrasp::semantics::{LoadOptions, ObjectModel};
@@ -163,7 +163,7 @@ fn agrees_with_parry_on_flat_and_needle_triangles() {
 
 #[test]
 fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_overlap() {
-    // distance_until(.., 0) ends once some plane separates: its lower bound is positive and
+    // A separation test ends once some plane separates: its lower bound is positive and
     // still below the true distance; an overlapping pair never gets one.
     let mut rng = Rng(23);
     let (mut apart, mut early) = (0, 0);
@@ -171,7 +171,7 @@ fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_
         let a = random_box(&mut rng);
         let b = random_triangle(&mut rng, 0.03, false).to_vec();
         let full = distance(&a, &b, Vector::ZERO);
-        match (distance_until(&a, &b, Vector::ZERO, 0.0), full) {
+        match (query(&a, &b, None, Vector::ZERO, Stop::SEPARATION), full) {
             (Outcome::Separated { lower, upper, .. }, Outcome::Separated { lower: l, upper: u, .. }) => {
                 apart += 1;
                 assert!(lower > 0.0 && lower <= u + 1e-15, "pair {k}: lower {lower} against [{l}, {u}]");
@@ -189,13 +189,19 @@ fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_
     assert!(early > apart / 2, "{early} of {apart} stopped early");
 }
 
+/// The YCB mug and its collision geometry.
+fn mug() -> (ObjectModel, ObjectShape) {
+    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
+    let shape = ObjectShape::new(&m.mesh).unwrap();
+    (m, shape)
+}
+
 #[test]
 fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
     // Cluster hulls of the YCB mug (30–120 vertices) against random boxes around them: the
     // climb on the hull's vertex graph must certify the same interval as the full scan.
-    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
-    let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
-    let shape = ObjectShape::new(&m.mesh).unwrap();
+    let (_, shape) = mug();
     let mut rng = Rng(31);
     let mut compared = 0;
     for (c, cl) in shape.clusters.iter().enumerate() {
@@ -231,9 +237,7 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
 fn the_culled_overlap_test_agrees_with_parrys_on_the_mug() {
     // ObjectShape::overlaps skips only what a certified plane clears, so it must answer as
     // parry's BVH intersection test on the whole mesh, for boxes in, across and off the surface.
-    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
-    let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
-    let shape = ObjectShape::new(&m.mesh).unwrap();
+    let (m, shape) = mug();
     let mut rng = Rng(37);
     let (mut hits, mut misses) = (0, 0);
     for k in 0..400 {

@@ -88,9 +88,9 @@ pub struct Advancer<'a> {
     /// Per (moving piece, item), what this query's earlier iterations proved: the time up to
     /// which the pair stays beyond τ/2, and up to which it stays beyond τ ([`Known`]).
     safe: Vec<(f64, f64)>,
-    /// The same per moving piece for the triangles it was measured against: `(triangle,
-    /// beyond τ/2 until, beyond τ until)`, a short list searched in order.
-    tri_known: Vec<Vec<(u32, f64, f64)>>,
+    /// The same per moving piece for the triangles it was measured against, a short list
+    /// searched in order.
+    tri_known: Vec<Vec<(u32, (f64, f64))>>,
     /// Triangles behind a cluster's plane, with their gaps (reused buffer).
     deferred: Vec<(f64, u32)>,
     /// The moving piece's vertices at its current pose (reused buffer).
@@ -145,21 +145,17 @@ impl<'a> Advancer<'a> {
         let statics: Vec<(usize, Isometry3<f64>, Sphere)> = fixed
             .iter()
             .flat_map(|&l| self.body.link_geoms[l].iter().map(move |&g| (g, l)))
-            .map(|(g, l)| {
-                let p = self.poses[l];
-                let s = self.body.geoms[g].sphere;
-                (g, p, Sphere { center: p * s.center, radius: s.radius })
-            })
+            .map(|(g, l)| (g, self.poses[l], self.body.geoms[g].sphere_at(&self.poses[l])))
             .collect();
         let mut placed = vec![Vector::ZERO; statics.len() * PIECE_POINTS];
         let mut counts = vec![0; statics.len()];
         for (k, (g, p, _)) in statics.iter().enumerate() {
-            let pts = &self.body.geoms[*g].points;
-            if pts.len() <= PIECE_POINTS {
-                for (slot, q) in placed[k * PIECE_POINTS..].iter_mut().zip(pts) {
-                    *slot = convert::point(&(p * q));
+            let geom = &self.body.geoms[*g];
+            if geom.points.len() <= PIECE_POINTS {
+                for (slot, q) in placed[k * PIECE_POINTS..].iter_mut().zip(geom.placed(p)) {
+                    *slot = q;
                 }
-                counts[k] = pts.len();
+                counts[k] = geom.points.len();
             }
         }
         let statics = Static { geoms: &statics, placed: &placed, counts: &counts };
@@ -204,7 +200,7 @@ impl<'a> Advancer<'a> {
     ) {
         let geom = &self.body.geoms[g];
         let pose = self.poses[geom.link];
-        let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
+        let sphere = geom.sphere_at(&pose);
         let tau = self.opts.threshold;
         let earliest = |other: &Sphere| earliest(&sphere, other, bound, translation, tau);
         self.candidates.clear();
@@ -235,7 +231,7 @@ impl<'a> Advancer<'a> {
         let ppose = convert::pose(&pose);
         let mut world = std::mem::take(&mut self.world);
         world.clear();
-        world.extend(geom.points.iter().map(|p| convert::point(&(pose * p))));
+        world.extend(geom.placed(&pose));
         let piece =
             Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
         let mut eval = Eval { tau, bound, piece, center: sphere.center, queries: 0 };

@@ -14,6 +14,7 @@ use super::object::Sphere;
 use crate::grasp::hand::kinematics::{joint_path, link_poses};
 use crate::grasp::hand::{Hand, JointKind};
 use nalgebra::{Isometry3, Point3};
+use parry3d_f64::math::Vector;
 use parry3d_f64::shape::ConvexPolyhedron;
 
 /// One convex collision piece of a link.
@@ -27,6 +28,18 @@ pub struct LinkGeom {
     pub points: Vec<Point3<f64>>,
     /// Bounding sphere in the link frame.
     pub sphere: Sphere,
+}
+
+impl LinkGeom {
+    /// Its hull vertices with the link at `pose` (object frame, parry vectors).
+    pub fn placed<'g>(&'g self, pose: &'g Isometry3<f64>) -> impl Iterator<Item = Vector> + 'g {
+        self.points.iter().map(move |p| convert::point(&(pose * p)))
+    }
+
+    /// Its bounding sphere with the link at `pose`.
+    pub fn sphere_at(&self, pose: &Isometry3<f64>) -> Sphere {
+        Sphere { center: pose * self.sphere.center, radius: self.sphere.radius }
+    }
 }
 
 /// Fingers that close together and the DOFs that close them.

@@ -36,7 +36,7 @@ pub(super) struct Slots<'s> {
     /// What this query proved about it ([`Known`]).
     pub(super) safe: &'s mut (f64, f64),
     /// The same for the piece's triangles.
-    pub(super) tris: &'s mut Vec<(u32, f64, f64)>,
+    pub(super) tris: &'s mut Vec<(u32, (f64, f64))>,
     /// A reused buffer: triangles behind the hull's plane.
     pub(super) deferred: &'s mut Vec<(f64, u32)>,
 }
@@ -51,10 +51,9 @@ impl Pass<'_> {
         cap: &mut f64,
         touches: &mut Vec<Touch>,
     ) {
-        let Slots { dir, safe, tris, deferred } = slots;
+        let Slots { dir: slot, safe, tris, deferred } = slots;
         let tau = self.tau;
         let cl = &self.object.clusters[c];
-        let slot = dir;
         if let (Some(n), Some(b)) = (*slot, &cl.obb)
             && let Some(clear) = eval.plane_clear(&n, &Target::object(b), self.switch)
             && clear.step >= *cap
@@ -131,7 +130,6 @@ impl Pass<'_> {
         // motion clear them outright; the others behind the main plane are
         // gathered into one plane at their smallest gap, stepped exactly once.
         let lateral = if n.is_some() { 1 } else { 0 };
-        let guess = n;
         let mut behind = f64::INFINITY;
         deferred.clear();
         let before = touches.len();
@@ -165,13 +163,7 @@ impl Pass<'_> {
                         continue;
                     }
                 }
-                if self.known.cached_in(tris, tri, *cap) {
-                    continue;
-                }
-                let clear = eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                    touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
-                });
-                self.known.record_in(tris, tri, clear);
+                self.triangle(tri, n.as_ref(), eval, tris, cap, touches);
             }
         }
         if behind.is_finite() && eval.vertex_step(behind, &dirs[0].0, *cap) < *cap {
@@ -193,14 +185,7 @@ impl Pass<'_> {
             }
             deferred[..own].sort_unstable_by(by_gap);
             for &(_, tri) in &deferred[..own] {
-                let shape = &self.object.triangles[tri as usize];
-                if self.known.cached_in(tris, tri, *cap) {
-                    continue;
-                }
-                let clear = eval.pair(&mut None, guess.as_ref(), &Target::object(shape), cap, |d| {
-                    touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
-                });
-                self.known.record_in(tris, tri, clear);
+                self.triangle(tri, n.as_ref(), eval, tris, cap, touches);
             }
             let rest = deferred[own..].iter().map(|d| d.0).fold(f64::INFINITY, f64::min);
             if rest.is_finite() {
@@ -208,5 +193,26 @@ impl Pass<'_> {
                 *cap = cap.min(st);
             }
         }
+    }
+
+    /// One triangle's pair, unless this query already cleared it for the step; `guess` starts
+    /// its GJK.
+    fn triangle(
+        &self,
+        tri: u32,
+        guess: Option<&Vector3<f64>>,
+        eval: &mut Eval,
+        tris: &mut Vec<(u32, (f64, f64))>,
+        cap: &mut f64,
+        touches: &mut Vec<Touch>,
+    ) {
+        if self.known.cached_in(tris, tri, *cap) {
+            return;
+        }
+        let shape = &self.object.triangles[tri as usize];
+        let clear = eval.pair(&mut None, guess, &Target::object(shape), cap, |d| {
+            touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
+        });
+        self.known.record_in(tris, tri, clear);
     }
 }

@@ -76,10 +76,10 @@ pub fn object_contacts(
             let geom = &body.geoms[g];
             let pose = poses[li];
             let ppose = convert::pose(&pose);
-            let sphere = Sphere { center: pose * geom.sphere.center, radius: geom.sphere.radius };
+            let sphere = geom.sphere_at(&pose);
             let near = |s: &Sphere| (s.center - sphere.center).norm() - s.radius - sphere.radius < tau;
             world.clear();
-            world.extend(geom.points.iter().map(|p| convert::point(&(pose * p))));
+            world.extend(geom.placed(&pose));
             face_planes(&geom.shape, &pose, &mut faces);
             let piece =
                 Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
@@ -130,7 +130,7 @@ pub fn object_contacts(
                     }
                     *queries += 1;
                     // From the piece to a triangle it touches is mostly into the object.
-                    let into = convert::vec(&-object.normals[t as usize]);
+                    let into = convert::vec(&-n_out);
                     let (gap, a, b) = match gjk::distance(&world, tri.vertices(), into) {
                         Outcome::Separated { upper, .. } if upper >= tau => continue,
                         Outcome::Separated { a, b, upper, .. } => {

@@ -73,12 +73,6 @@ pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
     query(a, b, None, hint, Stop::EXACT)
 }
 
-/// [`distance`], but ends as soon as the certified lower bound exceeds `enough` (the upper
-/// bound is then not yet tight): `enough = 0` makes it a separation test.
-pub fn distance_until(a: &[Vector], b: &[Vector], hint: Vector, enough: f64) -> Outcome {
-    query(a, b, None, hint, Stop { above: enough, ..Stop::EXACT })
-}
-
 /// When a query may end, besides a repeated support point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stop {
@@ -91,9 +85,12 @@ pub struct Stop {
 impl Stop {
     /// The closest points, to 1e-9 of the distance.
     pub const EXACT: Stop = Stop { above: f64::INFINITY, rel: REL_TOLERANCE };
+    /// A separation test: ends at the first certified separating plane (the upper bound is
+    /// then not yet tight).
+    pub const SEPARATION: Stop = Stop { above: 0.0, rel: REL_TOLERANCE };
 }
 
-/// The query behind [`distance`] and [`distance_until`]. With `graph` (B's vertex graph, B a
+/// The query behind [`distance`], ending as `stop` says. With `graph` (B's vertex graph, B a
 /// convex polytope's vertices) B's supports are found by climbing from the last one, and the
 /// support that ends the loop is confirmed by a full scan, so the answer is certified the
 /// same way.

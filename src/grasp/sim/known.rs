@@ -29,25 +29,20 @@ impl Known {
     }
 
     /// [`Known::cached`] for triangle `tri` of a piece's list.
-    pub(super) fn cached_in(&self, list: &[(u32, f64, f64)], tri: u32, cap: f64) -> bool {
-        list.iter().find(|e| e.0 == tri).is_some_and(|e| self.cached(&(e.1, e.2), cap))
+    pub(super) fn cached_in(&self, list: &[(u32, (f64, f64))], tri: u32, cap: f64) -> bool {
+        list.iter().find(|e| e.0 == tri).is_some_and(|e| self.cached(&e.1, cap))
     }
 
     /// [`Known::record`] for triangle `tri` of a piece's list.
-    pub(super) fn record_in(&self, list: &mut Vec<(u32, f64, f64)>, tri: u32, clear: Option<Clear>) {
+    pub(super) fn record_in(&self, list: &mut Vec<(u32, (f64, f64))>, tri: u32, clear: Option<Clear>) {
         if clear.is_none() {
             return;
         }
-        let at = match list.iter().position(|e| e.0 == tri) {
-            Some(i) => i,
-            None => {
-                list.push((tri, Known::NOTHING.0, Known::NOTHING.1));
-                list.len() - 1
-            }
-        };
-        let mut slot = (list[at].1, list[at].2);
-        self.record(&mut slot, clear);
-        (list[at].1, list[at].2) = slot;
+        let at = list.iter().position(|e| e.0 == tri).unwrap_or_else(|| {
+            list.push((tri, Known::NOTHING));
+            list.len() - 1
+        });
+        self.record(&mut list[at].1, clear);
     }
 
     /// Records what an evaluation proved (both times end at the segment's end).

@@ -117,10 +117,9 @@ impl Eval<'_> {
     /// axis is tried too: no point moves along it, so a positive gap there keeps the item out
     /// of reach for the whole motion.
     pub(super) fn allow_step(&self, d: f64, n: &Vector3<f64>, cap: f64, item: &Target) -> f64 {
-        let cap = &cap;
-        let mut st = self.vertex_step(d, n, *cap);
-        if st < *cap
-            && let Some(other) = self.link_plane_step(n, item, *cap)
+        let mut st = self.vertex_step(d, n, cap);
+        if st < cap
+            && let Some(other) = self.link_plane_step(n, item, cap)
         {
             st = st.max(other);
         }

@@ -11,7 +11,6 @@ use super::advance::{Advancer, Toc, Touched};
 use super::body::HandBody;
 use super::contacts::{SimContact, object_contacts};
 use super::motion::{Motion, Spin};
-use super::object::Sphere;
 use super::scene::Scene;
 use super::{SimError, SimOptions, TocEngine, cast, convert};
 use crate::grasp::hand::Hand;
@@ -325,8 +324,8 @@ fn crosses_object(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion, stats
     body.geoms.iter().any(|g| {
         let pose = &poses[g.link];
         world.clear();
-        world.extend(g.points.iter().map(|p| convert::point(&(pose * p))));
-        let sphere = Sphere { center: pose * g.sphere.center, radius: g.sphere.radius };
+        world.extend(g.placed(pose));
+        let sphere = g.sphere_at(pose);
         let ppose = convert::pose(pose);
         let mut exact = |tri: &Triangle| {
             stats.distance_queries += 1;

@@ -94,7 +94,7 @@ pub enum FitError {
 
 /// One point's powers and logarithms at a superquadric: the residual needs them, and its
 /// gradient reuses them (so a point measured for the cost needs no second pass).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct Terms {
     /// The point in the superquadric's frame.
     p: Vector3<f64>,
@@ -132,13 +132,14 @@ fn terms(sq: &Superquadric, q: &Point3<f64>) -> Terms {
     Terms { p, lax, lay, laz, u, v, s, ls, a, b, f, lf, g }
 }
 
-/// The residual of one point and, if asked, its gradient with respect to the 11 parameters.
+/// [`residual_of`] for a point (the gradient test's entry).
 #[cfg(test)]
 fn residual(sq: &Superquadric, q: &Point3<f64>, jac: Option<&mut V11>) -> f64 {
     residual_of(sq, &terms(sq, q), jac)
 }
 
-/// [`residual`] from the point's [`Terms`] at `sq`.
+/// The residual of one point, from its [`Terms`] at `sq`, and, if asked, its gradient with
+/// respect to the 11 parameters.
 fn residual_of(sq: &Superquadric, t: &Terms, jac: Option<&mut V11>) -> f64 {
     let Terms { p, lax, lay, laz, u, v, s, ls, a, b, f, lf, g } = *t;
     let [a1, a2, a3] = sq.size;
