@@ -10,7 +10,7 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp::grasp::sim::gjk::{Outcome, Stop, distance, query};
+use semgrasp::grasp::sim::gjk::{Outcome, Start, Stop, distance, query};
 use semgrasp::grasp::sim::object::Sphere;
 use semgrasp::grasp::sim::{ObjectShape, convert};
 use semgrasp::semantics::{LoadOptions, ObjectModel};
@@ -21,7 +21,7 @@ fn v(x: f64, y: f64, z: f64) -> Vector {
 
 fn separated(o: Outcome) -> (Vector, Vector, f64, f64) {
     match o {
-        Outcome::Separated { a, b, lower, upper } => (a, b, lower, upper),
+        Outcome::Separated { a, b, lower, upper, .. } => (a, b, lower, upper),
         other => panic!("expected a separation, got {other:?}"),
     }
 }
@@ -118,7 +118,7 @@ fn compare(rng: &mut Rng, pairs: usize, flat: bool) -> usize {
             query::distance(&Pose::IDENTITY, &shape_a, &Pose::IDENTITY, &shape_b).unwrap().distance
         };
         match distance(&a, &b, Vector::ZERO) {
-            Outcome::Separated { a: pa, b: pb, lower, upper } => {
+            Outcome::Separated { a: pa, b: pb, lower, upper, .. } => {
                 separations += 1;
                 assert!(truth > 0.0, "pair {k}: separated by [{lower}, {upper}] but parry finds an overlap");
                 // parry's answer is a distance between points of the shapes, so an upper bound
@@ -171,7 +171,7 @@ fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_
         let a = random_box(&mut rng);
         let b = random_triangle(&mut rng, 0.03, false).to_vec();
         let full = distance(&a, &b, Vector::ZERO);
-        match (query(&a, &b, None, Vector::ZERO, Stop::SEPARATION), full) {
+        match (query(&a, &b, None, Start::Toward(Vector::ZERO), Stop::SEPARATION), full) {
             (Outcome::Separated { lower, upper, .. }, Outcome::Separated { lower: l, upper: u, .. }) => {
                 apart += 1;
                 assert!(lower > 0.0 && lower <= u + 1e-15, "pair {k}: lower {lower} against [{l}, {u}]");
@@ -213,7 +213,7 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
             let a: Vec<Vector> = random_box(&mut rng).into_iter().map(|p| p + centre).collect();
             let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
             let scan = distance(&a, hull, hint);
-            let climb = query(&a, hull, Some(&cl.graph), hint, Stop::EXACT);
+            let climb = query(&a, hull, Some(&cl.graph), Start::Toward(hint), Stop::EXACT);
             match (scan, climb) {
                 (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
                     compared += 1;
@@ -231,6 +231,62 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
         }
     }
     assert!(compared > 400, "{compared} separated pairs compared");
+}
+
+#[test]
+fn a_warm_started_query_gives_the_cold_answer_after_the_pair_moves() {
+    // A box near each mug cluster hull, measured cold; then moved (up to 3 mm and 0.1 rad) and
+    // measured again from the first query's simplex: the warm start must certify the interval
+    // the cold query finds at the new place. A seed whose indices do not fit the point sets
+    // (taken from a larger set) must fall back to a cold start.
+    let (_, shape) = mug();
+    let mut rng = Rng(47);
+    let mut compared = 0;
+    for (c, cl) in shape.clusters.iter().enumerate() {
+        let Some(h) = &cl.hull else { continue };
+        let hull = h.points();
+        for k in 0..30 {
+            let centre =
+                convert::point(&(cl.sphere.center + rng.unit() * cl.sphere.radius * (0.7 + rng.next())));
+            let local = random_box(&mut rng);
+            let a: Vec<Vector> = local.iter().map(|&p| p + centre).collect();
+            let Outcome::Separated { simplex, .. } =
+                query(&a, hull, Some(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT)
+            else {
+                continue;
+            };
+            let turn = Rotation3::from_scaled_axis(rng.unit() * 0.1 * rng.next());
+            let shift = centre + convert::vec(&(rng.unit() * 0.003 * rng.next()));
+            let moved: Vec<Vector> =
+                local.iter().map(|p| convert::vec(&(turn * convert::to_vec(*p))) + shift).collect();
+            let cold = query(&moved, hull, Some(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT);
+            let warm = query(&moved, hull, Some(&cl.graph), Start::From(simplex), Stop::EXACT);
+            match (cold, warm) {
+                (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
+                    compared += 1;
+                    assert!(lower <= u + 1e-12, "cluster {c}, box {k}: warm lower {lower} above {u}");
+                    assert!(
+                        (upper - u).abs() <= 1e-9_f64.max(1e-8 * u),
+                        "cluster {c}, box {k}: {upper} vs {u}"
+                    );
+                }
+                (Outcome::Separated { .. }, _) | (_, Outcome::Separated { .. }) => {
+                    panic!("cluster {c}, box {k}: cold {cold:?}, warm {warm:?}")
+                }
+                _ => {}
+            }
+            // The hull's seed against a triangle: its hull indices are out of range there.
+            let tri = [hull[0], hull[1], hull[2]];
+            let fresh = distance(&moved, &tri, Vector::ZERO);
+            let stale = query(&moved, &tri, None, Start::From(simplex), Stop::EXACT);
+            if let (Outcome::Separated { upper: u, .. }, Outcome::Separated { upper, .. }) = (fresh, stale) {
+                assert!((upper - u).abs() <= 1e-9_f64.max(1e-8 * u), "cluster {c}, box {k}: {upper} vs {u}");
+            } else {
+                assert_eq!(fresh, stale, "cluster {c}, box {k}");
+            }
+        }
+    }
+    assert!(compared > 300, "{compared} separated pairs compared");
 }
 
 #[test]

@@ -17,8 +17,10 @@
 
 use super::body::HandBody;
 use super::cluster::{Pass, Slots};
+use super::contacts::CoverHint;
 use super::distance::{Piece, Target};
-use super::known::Known;
+use super::gjk::Seed;
+use super::known::{Known, TriEntry};
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
 use super::pair::{Eval, earliest};
@@ -85,12 +87,16 @@ pub struct Advancer<'a> {
     /// Last separation direction per (moving piece, item): any direction gives a valid plane
     /// bound, and last iteration's is usually tight, so most pairs need no GJK.
     dirs: Vec<Option<Vector3<f64>>>,
+    /// Last GJK simplices per (moving piece, item): the item's (a cluster's box), and a
+    /// cluster's hull. The piece and the items keep their vertex order, so a simplex found
+    /// one iteration or query ago starts the next GJK near its answer.
+    seeds: Vec<[Seed; 2]>,
     /// Per (moving piece, item), what this query's earlier iterations proved: the time up to
     /// which the pair stays beyond τ/2, and up to which it stays beyond τ ([`Known`]).
     safe: Vec<(f64, f64)>,
     /// The same per moving piece for the triangles it was measured against, a short list
     /// searched in order.
-    tri_known: Vec<Vec<(u32, (f64, f64))>>,
+    tri_known: Vec<Vec<TriEntry>>,
     /// Triangles behind a cluster's plane, with their gaps (reused buffer).
     deferred: Vec<(f64, u32)>,
     /// The moving piece's vertices at its current pose (reused buffer).
@@ -128,11 +134,19 @@ impl<'a> Advancer<'a> {
             rates: Vec::new(),
             candidates: Vec::new(),
             dirs: vec![None; items * body.geoms.len()],
+            seeds: vec![[Seed::NONE; 2]; items * body.geoms.len()],
             safe: vec![Known::NOTHING; items * body.geoms.len()],
             tri_known: vec![Vec::new(); body.geoms.len()],
             deferred: Vec::new(),
             world: Vec::new(),
         }
+    }
+
+    /// What the last query that evaluated piece `g` against cluster `c` knew about them.
+    pub fn cover_hint(&self, g: usize, c: usize) -> CoverHint {
+        let at =
+            g * (self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len()) + c;
+        CoverHint { dir: self.dirs[at], seeds: self.seeds[at] }
     }
 
     /// First contact of the `moving` links along `motion`, against the object, the obstacles
@@ -240,6 +254,7 @@ impl<'a> Advancer<'a> {
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
         let (n_clusters, n_obstacles) = (self.scene.object.clusters.len(), self.scene.obstacles.len());
         let dirs = &mut self.dirs[g * n_items..(g + 1) * n_items];
+        let seeds = &mut self.seeds[g * n_items..(g + 1) * n_items];
         let safe = &mut self.safe[g * n_items..(g + 1) * n_items];
         let tris = &mut self.tri_known[g];
         let known = Known { s, horizon, tau, speed: bound.speed };
@@ -255,7 +270,7 @@ impl<'a> Advancer<'a> {
                     }
                     let ob = &self.scene.obstacles[i];
                     let item = Target { pose: &ob.pose, shape: ob.shape.as_ref(), points: None, graph: None };
-                    let clear = eval.pair(&mut dirs[at], None, &item, cap, |d| {
+                    let clear = eval.pair(&mut dirs[at], &mut seeds[at][0], None, &item, cap, |d| {
                         toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
                     });
                     known.record(&mut safe[at], clear);
@@ -270,7 +285,7 @@ impl<'a> Advancer<'a> {
                     let pts = statics.points(k);
                     let points = (!pts.is_empty()).then_some(pts);
                     let item = Target { pose: &op, shape: &other.shape, points, graph: None };
-                    let clear = eval.pair(&mut dirs[at], None, &item, cap, |d| {
+                    let clear = eval.pair(&mut dirs[at], &mut seeds[at][0], None, &item, cap, |d| {
                         toc.touches.push(Touch {
                             link: geom.link,
                             what: Touched::Link(other.link),
@@ -298,8 +313,13 @@ impl<'a> Advancer<'a> {
                         known: &known,
                         earliest: &earliest,
                     };
-                    let slots =
-                        Slots { dir: &mut dirs[c], safe: &mut safe[c], tris, deferred: &mut deferred };
+                    let slots = Slots {
+                        dir: &mut dirs[c],
+                        seeds: &mut seeds[c],
+                        safe: &mut safe[c],
+                        tris,
+                        deferred: &mut deferred,
+                    };
                     pass.cluster(c, &mut eval, slots, cap, &mut toc.touches);
                 }
             }

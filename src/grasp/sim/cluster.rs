@@ -10,7 +10,8 @@
 
 use super::advance::{Touch, Touched};
 use super::distance::{Target, lowest_of};
-use super::known::Known;
+use super::gjk::Seed;
+use super::known::{Known, TriEntry};
 use super::object::{ObjectShape, Sphere};
 use super::pair::{Clear, Eval};
 use nalgebra::Vector3;
@@ -33,10 +34,12 @@ pub(super) struct Pass<'p> {
 pub(super) struct Slots<'s> {
     /// Its last separation direction.
     pub(super) dir: &'s mut Option<Vector3<f64>>,
+    /// Its last GJK simplices, against the box and against the hull.
+    pub(super) seeds: &'s mut [Seed; 2],
     /// What this query proved about it ([`Known`]).
     pub(super) safe: &'s mut (f64, f64),
     /// The same for the piece's triangles.
-    pub(super) tris: &'s mut Vec<(u32, (f64, f64))>,
+    pub(super) tris: &'s mut Vec<TriEntry>,
     /// A reused buffer: triangles behind the hull's plane.
     pub(super) deferred: &'s mut Vec<(f64, u32)>,
 }
@@ -51,7 +54,7 @@ impl Pass<'_> {
         cap: &mut f64,
         touches: &mut Vec<Touch>,
     ) {
-        let Slots { dir: slot, safe, tris, deferred } = slots;
+        let Slots { dir: slot, seeds, safe, tris, deferred } = slots;
         let tau = self.tau;
         let cl = &self.object.clusters[c];
         if let (Some(n), Some(b)) = (*slot, &cl.obb)
@@ -64,13 +67,13 @@ impl Pass<'_> {
         // The box only clears the cluster (its bound is loose on curved patches);
         // a cluster that limits the step is measured on its hull.
         if let Some(b) = &cl.obb
-            && let Some((lo, _, n)) = eval.cover_distance(&Target::object(b), slot.as_ref())
-            && lo >= self.switch
+            && let Some(g) = eval.cover_distance(&Target::object(b), slot.as_ref(), &mut seeds[0])
+            && g.lower >= self.switch
         {
-            let step = eval.allow_step(lo, &n, *cap, &Target::object(b));
+            let step = eval.allow_step(g.lower, &g.normal, *cap, &Target::object(b));
             if step >= *cap {
-                *slot = Some(n);
-                self.known.record(safe, Some(Clear { step, gap: lo }));
+                *slot = Some(g.normal);
+                self.known.record(safe, Some(Clear { step, gap: g.lower }));
                 return;
             }
         }
@@ -86,12 +89,15 @@ impl Pass<'_> {
         }
         let hull = match &cl.hull {
             None => None,
-            Some(h) => match eval.cover_distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref()) {
+            Some(h) => match eval
+                .cover_distance(&Target::object(h).with_graph(&cl.graph), slot.as_ref(), &mut seeds[1])
+                .map(|g| (g.lower, g.upper, g.normal))
+            {
                 Some((lo, _, n)) if lo >= self.switch => {
                     *slot = Some(n);
                     let mut st = eval.allow_step(lo, &n, *cap, &Target::object(h));
                     if st < *cap {
-                        st = eval.predict(st, &n, h.points(), &cl.graph, *cap);
+                        st = eval.predict(st, &n, (h.points(), &cl.graph, seeds[1]), *cap);
                     }
                     *cap = cap.min(st);
                     self.known.record(safe, Some(Clear { step: st, gap: lo }));
@@ -114,7 +120,9 @@ impl Pass<'_> {
                 };
                 d(*a).total_cmp(&d(*b))
             })?;
-            eval.distance(&Target::object(&self.object.triangles[near as usize]), None).map(|(_, _, n)| n)
+            let mut fresh = Seed::NONE;
+            eval.distance(&Target::object(&self.object.triangles[near as usize]), None, &mut fresh)
+                .map(|g| g.normal)
         });
         if let Some(n) = n {
             dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
@@ -202,17 +210,18 @@ impl Pass<'_> {
         tri: u32,
         guess: Option<&Vector3<f64>>,
         eval: &mut Eval,
-        tris: &mut Vec<(u32, (f64, f64))>,
+        tris: &mut Vec<TriEntry>,
         cap: &mut f64,
         touches: &mut Vec<Touch>,
     ) {
-        if self.known.cached_in(tris, tri, *cap) {
+        let entry = Known::entry(tris, tri);
+        if self.known.cached(&entry.safe, *cap) {
             return;
         }
         let shape = &self.object.triangles[tri as usize];
-        let clear = eval.pair(&mut None, guess, &Target::object(shape), cap, |d| {
+        let clear = eval.pair(&mut None, &mut entry.seed, guess, &Target::object(shape), cap, |d| {
             touches.push(Touch { link: self.link, what: Touched::Object(tri), distance: d })
         });
-        self.known.record_in(tris, tri, clear);
+        self.known.record(&mut entry.safe, clear);
     }
 }

@@ -10,8 +10,8 @@
 
 use super::body::HandBody;
 use super::convert;
-use super::distance::{Piece, Target, vertex_gap};
-use super::gjk::{self, Outcome};
+use super::distance::{Piece, Target, lowest_of, vertex_gap};
+use super::gjk::{self, Outcome, Seed};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use parry3d_f64::math::Pose;
@@ -59,12 +59,26 @@ fn beyond(faces: &[(Vector3<f64>, f64)], pts: &[Point3<f64>]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// All contacts of the links at `poses` with the object; `queries` counts distance queries.
+/// What an earlier query knew about a (piece, cluster) pair, to start from: a separating
+/// direction (from the piece to the cluster) and the last GJK simplices against the
+/// cluster's box and hull. Any direction gives a valid plane bound, so stale hints cost
+/// only speed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CoverHint {
+    /// The last separation direction.
+    pub dir: Option<Vector3<f64>>,
+    /// The last simplices: against the box, against the hull.
+    pub seeds: [Seed; 2],
+}
+
+/// All contacts of the links at `poses` with the object; `hint(piece, cluster)` says what
+/// the advancement last knew about a pair; `queries` counts distance queries.
 pub fn object_contacts(
     body: &HandBody,
     object: &ObjectShape,
     poses: &[Isometry3<f64>],
     tau: f64,
+    hint: &dyn Fn(usize, usize) -> CoverHint,
     queries: &mut u32,
 ) -> Vec<SimContact> {
     let mut out = Vec::new();
@@ -83,10 +97,21 @@ pub fn object_contacts(
             face_planes(&geom.shape, &pose, &mut faces);
             let piece =
                 Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
-            for cl in object.clusters.iter().filter(|c| near(&c.sphere)) {
-                // The hull's separation plane clears most triangles at 3 dot products each.
+            for (c, cl) in object.clusters.iter().enumerate().filter(|(_, c)| near(&c.sphere)) {
+                let known = hint(g, c);
+                // The last separation plane, then the box's and the hull's certified gaps,
+                // clear the cluster; the hull's plane clears most triangles at 3 dot
+                // products each.
+                let clears = |pts: &[parry3d_f64::math::Vector]| {
+                    known.dir.is_some_and(|n| lowest_of(pts, &n) - piece.support(&n) >= tau)
+                };
+                if cl.obb.as_ref().is_some_and(|b| clears(b.points()))
+                    || cl.hull.as_ref().is_some_and(|h| clears(h.points()))
+                {
+                    continue;
+                }
                 if let Some(b) = &cl.obb {
-                    let g = vertex_gap(&piece, &Target::object(b), None);
+                    let g = vertex_gap(&piece, &Target::object(b), None, &known.seeds[0]);
                     *queries += 1;
                     if g.is_some_and(|g| g.lower >= tau) {
                         continue;
@@ -94,7 +119,12 @@ pub fn object_contacts(
                 }
                 let plane = match &cl.hull {
                     Some(h) => {
-                        let g = vertex_gap(&piece, &Target::object(h).with_graph(&cl.graph), None);
+                        let g = vertex_gap(
+                            &piece,
+                            &Target::object(h).with_graph(&cl.graph),
+                            None,
+                            &known.seeds[1],
+                        );
                         *queries += 1;
                         match g {
                             Some(g) if g.lower >= tau => continue,

@@ -12,7 +12,7 @@
 
 use super::climb::Graph;
 use super::convert;
-use super::gjk::{self, Outcome};
+use super::gjk::{self, Outcome, Seed};
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::Pose;
 use parry3d_f64::math::Vector;
@@ -99,14 +99,23 @@ pub struct Gap {
     pub upper: f64,
     /// Unit direction from the piece to the item along which `lower` holds.
     pub normal: Vector3<f64>,
+    /// The vertex GJK's final simplex ([`Seed::NONE`] when parry answered).
+    pub seed: Seed,
 }
 
 /// The certified gap, or `None` when the shapes overlap (both query orders agree).
 /// `need` is the lower bound wanted: a looser answer is asked again the other way round.
 /// `hint`, a guess of the direction from the piece to the item (the pair's last one), speeds
-/// up the vertex GJK (which climbs to supports on the item's vertex graph where it has one).
-pub fn gap(piece: &Piece, item: &Target, need: f64, hint: Option<&Vector3<f64>>) -> (Option<Gap>, u32) {
-    if let Some(g) = vertex_gap(piece, item, hint) {
+/// up the vertex GJK (which climbs to supports on the item's vertex graph where it has one);
+/// `seed`, the pair's last simplex, starts it instead where there is one.
+pub fn gap(
+    piece: &Piece,
+    item: &Target,
+    need: f64,
+    hint: Option<&Vector3<f64>>,
+    seed: &Seed,
+) -> (Option<Gap>, u32) {
+    if let Some(g) = vertex_gap(piece, item, hint, seed) {
         return (Some(g), 1);
     }
     let (pose, shape) = (item.pose, item.shape);
@@ -127,12 +136,16 @@ pub fn gap(piece: &Piece, item: &Target, need: f64, hint: Option<&Vector3<f64>>)
 /// The gap by [`gjk`] when the item has its vertices and the query converges to a
 /// separation; `None` leaves it to parry. Conservative covers (a cluster's box or hull) use it
 /// alone: where GJK finds no separation the cover cannot help, and the triangles decide.
-pub fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>) -> Option<Gap> {
+pub fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>, seed: &Seed) -> Option<Gap> {
     let pts = item.points?;
-    match gjk::query(piece.world, pts, item.graph, hint.map_or(Vector::ZERO, convert::vec), gjk::Stop::EXACT)
-    {
-        Outcome::Separated { a, b, lower, upper } if upper > 0.0 => {
-            Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper) })
+    let start = if seed.is_empty() {
+        gjk::Start::Toward(hint.map_or(Vector::ZERO, convert::vec))
+    } else {
+        gjk::Start::From(*seed)
+    };
+    match gjk::query(piece.world, pts, item.graph, start, gjk::Stop::EXACT) {
+        Outcome::Separated { a, b, lower, upper, simplex } if upper > 0.0 => {
+            Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper), seed: simplex })
         }
         _ => None,
     }
@@ -157,5 +170,5 @@ fn certify(piece: &Piece, item: &Target, a: Point3<f64>, b: Point3<f64>) -> Gap 
         // Half-spaces: parry's distance to them is exact.
         _ => upper,
     };
-    Gap { lower, upper, normal }
+    Gap { lower, upper, normal, seed: Seed::NONE }
 }

@@ -13,7 +13,10 @@
 //!
 //! The simplex step is Ericson's Voronoi-region closest point (Real-Time Collision Detection,
 //! §5.1.5 and §5.1.6); a support point already in the simplex ends the loop (no progress is
-//! possible on a polytope).
+//! possible on a polytope). A query starts from a direction guess or warm from the simplex
+//! ([`Seed`]) the same pair ended with before: vertex indices, re-evaluated at the points'
+//! new positions, so a pair that moved little needs one or two iterations. The seed only
+//! starts the search; the answer is certified the same way.
 
 use super::climb::Graph;
 use parry3d_f64::math::Vector;
@@ -31,6 +34,8 @@ pub enum Outcome {
         lower: f64,
         /// Upper bound on the distance (`|b − a|`).
         upper: f64,
+        /// The final simplex, to start the next query of the same pair ([`Start::From`]).
+        simplex: Seed,
     },
     /// The origin lies in (or numerically on) the Minkowski difference: the sets probably
     /// overlap.
@@ -52,6 +57,35 @@ struct Vertex {
     ib: u32,
 }
 
+/// Where a separated query ended: its simplex as (A index, B index) pairs, at most three (a
+/// separated pair's nearest point of A − B lies on a triangle of it at most).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Seed {
+    pairs: [(u32, u32); 3],
+    len: u8,
+}
+
+impl Seed {
+    /// No simplex.
+    pub const NONE: Seed = Seed { pairs: [(0, 0); 3], len: 0 };
+
+    /// Whether it holds no vertex.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// How a query starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// From the supports along a guess of the direction from A to B (any vector; zero: none).
+    Toward(Vector),
+    /// From the simplex an earlier query of the same two point sets ended with (their points
+    /// may have moved since): near the answer when they moved little, so few iterations
+    /// remain. An empty or out-of-range seed starts from scratch.
+    From(Seed),
+}
+
 /// The index of the point of `pts` with the largest `d·p`.
 #[inline]
 fn argmax(pts: &[Vector], d: Vector) -> usize {
@@ -70,7 +104,7 @@ fn argmax(pts: &[Vector], d: Vector) -> usize {
 /// Distance between hull(`a`) and hull(`b`); `hint` is a guess of the direction from A to B
 /// (any non-zero vector; the last query's separation direction makes it converge fastest).
 pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
-    query(a, b, None, hint, Stop::EXACT)
+    query(a, b, None, Start::Toward(hint), Stop::EXACT)
 }
 
 /// When a query may end, besides a repeated support point.
@@ -94,7 +128,7 @@ impl Stop {
 /// convex polytope's vertices) B's supports are found by climbing from the last one, and the
 /// support that ends the loop is confirmed by a full scan, so the answer is certified the
 /// same way.
-pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, stop: Stop) -> Outcome {
+pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, stop: Stop) -> Outcome {
     if a.is_empty() || b.is_empty() || graph.is_some_and(|g| g.len() != b.len()) {
         return Outcome::Failed;
     }
@@ -102,14 +136,39 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, st
         Some(g) => g.climb(b, d, from),
         None => argmax(b, d),
     };
-    // v is the current point of A − B nearest the origin; start at the support along −hint.
-    let d = if hint.length_squared() > 0.0 { hint } else { b[0] - a[0] };
-    let (ia, ib) = (argmax(a, d), support_b(-d, 0));
-    let mut simplex = [Vertex { w: a[ia] - b[ib], ia: ia as u32, ib: ib as u32 }; 4];
+    let vertex = |ia: usize, ib: usize| Vertex { w: a[ia] - b[ib], ia: ia as u32, ib: ib as u32 };
+    let mut simplex = [vertex(0, 0); 4];
     let mut lambda = [1.0, 0.0, 0.0, 0.0];
-    let mut n = 1;
-    let mut v = simplex[0].w;
-    let mut last_b = ib;
+    let (mut n, mut v) = match start {
+        Start::From(seed)
+            if !seed.is_empty()
+                && seed.pairs[..seed.len as usize]
+                    .iter()
+                    .all(|&(ia, ib)| (ia as usize) < a.len() && (ib as usize) < b.len()) =>
+        {
+            let m = seed.len as usize;
+            for (k, &(ia, ib)) in seed.pairs[..m].iter().enumerate() {
+                simplex[k] = vertex(ia as usize, ib as usize);
+            }
+            match m {
+                1 => (1, simplex[0].w),
+                2 => segment(&mut simplex, &mut lambda),
+                _ => triangle(&mut simplex, &mut lambda),
+            }
+        }
+        start => {
+            // v is the current point of A − B nearest the origin; start at the support
+            // along −hint.
+            let hint = match start {
+                Start::Toward(h) => h,
+                Start::From(_) => Vector::ZERO,
+            };
+            let d = if hint.length_squared() > 0.0 { hint } else { b[0] - a[0] };
+            simplex[0] = vertex(argmax(a, d), support_b(-d, 0));
+            (1, simplex[0].w)
+        }
+    };
+    let mut last_b = simplex[0].ib as usize;
     for _ in 0..MAX_ITERATIONS {
         let vv = v.length_squared();
         if vv <= 1e-30 {
@@ -135,7 +194,11 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, hint: Vector, st
         }
         if done {
             let (pa, pb) = witnesses(a, b, &simplex[..n], &lambda[..n]);
-            return Outcome::Separated { a: pa, b: pb, lower: lower.min(upper), upper };
+            let mut seed = Seed { pairs: [(0, 0); 3], len: n.min(3) as u8 };
+            for (p, s) in seed.pairs.iter_mut().zip(&simplex[..n]) {
+                *p = (s.ia, s.ib);
+            }
+            return Outcome::Separated { a: pa, b: pb, lower: lower.min(upper), upper, simplex: seed };
         }
         last_b = ib;
         simplex[n] = Vertex { w, ia: ia as u32, ib: ib as u32 };

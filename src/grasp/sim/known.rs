@@ -4,7 +4,17 @@
 //! and its gap, at the motion parameter s₀ of that iteration. Out: whether a later iteration
 //! at s, about to step by `cap`, may skip the pair.
 
+use super::gjk::Seed;
 use super::pair::Clear;
+
+/// What a piece's query knows about one triangle it measured: [`Known`]'s times and the
+/// last GJK simplex.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct TriEntry {
+    pub(super) tri: u32,
+    pub(super) safe: (f64, f64),
+    pub(super) seed: Seed,
+}
 
 /// Reuse of a pair's earlier evaluation within one query. A step Δ a pair allowed at time s₀
 /// holds for the whole motion segment: the pair stays beyond τ/2 until s₀ + Δ. Its gap g
@@ -28,21 +38,13 @@ impl Known {
         slot.0 >= self.s + cap && slot.1 >= self.s
     }
 
-    /// [`Known::cached`] for triangle `tri` of a piece's list.
-    pub(super) fn cached_in(&self, list: &[(u32, (f64, f64))], tri: u32, cap: f64) -> bool {
-        list.iter().find(|e| e.0 == tri).is_some_and(|e| self.cached(&e.1, cap))
-    }
-
-    /// [`Known::record`] for triangle `tri` of a piece's list.
-    pub(super) fn record_in(&self, list: &mut Vec<(u32, (f64, f64))>, tri: u32, clear: Option<Clear>) {
-        if clear.is_none() {
-            return;
-        }
-        let at = list.iter().position(|e| e.0 == tri).unwrap_or_else(|| {
-            list.push((tri, Known::NOTHING));
+    /// Triangle `tri`'s entry in a piece's list, added when missing.
+    pub(super) fn entry(list: &mut Vec<TriEntry>, tri: u32) -> &mut TriEntry {
+        let at = list.iter().position(|e| e.tri == tri).unwrap_or_else(|| {
+            list.push(TriEntry { tri, safe: Known::NOTHING, seed: Seed::NONE });
             list.len() - 1
         });
-        self.record(&mut list[at].1, clear);
+        &mut list[at]
     }
 
     /// Records what an evaluation proved (both times end at the segment's end).

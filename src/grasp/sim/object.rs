@@ -142,7 +142,7 @@ impl ObjectShape {
         let apart = |pts: &[Vector], graph: Option<&Graph>, towards: &Point3<f64>, queries: &mut u32| {
             *queries += 1;
             let hint = convert::vec(&(towards - sphere.center));
-            matches!(gjk::query(world, pts, graph, hint, gjk::Stop::SEPARATION), gjk::Outcome::Separated { lower, .. } if lower > 0.0)
+            matches!(gjk::query(world, pts, graph, gjk::Start::Toward(hint), gjk::Stop::SEPARATION), gjk::Outcome::Separated { lower, .. } if lower > 0.0)
         };
         let near = |s: &Sphere| (s.center - sphere.center).norm() <= s.radius + sphere.radius;
         for c in &self.clusters {

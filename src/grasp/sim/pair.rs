@@ -7,8 +7,8 @@
 
 use super::climb::Graph;
 use super::convert;
-use super::distance::{Piece, Target, gap, lowest, lowest_of, vertex_gap};
-use super::gjk;
+use super::distance::{Gap, Piece, Target, gap, lowest, lowest_of, vertex_gap};
+use super::gjk::{self, Seed};
 use super::motion::LinkBound;
 use super::object::Sphere;
 use nalgebra::{Point3, Vector3};
@@ -41,15 +41,18 @@ pub(super) struct Eval<'e> {
 }
 
 impl Eval<'_> {
-    /// The certified gap `(lower, upper, n)` to an item; `None` when they overlap.
+    /// The certified gap to an item; `None` when they overlap. `seed` holds the pair's last
+    /// GJK simplex: it starts this query, which replaces it with its own.
     pub(super) fn distance(
         &mut self,
         item: &Target,
         hint: Option<&Vector3<f64>>,
-    ) -> Option<(f64, f64, Vector3<f64>)> {
-        let (g, n) = gap(&self.piece, item, 0.5 * self.tau, hint);
+        seed: &mut Seed,
+    ) -> Option<Gap> {
+        let (g, n) = gap(&self.piece, item, 0.5 * self.tau, hint, seed);
         self.queries += n;
-        g.map(|g| (g.lower, g.upper, g.normal))
+        *seed = g.map_or(Seed::NONE, |g| g.seed);
+        g
     }
 
     /// The certified gap to a conservative cover (a cluster's box or hull) by
@@ -58,19 +61,23 @@ impl Eval<'_> {
         &mut self,
         item: &Target,
         hint: Option<&Vector3<f64>>,
-    ) -> Option<(f64, f64, Vector3<f64>)> {
+        seed: &mut Seed,
+    ) -> Option<Gap> {
         self.queries += 1;
-        vertex_gap(&self.piece, item, hint).map(|g| (g.lower, g.upper, g.normal))
+        let g = vertex_gap(&self.piece, item, hint, seed);
+        *seed = g.map_or(Seed::NONE, |g| g.seed);
+        g
     }
 
     /// Evaluates one pair: a touch when within τ, otherwise the step it allows, which shrinks
     /// `cap` and is returned with the pair's gap (a lower bound). `slot` holds the pair's
     /// last separation direction: when its plane already allows the whole `cap`, GJK is
-    /// skipped. `guess`, a direction from the piece to the item, starts GJK when the slot is
-    /// empty.
+    /// skipped. `guess`, a direction from the piece to the item, starts GJK when neither the
+    /// slot nor `seed` (the pair's last simplex) does.
     pub(super) fn pair(
         &mut self,
         slot: &mut Option<Vector3<f64>>,
+        seed: &mut Seed,
         guess: Option<&Vector3<f64>>,
         item: &Target,
         cap: &mut f64,
@@ -82,7 +89,7 @@ impl Eval<'_> {
         {
             return Some(clear);
         }
-        match self.distance(item, slot.as_ref().or(guess)) {
+        match self.distance(item, slot.as_ref().or(guess), seed).map(|g| (g.lower, g.upper, g.normal)) {
             None => touch(0.0),
             Some((_, d, n)) if d < self.tau => {
                 *slot = Some(n);
@@ -114,21 +121,25 @@ impl Eval<'_> {
 
     /// The step a gap `d` along `n` allows (exact where it could be below `cap`, else
     /// possibly only a bound above it). For a planar motion the item's gap along the plane's
-    /// axis is tried too: no point moves along it, so a positive gap there keeps the item out
-    /// of reach for the whole motion.
+    /// axis is tried first: no point moves along it, so a positive gap there keeps the item
+    /// out of reach for the whole motion, and the plane along `n` is not stepped at all.
     pub(super) fn allow_step(&self, d: f64, n: &Vector3<f64>, cap: f64, item: &Target) -> f64 {
-        let mut st = self.vertex_step(d, n, cap);
-        if st < cap
-            && let Some(other) = self.link_plane_step(n, item, cap)
-        {
-            st = st.max(other);
-        }
+        let mut st = 0.0f64;
         if let Some(a) = self.bound.plane_axis() {
             for m in [a, -a] {
                 if let Some(lateral) = self.plane_step(&m, item, 0.5 * self.tau) {
                     st = st.max(lateral);
                 }
             }
+        }
+        if st >= cap {
+            return st;
+        }
+        st = st.max(self.vertex_step(d, n, cap));
+        if st < cap
+            && let Some(other) = self.link_plane_step(n, item, cap)
+        {
+            st = st.max(other);
         }
         st
     }
@@ -221,18 +232,19 @@ impl Eval<'_> {
     /// pose turns with the link far less, so its crossing time is much nearer the true one.
     /// The candidate plane is checked against the piece's current vertices and stepped from
     /// the current pose; repeated while it gains. Planar chains and vertex-set items only;
-    /// returns the largest step found (at least `step`).
+    /// returns the largest step found (at least `step`). `seed`, the pair's simplex now, starts
+    /// the first GJK.
     pub(super) fn predict(
         &mut self,
         step: f64,
         n: &Vector3<f64>,
-        item: &[Vector],
-        graph: &Graph,
+        (item, graph, seed): (&[Vector], &Graph, Seed),
         cap: f64,
     ) -> f64 {
         let Some(chain) = &self.bound.planar else { return step };
         let mut best = step;
-        let mut hint = convert::vec(n);
+        let mut start =
+            if seed.is_empty() { gjk::Start::Toward(convert::vec(n)) } else { gjk::Start::From(seed) };
         let mut future = [Vector::ZERO; 16];
         if self.piece.world.len() > future.len() {
             return step;
@@ -244,11 +256,12 @@ impl Eval<'_> {
                 *f = convert::point(&chain.turn_point(&convert::to_point(*p), &turns));
             }
             self.queries += 1;
-            let gjk::Outcome::Separated { a, b, upper, .. } =
-                gjk::query(future, item, Some(graph), hint, PREDICT_STOP)
+            let gjk::Outcome::Separated { a, b, upper, simplex, .. } =
+                gjk::query(future, item, Some(graph), start, PREDICT_STOP)
             else {
                 break;
             };
+            start = gjk::Start::From(simplex);
             let m = convert::to_vec((b - a) / upper);
             let d = lowest_of(item, &m) - self.support(&m);
             if d <= 0.5 * self.tau {
@@ -259,7 +272,6 @@ impl Eval<'_> {
                 break;
             }
             best = st;
-            hint = b - a;
             if best >= cap {
                 break;
             }

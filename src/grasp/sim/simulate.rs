@@ -296,7 +296,14 @@ pub fn simulate(
     let contacts = if matches!(failure, Some(Failure::StartsInCollision { .. })) {
         Vec::new()
     } else {
-        object_contacts(body, &scene.object, &link_poses, opts.threshold, &mut queries)
+        object_contacts(
+            body,
+            &scene.object,
+            &link_poses,
+            opts.threshold,
+            &|g, c| adv.cover_hint(g, c),
+            &mut queries,
+        )
     };
     stats.distance_queries += queries;
     stats.elapsed = t0.elapsed();
