@@ -306,7 +306,7 @@ impl<'a> Advancer<'a> {
                     }
                     let pass = Pass {
                         object: &self.scene.object,
-                        switch: self.opts.switch_distance,
+                        switch: self.opts.switch_distance.max(2.0 * tau),
                         tau,
                         link: geom.link,
                         sphere,

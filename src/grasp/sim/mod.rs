@@ -62,7 +62,7 @@ pub enum TocEngine {
 pub struct SimOptions {
     /// Contact threshold τ (m): a link within τ of something touches it.
     pub threshold: f64,
-    /// Object clusters nearer than this (m) are replaced by their triangles.
+    /// Object clusters nearer than this (m; 2τ at least) are replaced by their triangles.
     pub switch_distance: f64,
     /// How far (m) the hand may back off along the approach when it starts in collision.
     pub max_backoff: f64,
@@ -78,7 +78,7 @@ impl Default for SimOptions {
     fn default() -> Self {
         SimOptions {
             threshold: 1e-4,
-            switch_distance: 2e-3,
+            switch_distance: 2e-4,
             max_backoff: 0.1,
             max_iterations: 400,
             approach_distance: None,

@@ -101,8 +101,13 @@ impl LinkBound {
     /// The largest step Δ for which a gap `gap` along direction `n` cannot close, given the
     /// link's largest speed `rho` along `n` now.
     pub fn step(&self, gap: f64, rho: f64, n: &Vector3<f64>) -> f64 {
+        self.step_with(gap, rho, self.accel_along(n))
+    }
+
+    /// [`LinkBound::step`] with the acceleration bound along n given (`accel_along(n)`), for
+    /// many points along one direction.
+    pub fn step_with(&self, gap: f64, rho: f64, accel: f64) -> f64 {
         let full = if self.speed > 0.0 { gap / self.speed } else { f64::INFINITY };
-        let accel = self.accel_along(n);
         let dir = if accel > 0.0 {
             2.0 * gap / (rho + (rho * rho + 2.0 * accel * gap).sqrt())
         } else if rho > 0.0 {

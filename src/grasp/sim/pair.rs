@@ -159,12 +159,13 @@ impl Eval<'_> {
         let c_local = self.piece.pose.inverse_transform_point(&self.center);
         let base = self.bound.velocity_at(&self.center).dot(n);
         let top = self.piece.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
+        let accel = self.bound.accel_along(n);
         // Each vertex's quadratic bound is a lower bound on its exact crossing time (planar
         // chains), so exact times are computed, nearest first, only where they could lower
         // the minimum.
         let quad = |p: &Point3<f64>| {
             let gap = d + (top - p.coords.dot(&local_n));
-            (self.bound.step(gap - half, base + (p - c_local).dot(&w), n), gap)
+            (self.bound.step_with(gap - half, base + (p - c_local).dot(&w), accel), gap)
         };
         let Some(chain) = &self.bound.planar else {
             return self.piece.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);

@@ -104,6 +104,45 @@ impl Planar {
     }
 }
 
+/// `(sin x, cos x)` within a few ulp, inlined: the root finder below evaluates one per chain
+/// joint per step, where libm's call costs several times the arithmetic. Reduction by
+/// multiples of π/2 in two parts (Cody–Waite), then fdlibm's minimax kernels on [−π/4, π/4].
+/// Arguments beyond ±1e5 go to libm (a joint turns a few radians at most). The constants are
+/// fdlibm's, digits as published.
+#[inline]
+#[allow(clippy::excessive_precision)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
+    const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+    if x.is_nan() || x.abs() > 1e5 {
+        return x.sin_cos();
+    }
+    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    let s = r + r
+        * z
+        * (-1.666_666_666_666_663_243_48e-1
+            + z * (8.333_333_333_322_489_461_24e-3
+                + z * (-1.984_126_982_985_794_931_34e-4
+                    + z * (2.755_731_370_707_006_767_89e-6
+                        + z * (-2.505_076_025_340_686_341_95e-8 + z * 1.589_690_995_211_550_102_21e-10)))));
+    let c = 1.0 - 0.5 * z
+        + z * z
+            * (4.166_666_666_666_660_190_37e-2
+                + z * (-1.388_888_888_887_410_957_49e-3
+                    + z * (2.480_158_728_947_672_941_78e-5
+                        + z * (-2.755_731_435_139_066_330_35e-7
+                            + z * (2.087_572_321_298_174_827_90e-9
+                                + z * -1.135_964_755_778_819_482_65e-11)))));
+    match (k as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// The first `t` in `(0, horizon]` with `Σ_j A_j (cos ω_j t − 1) + B_j sin ω_j t ≥ gap`, from
 /// below to within `tol`: steps with `D(t + h) ≤ D(t) + D'(t) h + ½ M h²`,
 /// `M = Σ_j ω_j² √(A_j² + B_j²)`, on exact values of D and D'.
@@ -114,7 +153,7 @@ fn first_root(terms: &[(f64, f64, f64)], gap: f64, horizon: f64, tol: f64) -> f6
     let bound: f64 = terms.iter().map(|&(a, b, w)| w * w * (a * a + b * b).sqrt()).sum();
     let eval = |t: f64| {
         terms.iter().fold((0.0, 0.0), |(v, s), &(a, b, w)| {
-            let (sn, cs) = (w * t).sin_cos();
+            let (sn, cs) = sin_cos(w * t);
             (v + a * (cs - 1.0) + b * sn, s + w * (b * cs - a * sn))
         })
     };
@@ -144,6 +183,19 @@ fn first_root(terms: &[(f64, f64, f64)], gap: f64, horizon: f64, tol: f64) -> f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_inlined_sine_and_cosine_match_libm() {
+        let mut worst: f64 = 0.0;
+        for k in -200_000..=200_000 {
+            let x = f64::from(k) * 1.3e-4 + 1e-9 * f64::from(k % 7);
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 5e-16, "largest difference {worst:e}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert!(sin_cos(f64::NAN).0.is_nan());
+    }
 
     #[test]
     fn one_joint_point_reaches_a_plane_at_the_closed_form_angle() {
