@@ -10,7 +10,7 @@
 //! at or below [`EPSILON_ZERO`] are 0.
 
 use super::hull6::{HullFailure, PartialHull};
-use nalgebra::{SMatrix, Vector6};
+use nalgebra::Vector6;
 
 // The tests check `epsilon` against qhull (tests/common/qhull_ref.rs), a dev-dependency.
 
@@ -117,6 +117,34 @@ fn expand(hull: &mut PartialHull, w: &[Vector6<f64>], tol: f64) -> Option<Qualit
     None
 }
 
+/// The determinant of the 6×6 matrix with these columns, by Gaussian elimination with
+/// partial pivoting on the stack (a hull has about a thousand facets, one determinant each).
+fn det6(cols: [Vector6<f64>; 6]) -> f64 {
+    let mut m = cols.map(|c| [c[0], c[1], c[2], c[3], c[4], c[5]]);
+    let mut det = 1.0;
+    for k in 0..6 {
+        // Rows and columns swap roles (the determinant of the transpose is the same).
+        let p = (k..6).max_by(|&a, &b| m[a][k].abs().total_cmp(&m[b][k].abs())).unwrap_or(k);
+        if m[p][k] == 0.0 {
+            return 0.0;
+        }
+        if p != k {
+            m.swap(p, k);
+            det = -det;
+        }
+        let pivot = m[k][k];
+        det *= pivot;
+        let row = m[k];
+        for r in m.iter_mut().skip(k + 1) {
+            let f = r[k] / pivot;
+            for j in k + 1..6 {
+                r[j] -= f * row[j];
+            }
+        }
+    }
+    det
+}
+
 /// Volume of the convex hull of the wrenches: the partial hull grown by every point outside
 /// it (so the full hull), its facets coned from an interior point; 0 when the wrenches span
 /// fewer than 6 dimensions. Errors on numerically degenerate sets.
@@ -140,10 +168,37 @@ pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
         let c = hull.interior();
         let mut vol = 0.0;
         for f in hull.live() {
-            let cols: Vec<Vector6<f64>> = f.verts.iter().map(|&i| w[i as usize] - c).collect();
-            vol += SMatrix::<f64, 6, 6>::from_columns(&cols).determinant().abs();
+            vol += det6(f.verts.map(|i| w[i as usize] - c)).abs();
         }
         return Ok(vol / 720.0);
     }
     Err(Degenerate)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SMatrix;
+
+    #[test]
+    fn det6_matches_nalgebras_lu_determinant() {
+        let mut x = 0.37_f64;
+        let mut next = || {
+            x = (x * 3.7 + 0.13).fract();
+            x - 0.5
+        };
+        for k in 0..200 {
+            let mut cols = [Vector6::zeros(); 6];
+            for c in cols.iter_mut() {
+                *c = Vector6::from_fn(|_, _| next());
+            }
+            if k % 10 == 0 {
+                // A singular one: two equal columns.
+                cols[5] = cols[1];
+            }
+            let want = SMatrix::<f64, 6, 6>::from_columns(&cols).determinant();
+            let got = det6(cols);
+            assert!((got - want).abs() <= 1e-12 * want.abs().max(1e-3), "matrix {k}: {got} vs {want}");
+        }
+    }
 }
