@@ -248,7 +248,7 @@ impl<'a> Advancer<'a> {
         world.extend(geom.placed(&pose));
         let piece =
             Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
-        let mut eval = Eval { tau, bound, piece, center: sphere.center, queries: 0 };
+        let mut eval = Eval::new(tau, bound, piece, sphere.center);
         let candidates = std::mem::take(&mut self.candidates);
         let mut deferred = std::mem::take(&mut self.deferred);
         let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();

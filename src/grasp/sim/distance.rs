@@ -144,7 +144,7 @@ pub fn vertex_gap(piece: &Piece, item: &Target, hint: Option<&Vector3<f64>>, see
         gjk::Start::From(*seed)
     };
     match gjk::query(piece.world, pts, item.graph, start, gjk::Stop::EXACT) {
-        Outcome::Separated { a, b, lower, upper, simplex } if upper > 0.0 => {
+        Outcome::Separated { a, b, lower, upper, simplex, .. } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper), seed: simplex })
         }
         _ => None,

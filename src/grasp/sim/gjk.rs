@@ -36,6 +36,10 @@ pub enum Outcome {
         upper: f64,
         /// The final simplex, to start the next query of the same pair ([`Start::From`]).
         simplex: Seed,
+        /// The final direction from A to B (unit): the lower bound holds along it.
+        axis: Vector,
+        /// The smallest `axis·x` over B, from the final (scan-confirmed) support.
+        b_low: f64,
     },
     /// The origin lies in (or numerically on) the Minkowski difference: the sets probably
     /// overlap.
@@ -198,7 +202,17 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, st
             for (p, s) in seed.pairs.iter_mut().zip(&simplex[..n]) {
                 *p = (s.ia, s.ib);
             }
-            return Outcome::Separated { a: pa, b: pb, lower: lower.min(upper), upper, simplex: seed };
+            let axis = -v / upper;
+            let b_low = b[ib].dot(axis);
+            return Outcome::Separated {
+                a: pa,
+                b: pb,
+                lower: lower.min(upper),
+                upper,
+                simplex: seed,
+                axis,
+                b_low,
+            };
         }
         last_b = ib;
         simplex[n] = Vertex { w, ia: ia as u32, ib: ib as u32 };

@@ -7,7 +7,7 @@
 
 use super::climb::Graph;
 use super::convert;
-use super::distance::{Gap, Piece, Target, gap, lowest, lowest_of, vertex_gap};
+use super::distance::{Gap, Piece, Target, gap, lowest, vertex_gap};
 use super::gjk::{self, Seed};
 use super::motion::LinkBound;
 use super::object::Sphere;
@@ -38,6 +38,34 @@ pub(super) struct Eval<'e> {
     /// The piece's bounding-sphere centre (object frame): the reference point for speeds.
     pub(super) center: Point3<f64>,
     pub(super) queries: u32,
+    /// For a planar motion, its two lateral planes (normal ±axis).
+    lateral: Option<[Lateral; 2]>,
+}
+
+/// A lateral plane of a planar motion: its normal, the piece's support and largest speed
+/// along it, and the acceleration bound, the same for every item the piece meets.
+#[derive(Debug, Clone, Copy)]
+struct Lateral {
+    n: Vector3<f64>,
+    support: f64,
+    speed: f64,
+    accel: f64,
+}
+
+impl<'e> Eval<'e> {
+    /// The evaluations of `piece`, moving as `bound` says, with contact threshold `tau`.
+    pub(super) fn new(tau: f64, bound: &'e LinkBound, piece: Piece<'e>, center: Point3<f64>) -> Eval<'e> {
+        let mut eval = Eval { tau, bound, piece, center, queries: 0, lateral: None };
+        eval.lateral = bound.plane_axis().map(|a| {
+            [a, -a].map(|n| Lateral {
+                n,
+                support: eval.support(&n),
+                speed: eval.support_speed(&n),
+                accel: bound.accel_along(&n),
+            })
+        });
+        eval
+    }
 }
 
 impl Eval<'_> {
@@ -106,13 +134,8 @@ impl Eval<'_> {
         None
     }
 
-    /// The step the plane normal to `n` allows when the item's gap along it is at least
-    /// `least` (else `None`).
-    pub(super) fn plane_step(&self, n: &Vector3<f64>, item: &Target, least: f64) -> Option<f64> {
-        self.plane_clear(n, item, least).map(|c| c.step)
-    }
-
-    /// [`Eval::plane_step`] with the gap along the plane.
+    /// The step the plane normal to `n` allows, by the whole-piece bound, when the item's gap
+    /// along it is at least `least` (else `None`), with that gap.
     pub(super) fn plane_clear(&self, n: &Vector3<f64>, item: &Target, least: f64) -> Option<Clear> {
         let g = lowest(item, n)? - self.support(n);
         (g >= least)
@@ -125,10 +148,13 @@ impl Eval<'_> {
     /// out of reach for the whole motion, and the plane along `n` is not stepped at all.
     pub(super) fn allow_step(&self, d: f64, n: &Vector3<f64>, cap: f64, item: &Target) -> f64 {
         let mut st = 0.0f64;
-        if let Some(a) = self.bound.plane_axis() {
-            for m in [a, -a] {
-                if let Some(lateral) = self.plane_step(&m, item, 0.5 * self.tau) {
-                    st = st.max(lateral);
+        let half = 0.5 * self.tau;
+        if let Some([up, down]) = &self.lateral
+            && let Some((lo, hi)) = extent(item, &up.n)
+        {
+            for (g, l) in [(lo - up.support, up), (-hi - down.support, down)] {
+                if g >= half {
+                    st = st.max(self.bound.step_with(g - half, l.speed, l.accel));
                 }
             }
         }
@@ -257,14 +283,15 @@ impl Eval<'_> {
                 *f = convert::point(&chain.turn_point(&convert::to_point(*p), &turns));
             }
             self.queries += 1;
-            let gjk::Outcome::Separated { a, b, upper, simplex, .. } =
+            let gjk::Outcome::Separated { simplex, axis, b_low, .. } =
                 gjk::query(future, item, Some(graph), start, PREDICT_STOP)
             else {
                 break;
             };
             start = gjk::Start::From(simplex);
-            let m = convert::to_vec((b - a) / upper);
-            let d = lowest_of(item, &m) - self.support(&m);
+            // The item's side of the plane comes with GJK's final support.
+            let m = convert::to_vec(axis);
+            let d = b_low - self.support(&m);
             if d <= 0.5 * self.tau {
                 break;
             }
@@ -291,6 +318,20 @@ impl Eval<'_> {
         let c_local = self.piece.pose.inverse_transform_point(&self.center);
         let best = self.piece.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
         self.bound.velocity_at(&self.center).dot(n) + best
+    }
+}
+
+/// The smallest and largest `n·x` over the item (`None` for a shape without a support map).
+fn extent(item: &Target, n: &Vector3<f64>) -> Option<(f64, f64)> {
+    match item.points {
+        Some(pts) => {
+            let m = convert::vec(n);
+            Some(pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let x = p.dot(m);
+                (lo.min(x), hi.max(x))
+            }))
+        }
+        None => Some((lowest(item, n)?, -lowest(item, &-n)?)),
     }
 }
 
