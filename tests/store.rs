@@ -202,8 +202,10 @@ fn a_batch_killed_at_random_moments_leaves_whole_grasp_sets_and_the_rerun_comple
     let mut seed = 0x9e37_79b9_u64;
     let mut kills = 0;
     for round in 0..30 {
-        // A new budget each round, so every round has work to do.
-        let candidates = (150 + round).to_string();
+        // A new budget each round, so every round has work to do; large enough that the
+        // three objects take longer than the longest wait (about 2 s at 1 ms per candidate),
+        // so kills land before, during and between the objects' writes.
+        let candidates = (600 + round).to_string();
         let mut child = std::process::Command::new(bin)
             .args(["plan", "--db", dbs, "--all", "--candidates", &candidates, "--threads", "1"])
             .stdout(std::process::Stdio::null())
@@ -211,7 +213,7 @@ fn a_batch_killed_at_random_moments_leaves_whole_grasp_sets_and_the_rerun_comple
             .spawn()
             .unwrap();
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        let wait = std::time::Duration::from_millis(50 + (seed >> 33) % 900);
+        let wait = std::time::Duration::from_millis(50 + (seed >> 33) % 1800);
         std::thread::sleep(wait);
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap(); // SIGKILL
