@@ -197,6 +197,23 @@ fn mug() -> (ObjectModel, ObjectShape) {
     (m, shape)
 }
 
+/// Whether `reference` and `got` both separate with the same certified interval: `got`'s
+/// lower bound not above `reference`'s distance, its upper bound equal to it. One separating
+/// and the other not fails; neither separating is not compared (`false`).
+fn same_interval(reference: Outcome, got: Outcome, at: &str) -> bool {
+    match (reference, got) {
+        (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
+            assert!(lower <= u + 1e-12, "{at}: lower {lower} above {u}");
+            assert!((upper - u).abs() <= 1e-9_f64.max(1e-8 * u), "{at}: {upper} vs {u}");
+            true
+        }
+        (Outcome::Separated { .. }, _) | (_, Outcome::Separated { .. }) => {
+            panic!("{at}: {reference:?} vs {got:?}")
+        }
+        _ => false,
+    }
+}
+
 #[test]
 fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
     // Cluster hulls of the YCB mug (30–120 vertices) against random boxes around them: the
@@ -214,19 +231,8 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
             let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
             let scan = distance(&a, hull, hint);
             let climb = query(&a, hull, Some(&cl.graph), Start::Toward(hint), Stop::EXACT);
-            match (scan, climb) {
-                (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
-                    compared += 1;
-                    assert!(lower <= u + 1e-12, "cluster {c}, box {k}: lower {lower} above {u}");
-                    assert!(
-                        (upper - u).abs() <= 1e-9_f64.max(1e-8 * u),
-                        "cluster {c}, box {k}: {upper} vs {u}"
-                    );
-                }
-                (Outcome::Separated { .. }, _) | (_, Outcome::Separated { .. }) => {
-                    panic!("cluster {c}, box {k}: scan {scan:?}, climb {climb:?}")
-                }
-                _ => {}
+            if same_interval(scan, climb, &format!("cluster {c}, box {k}, scan vs climb")) {
+                compared += 1;
             }
         }
     }
@@ -261,21 +267,11 @@ fn a_warm_started_query_gives_the_cold_answer_after_the_pair_moves() {
                 local.iter().map(|p| convert::vec(&(turn * convert::to_vec(*p))) + shift).collect();
             let cold = query(&moved, hull, Some(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT);
             let warm = query(&moved, hull, Some(&cl.graph), Start::From(simplex), Stop::EXACT);
-            match (cold, warm) {
-                (Outcome::Separated { upper: u, .. }, Outcome::Separated { lower, upper, .. }) => {
-                    compared += 1;
-                    assert!(lower <= u + 1e-12, "cluster {c}, box {k}: warm lower {lower} above {u}");
-                    assert!(
-                        (upper - u).abs() <= 1e-9_f64.max(1e-8 * u),
-                        "cluster {c}, box {k}: {upper} vs {u}"
-                    );
-                }
-                (Outcome::Separated { .. }, _) | (_, Outcome::Separated { .. }) => {
-                    panic!("cluster {c}, box {k}: cold {cold:?}, warm {warm:?}")
-                }
-                _ => {}
+            if same_interval(cold, warm, &format!("cluster {c}, box {k}, cold vs warm")) {
+                compared += 1;
             }
-            // The hull's seed against a triangle: its hull indices are out of range there.
+            // The hull's seed against a triangle: its hull indices mostly fall outside the
+            // triangle's three, and where they fit they must still give the answer.
             let tri = [hull[0], hull[1], hull[2]];
             let fresh = distance(&moved, &tri, Vector::ZERO);
             let stale = query(&moved, &tri, None, Start::From(simplex), Stop::EXACT);

@@ -120,10 +120,16 @@ impl Static<'_> {
     }
 }
 
+/// Items a moving piece is measured against, in slot order: the object's clusters, the
+/// obstacles, every hand piece.
+fn item_count(scene: &Scene, body: &HandBody) -> usize {
+    scene.object.clusters.len() + scene.obstacles.len() + body.geoms.len()
+}
+
 impl<'a> Advancer<'a> {
     /// An advancer for this hand in this scene.
     pub fn new(hand: &'a Hand, body: &'a HandBody, scene: &'a Scene, opts: &'a SimOptions) -> Advancer<'a> {
-        let items = scene.object.clusters.len() + scene.obstacles.len() + body.geoms.len();
+        let items = item_count(scene, body);
         Advancer {
             hand,
             body,
@@ -144,8 +150,7 @@ impl<'a> Advancer<'a> {
 
     /// What the last query that evaluated piece `g` against cluster `c` knew about them.
     pub fn cover_hint(&self, g: usize, c: usize) -> CoverHint {
-        let at =
-            g * (self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len()) + c;
+        let at = g * item_count(self.scene, self.body) + c;
         CoverHint { dir: self.dirs[at], seeds: self.seeds[at] }
     }
 
@@ -251,7 +256,7 @@ impl<'a> Advancer<'a> {
         let mut eval = Eval::new(tau, bound, piece, sphere.center);
         let candidates = std::mem::take(&mut self.candidates);
         let mut deferred = std::mem::take(&mut self.deferred);
-        let n_items = self.scene.object.clusters.len() + self.scene.obstacles.len() + self.body.geoms.len();
+        let n_items = item_count(self.scene, self.body);
         let (n_clusters, n_obstacles) = (self.scene.object.clusters.len(), self.scene.obstacles.len());
         let dirs = &mut self.dirs[g * n_items..(g + 1) * n_items];
         let seeds = &mut self.seeds[g * n_items..(g + 1) * n_items];

@@ -128,11 +128,9 @@ impl Pass<'_> {
             dirs[0] = (n, eval.support(&n), eval.support_speed(&n));
             nd = 1;
         }
-        if let Some(a) = eval.bound.plane_axis() {
-            for m in [a, -a] {
-                dirs[nd] = (m, eval.support(&m), eval.support_speed(&m));
-                nd += 1;
-            }
+        for plane in eval.lateral_planes() {
+            dirs[nd] = plane;
+            nd += 1;
         }
         // Triangles a plane clears need no GJK: the lateral planes of a planar
         // motion clear them outright; the others behind the main plane are

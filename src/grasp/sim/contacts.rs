@@ -102,8 +102,9 @@ pub fn object_contacts(
                 // The last separation plane, then the box's and the hull's certified gaps,
                 // clear the cluster; the hull's plane clears most triangles at 3 dot
                 // products each.
+                let plane = known.dir.map(|n| (n, piece.support(&n)));
                 let clears = |pts: &[parry3d_f64::math::Vector]| {
-                    known.dir.is_some_and(|n| lowest_of(pts, &n) - piece.support(&n) >= tau)
+                    plane.is_some_and(|(n, sup)| lowest_of(pts, &n) - sup >= tau)
                 };
                 if cl.obb.as_ref().is_some_and(|b| clears(b.points()))
                     || cl.hull.as_ref().is_some_and(|h| clears(h.points()))

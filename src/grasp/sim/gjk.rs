@@ -77,6 +77,14 @@ impl Seed {
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
+
+    /// Its pairs, when there are some and every index falls inside sets of `na` and `nb`
+    /// points.
+    fn fitting(&self, na: usize, nb: usize) -> Option<&[(u32, u32)]> {
+        let pairs = &self.pairs[..self.len as usize];
+        (!pairs.is_empty() && pairs.iter().all(|&(ia, ib)| (ia as usize) < na && (ib as usize) < nb))
+            .then_some(pairs)
+    }
 }
 
 /// How a query starts.
@@ -143,30 +151,24 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, st
     let vertex = |ia: usize, ib: usize| Vertex { w: a[ia] - b[ib], ia: ia as u32, ib: ib as u32 };
     let mut simplex = [vertex(0, 0); 4];
     let mut lambda = [1.0, 0.0, 0.0, 0.0];
-    let (mut n, mut v) = match start {
-        Start::From(seed)
-            if !seed.is_empty()
-                && seed.pairs[..seed.len as usize]
-                    .iter()
-                    .all(|&(ia, ib)| (ia as usize) < a.len() && (ib as usize) < b.len()) =>
-        {
-            let m = seed.len as usize;
-            for (k, &(ia, ib)) in seed.pairs[..m].iter().enumerate() {
+    let (hint, seed) = match start {
+        Start::Toward(h) => (h, Seed::NONE),
+        Start::From(s) => (Vector::ZERO, s),
+    };
+    let (mut n, mut v) = match seed.fitting(a.len(), b.len()) {
+        Some(pairs) => {
+            for (k, &(ia, ib)) in pairs.iter().enumerate() {
                 simplex[k] = vertex(ia as usize, ib as usize);
             }
-            match m {
+            match pairs.len() {
                 1 => (1, simplex[0].w),
                 2 => segment(&mut simplex, &mut lambda),
                 _ => triangle(&mut simplex, &mut lambda),
             }
         }
-        start => {
+        None => {
             // v is the current point of A − B nearest the origin; start at the support
             // along −hint.
-            let hint = match start {
-                Start::Toward(h) => h,
-                Start::From(_) => Vector::ZERO,
-            };
             let d = if hint.length_squared() > 0.0 { hint } else { b[0] - a[0] };
             simplex[0] = vertex(argmax(a, d), support_b(-d, 0));
             (1, simplex[0].w)

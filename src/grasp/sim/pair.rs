@@ -69,6 +69,12 @@ impl<'e> Eval<'e> {
 }
 
 impl Eval<'_> {
+    /// A planar motion's lateral planes: normal, the piece's support and largest speed along
+    /// it (none for other motions).
+    pub(super) fn lateral_planes(&self) -> impl Iterator<Item = (Vector3<f64>, f64, f64)> + '_ {
+        self.lateral.iter().flatten().map(|l| (l.n, l.support, l.speed))
+    }
+
     /// The certified gap to an item; `None` when they overlap. `seed` holds the pair's last
     /// GJK simplex: it starts this query, which replaces it with its own.
     pub(super) fn distance(
