@@ -7,18 +7,22 @@
 //! Errors are two-way ([`Fit::two_way`]: the points' radial distance and the surface's distance
 //! to the points, so a surface running where there are no points counts).
 //! A node whose fit's two-way error exceeds `split_error` may be cut in two by a plane
-//! across one of its principal axes. Per axis, of 31 evenly spaced positions the one whose two
-//! halves have the smallest total principal-axes box volume is the candidate (this separates a
-//! handle from a body, where a mid cut would halve both); of the three candidates the one whose
-//! two fits have the smallest point-weighted error wins, if it beats the node's own error by
-//! 5 %. Recursion stops at `max_depth` or when a half would have fewer than `min_points`. Then neighbouring leaves (boxes within `touch`)
-//! that are not each other's only sibling, and each fitted within `merge_error`, are merged greedily, best joint fit first, while the
-//! joint fit's error stays under `merge_error`.
+//! across one of its principal axes. Per axis one position is the candidate
+//! ([`cut`](super::cut): the smallest total principal-axes box volume of the two halves, which
+//! separates a handle from a body, where a mid cut would halve both); of the three candidates
+//! the one whose two fits have the smallest point-weighted error wins, if it beats the node's
+//! own error by 5 %. Recursion stops at `max_depth` or when a half would have fewer than
+//! `min_points`. Then neighbouring leaves (boxes within `touch`) that are not each other's only
+//! sibling, and each fitted within `merge_error`, are merged greedily, best joint fit first,
+//! while the joint fit's error stays under `merge_error`.
 
+use super::cut::cuts;
 use super::fit::{Fit, FitError, FitOptions, fit};
 use super::shape::Superquadric;
-use nalgebra::{Matrix3, Point3, Vector3};
+use nalgebra::Point3;
 use rayon::prelude::*;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::time::Instant;
 
 /// Decomposition settings.
@@ -100,70 +104,6 @@ pub struct Decomposition {
     pub error: f64,
     /// Wall time (s).
     pub seconds: f64,
-}
-
-fn principal_axes(pts: &[Point3<f64>]) -> (Vector3<f64>, [Vector3<f64>; 3]) {
-    let n = pts.len().max(1) as f64;
-    let c = pts.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
-    let cov = pts.iter().fold(Matrix3::zeros(), |a, p| a + (p.coords - c) * (p.coords - c).transpose()) / n;
-    let e = cov.symmetric_eigen();
-    let mut idx = [0, 1, 2];
-    idx.sort_by(|&a, &b| e.eigenvalues[b].total_cmp(&e.eigenvalues[a]));
-    (c, idx.map(|i| e.eigenvectors.column(i).into_owned()))
-}
-
-/// Volume of the box along the points' own principal axes.
-fn box_volume(pts: &[Point3<f64>]) -> f64 {
-    let (c, axes) = principal_axes(pts);
-    axes.iter()
-        .map(|a| {
-            let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                let t = (p.coords - c).dot(a);
-                (lo.min(t), hi.max(t))
-            });
-            (hi - lo).max(1e-9)
-        })
-        .product()
-}
-
-/// Two halves of a point set.
-type Pair = (Vec<Point3<f64>>, Vec<Point3<f64>>);
-
-/// Candidate cuts: across each principal axis, the one of 31 evenly spaced positions whose
-/// halves have the smallest total principal-axes box volume (each half keeps `min_points`).
-fn cuts(pts: &[Point3<f64>], min_points: usize) -> Vec<Pair> {
-    let (c, axes) = principal_axes(pts);
-    let mut out = Vec::new();
-    for axis in &axes {
-        let t: Vec<f64> = pts.iter().map(|p| (p.coords - c).dot(axis)).collect();
-        let (lo, hi) = t.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-        let mut best: Option<(f64, f64)> = None;
-        for k in 1..CUTS {
-            let frac = f64::from(k) / f64::from(CUTS);
-            let cut = lo + (hi - lo) * frac;
-            let (a, b) = halves(pts, &t, cut);
-            if a.len() < min_points || b.len() < min_points {
-                continue;
-            }
-            // Ties go to the cut nearest the middle.
-            let score = (box_volume(&a) + box_volume(&b)) * (1.0 + 1e-3 * (frac - 0.5).abs());
-            if best.is_none_or(|b| score < b.0) {
-                best = Some((score, cut));
-            }
-        }
-        if let Some((_, cut)) = best {
-            out.push(halves(pts, &t, cut));
-        }
-    }
-    out
-}
-
-fn halves(pts: &[Point3<f64>], t: &[f64], cut: f64) -> Pair {
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    for (p, t) in pts.iter().zip(t) {
-        if *t < cut { a.push(*p) } else { b.push(*p) }
-    }
-    (a, b)
 }
 
 struct Built {
@@ -315,8 +255,9 @@ pub fn decompose(points: &[Point3<f64>], opts: &DecomposeOptions) -> Result<Deco
     }
     let total: f64 = parts.iter().map(|w| w.part.error * w.pts.len() as f64).sum();
     let error = total / points.len().max(1) as f64;
-    let bits = |p: &Point3<f64>| p.coords.map(f64::to_bits);
-    let mut owner = std::collections::HashMap::new();
+    let bits = |p: &Point3<f64>| (p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
+    let mut owner =
+        HashMap::with_capacity_and_hasher(points.len(), BuildHasherDefault::<BitsHasher>::default());
     for (k, w) in parts.iter().enumerate() {
         for p in &w.pts {
             owner.insert(bits(p), k);
@@ -332,7 +273,26 @@ pub fn decompose(points: &[Point3<f64>], opts: &DecomposeOptions) -> Result<Deco
     })
 }
 
+/// A hasher for points' coordinate bits (the keys are exact, not adversarial): a multiply
+/// and a rotation per word, where the standard hasher's SipHash costs several times that.
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl Hasher for BitsHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(23) ^ v).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0 ^ (self.0 >> 29)
+    }
+}
+
 /// A split must bring the two-way error below this fraction of the node's.
 const SPLIT_GAIN: f64 = 0.95;
-/// Cut positions per axis, plus one.
-const CUTS: u32 = 32;

@@ -207,7 +207,8 @@ fn lm(
     iters: usize,
     scale: f64,
 ) -> (Superquadric, usize) {
-    // The terms at `sq` (its Jacobian needs no new powers) and at the step tried.
+    // The terms at `sq` (its Jacobian needs no new powers, its bounds no new local points)
+    // and at the step tried.
     let (mut here, mut there) = (Vec::with_capacity(pts.len()), Vec::with_capacity(pts.len()));
     let mut c = cost(&sq, pts, w, &mut here);
     let mut lambda = 1e-3;
@@ -216,11 +217,10 @@ fn lm(
         // No half size beyond the (weighted) points' own extent along that axis, plus a
         // little: a patch of points must not be explained by a surface that runs far past it.
         let mut hi = [0.0f64; 3];
-        for (p, &wi) in pts.iter().zip(w) {
+        for (t, &wi) in here.iter().zip(w) {
             if wi > 0.1 {
-                let l = sq.local(p);
-                for k in 0..3 {
-                    hi[k] = hi[k].max(l[k].abs());
+                for (h, l) in hi.iter_mut().zip(t.p.iter()) {
+                    *h = h.max(l.abs());
                 }
             }
         }
@@ -405,15 +405,22 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit, FitError> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|f| f.1)
         .ok_or(FitError::Degenerate)?;
-    let stride = points.len().div_ceil(opts.eval_points.max(12));
-    let d: Vec<f64> = points.iter().step_by(stride).map(|p| sq.radial_distance(p)).collect();
+    // The error and the coverage, side by side: each reads the points on its own.
+    let (d, coverage) = rayon::join(
+        || {
+            let stride = points.len().div_ceil(opts.eval_points.max(12));
+            points.par_iter().step_by(stride).map(|p| sq.radial_distance(p)).collect::<Vec<f64>>()
+        },
+        || {
+            let stride = points.len().div_ceil(2000.min(opts.eval_points.max(12)));
+            let mut cloud: Vec<Point3<f64>> = points.iter().step_by(stride).copied().collect();
+            cloud.sort_by(|a, b| a.x.total_cmp(&b.x));
+            let samples = super::sample::even_surface(&sq, 100, &[], 0);
+            let near: Vec<f64> = samples.par_iter().map(|(s, _)| nearest_sorted(&cloud, s)).collect();
+            near.iter().sum::<f64>() / near.len().max(1) as f64
+        },
+    );
     let error = d.iter().sum::<f64>() / d.len() as f64;
-    let stride = points.len().div_ceil(2000.min(opts.eval_points.max(12)));
-    let mut cloud: Vec<Point3<f64>> = points.iter().step_by(stride).copied().collect();
-    cloud.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let samples = super::sample::even_surface(&sq, 100, &[], 0);
-    let coverage =
-        samples.iter().map(|(s, _)| nearest_sorted(&cloud, s)).sum::<f64>() / samples.len().max(1) as f64;
     Ok(Fit { sq, error, median: percentile(d, 0.5), coverage, iterations })
 }
 

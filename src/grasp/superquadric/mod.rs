@@ -5,6 +5,7 @@
 //! ([`decompose`](mod@decompose)), evenly spaced surface samples with normals ([`sample`]), and
 //! the two-way surface distance between a mesh and its parts ([`distance`]).
 
+mod cut;
 pub mod decompose;
 pub mod distance;
 pub mod fit;

@@ -53,27 +53,50 @@ pub fn even_surface(
     }
     let mut rng = Rng::new(seed);
     let mut picked = vec![rng.below(dense.len())];
-    // Positions alone, packed: the loop below reads them n times.
-    let pos: Vec<[f64; 3]> = dense.iter().map(|(p, _)| [p.x, p.y, p.z]).collect();
-    let dist =
-        |a: &[f64; 3], b: &[f64; 3]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
-    let mut nearest: Vec<f64> = pos.iter().map(|p| dist(p, &pos[picked[0]])).collect();
-    // The farthest point so far: the first of those at the largest nearest distance. Kept as
-    // separate passes (update, maximum, first index at it), which the compiler vectorises.
-    let farthest = |nearest: &[f64]| {
-        let d = nearest.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (nearest.iter().position(|&e| e == d).unwrap_or(0), d)
-    };
-    let (mut far, mut d) = farthest(&nearest);
-    while picked.len() < n.min(dense.len()) && d > 0.0 {
-        picked.push(far);
-        let c = pos[far];
-        for (p, near) in pos.iter().zip(nearest.iter_mut()) {
-            *near = near.min(dist(p, &c));
+    // Coordinates apart (x, y, z each in one array) and the nearest picked distance per point:
+    // the loop below reads them n times, and this layout lets the compiler vectorise it.
+    let coord = |k: usize| -> Vec<f64> { dense.iter().map(|(p, _)| p[k]).collect() };
+    let (xs, ys, zs) = (coord(0), coord(1), coord(2));
+    let mut nearest = vec![f64::INFINITY; dense.len()];
+    let mut far = picked[0];
+    while picked.len() < n.min(dense.len()) {
+        let d = fold_nearest([&xs, &ys, &zs], &mut nearest, [xs[far], ys[far], zs[far]]);
+        if d <= 0.0 {
+            break;
         }
-        (far, d) = farthest(&nearest);
+        // The farthest point: the first one at the largest nearest distance.
+        far = nearest.iter().position(|&e| e == d).unwrap_or(0);
+        picked.push(far);
     }
     picked.into_iter().map(|i| dense[i]).collect()
+}
+
+/// Lowers every point's nearest distance to its squared distance from `c`, and returns the
+/// largest nearest distance. Four lanes of running maxima (a maximum does not depend on the
+/// order it is taken in), so the update and the maximum are one vectorised pass.
+fn fold_nearest(xyz: [&[f64]; 3], nearest: &mut [f64], c: [f64; 3]) -> f64 {
+    const LANES: usize = 4;
+    let mut top = [f64::NEG_INFINITY; LANES];
+    let lower = |x: f64, y: f64, z: f64, near: &mut f64| {
+        let d = (x - c[0]).powi(2) + (y - c[1]).powi(2) + (z - c[2]).powi(2);
+        // `min` without NaN cases (the distances are finite), stored unconditionally.
+        *near = if d < *near { d } else { *near };
+        *near
+    };
+    let [xs, ys, zs] = xyz.map(|v| v.chunks_exact(LANES));
+    let mut near = nearest.chunks_exact_mut(LANES);
+    for (((x, y), z), e) in xs.clone().zip(ys.clone()).zip(zs.clone()).zip(&mut near) {
+        for l in 0..LANES {
+            let v = lower(x[l], y[l], z[l], &mut e[l]);
+            top[l] = if v > top[l] { v } else { top[l] };
+        }
+    }
+    let rest = xs.remainder().iter().zip(ys.remainder()).zip(zs.remainder());
+    for (((x, y), z), e) in rest.zip(near.into_remainder()) {
+        let v = lower(*x, *y, *z, e);
+        top[0] = if v > top[0] { v } else { top[0] };
+    }
+    top.into_iter().fold(f64::NEG_INFINITY, f64::max)
 }
 
 #[cfg(test)]
