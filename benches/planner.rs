@@ -1,8 +1,8 @@
 //! Bench `planner`: the SAH planner on the YCB mustard bottle with a fixed budget of 2,000
-//! candidates per hand. Prints candidates per second per core (one worker thread), the
-//! force-closure yield, the time to the first and to the 300th force-closure grasp, the same
-//! on all cores, a full object (both hands, stable planes and their pairs) on all cores, the
-//! cancellation latency, and the superquadric decomposition time per object.
+//! candidates per hand. Prints candidates per second per core (one worker thread, the median
+//! of 5 runs), the force-closure yield, the time to the first and to the 300th force-closure
+//! grasp, the same on all cores, a full object (both hands, stable planes and their pairs) on
+//! all cores, the cancellation latency, and the superquadric decomposition time per object.
 //! Goals: ≥ 1,000 candidates/s per core; a full object under 10 s on two cores; decomposition
 //! under 50 ms. Baseline: GraspIt!'s published ~20 candidates/s per core (not measured here).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
@@ -86,7 +86,18 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(run(1, &object, &right, small.clone())))
     });
     let budget = PlanOptions { candidates: 2000, ..Default::default() };
-    report("mustard sah_right, 1 thread", 1, &run(1, &object, &right, budget.clone()));
+    // One worker thread: the median of 5 runs (the same grasps each time; single runs on a
+    // shared two-core machine vary by ±10 %).
+    let mut runs: Vec<PlanResult> = (0..5).map(|_| run(1, &object, &right, budget.clone())).collect();
+    runs.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
+    let rate = |r: &PlanResult| r.candidates as f64 / r.seconds;
+    report("mustard sah_right, 1 thread, median of 5 runs", 1, &runs[2]);
+    println!(
+        "planner 1 thread: {:.0} candidates/s per core, median of 5 runs (min {:.0}, max {:.0}; goal ≥ 1000)",
+        rate(&runs[2]),
+        rate(&runs[4]),
+        rate(&runs[0])
+    );
     report(
         &format!("mustard sah_right, {cores} threads"),
         cores,

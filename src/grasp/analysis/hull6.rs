@@ -177,16 +177,16 @@ impl<'a> PartialHull<'a> {
         let interior = chosen.iter().map(|&i| pts[i]).sum::<V6>() / 7.0;
         let mut hull = PartialHull {
             pts,
-            facets: Vec::with_capacity(64 * pts.len()),
+            facets: Vec::with_capacity(128 * pts.len()),
             interior,
             tol,
-            mark: Vec::new(),
+            mark: Vec::with_capacity(128 * pts.len()),
             stamp: 0,
             visible: Vec::new(),
             horizon: Vec::new(),
             keys: Vec::new(),
             table: Vec::new(),
-            heap: std::collections::BinaryHeap::new(),
+            heap: std::collections::BinaryHeap::with_capacity(128 * pts.len()),
         };
         // Facet i omits chosen[i]; its ridge omitting chosen[j] is shared with facet j.
         for skip in 0..7 {
@@ -241,6 +241,7 @@ impl<'a> PartialHull<'a> {
 
     /// Adds point `idx`; `seen` must be a live facet it lies beyond, else the facets are
     /// searched for one. Does nothing for a point inside.
+    /// After an error the hull is left half-updated: start a new one.
     pub fn add(&mut self, idx: usize, seen: Option<usize>) -> Result<(), HullFailure> {
         let p = self.pts[idx];
         let start = match seen.filter(|&f| self.facets[f].alive && self.beyond(f, &p)) {
@@ -279,8 +280,9 @@ impl<'a> PartialHull<'a> {
         }
         // Horizon ridges that two visible facets see from the same side are interior; a ridge
         // is on the horizon when its other facet is not visible, which the walk ensures.
+        // The new facets go straight after the old ones (cut off again if the horizon turns
+        // out degenerate).
         let base = self.facets.len();
-        let mut new: Vec<Facet> = Vec::with_capacity(horizon.len());
         // Side ridges of the new facets, keyed by their four old vertices (all share the new
         // point) packed into a u128, with (new facet, slot) packed into the low bits' partner.
         let mut keys = std::mem::take(&mut self.keys);
@@ -301,9 +303,12 @@ impl<'a> PartialHull<'a> {
                     facet = Some(self.oriented(verts, n / len));
                 }
             }
-            let mut facet = match facet {
+            let mut facet = match facet.or_else(|| self.plane(verts)) {
                 Some(x) => x,
-                None => self.plane(verts).ok_or(HullFailure::Degenerate)?,
+                None => {
+                    self.facets.truncate(base);
+                    return Err(HullFailure::Degenerate);
+                }
             };
             facet.neighbors[5] = g as u32;
             // g's slot that pointed at f now points at the new facet.
@@ -323,7 +328,7 @@ impl<'a> PartialHull<'a> {
                     (key[0] as u128) << 96 | (key[1] as u128) << 64 | (key[2] as u128) << 32 | key[3] as u128;
                 keys.push((packed, (h as u32) << 3 | j as u32));
             }
-            new.push(facet);
+            self.facets.push(facet);
         }
         // Pair equal keys with a small open-addressing table (each key occurs exactly twice
         // on a closed horizon).
@@ -344,27 +349,30 @@ impl<'a> PartialHull<'a> {
                 if e != u32::MAX - 1 && keys[e as usize].0 == key {
                     let (a, ja) = ((keys[e as usize].1 >> 3) as usize, (keys[e as usize].1 & 7) as usize);
                     let (b, jb) = ((keys[i].1 >> 3) as usize, (keys[i].1 & 7) as usize);
-                    if new[a].neighbors[ja] != u32::MAX || new[b].neighbors[jb] != u32::MAX {
+                    let (fa, fb) = (base + a, base + b);
+                    if self.facets[fa].neighbors[ja] != u32::MAX || self.facets[fb].neighbors[jb] != u32::MAX
+                    {
+                        self.facets.truncate(base);
                         return Err(HullFailure::Degenerate);
                     }
-                    new[a].neighbors[ja] = (base + b) as u32;
-                    new[b].neighbors[jb] = (base + a) as u32;
+                    self.facets[fa].neighbors[ja] = fb as u32;
+                    self.facets[fb].neighbors[jb] = fa as u32;
                     table[slot] = u32::MAX - 1; // matched: keep probing chains intact
                     break;
                 }
                 slot = (slot + 1) & (cap - 1);
             }
         }
-        if new.iter().any(|f| f.neighbors.contains(&u32::MAX)) {
+        if self.facets[base..].iter().any(|f| f.neighbors.contains(&u32::MAX)) {
+            self.facets.truncate(base);
             return Err(HullFailure::Degenerate);
         }
         for &f in &visible {
             self.facets[f].alive = false;
         }
-        for (i, f) in new.iter().enumerate() {
-            self.heap.push(std::cmp::Reverse((OrdF64(f.offset), (base + i) as u32)));
+        for (i, f) in self.facets.iter().enumerate().skip(base) {
+            self.heap.push(std::cmp::Reverse((OrdF64(f.offset), i as u32)));
         }
-        self.facets.extend(new);
         (self.visible, self.horizon, self.keys, self.table) = (visible, horizon, keys, table);
         Ok(())
     }
