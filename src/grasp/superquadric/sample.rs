@@ -104,6 +104,55 @@ mod tests {
     use super::*;
     use nalgebra::Isometry3;
 
+    /// The lane-wise pass picks what a plain farthest-point loop picks, also for a grid whose
+    /// size is no multiple of the lane count.
+    #[test]
+    fn farthest_point_picks_match_a_plain_loop() {
+        let s = Superquadric {
+            size: [0.03, 0.05, 0.08],
+            eps1: 0.4,
+            eps2: 1.3,
+            pose: Isometry3::new(Vector3::new(0.01, 0.0, -0.02), Vector3::new(0.2, -0.1, 0.4)),
+        };
+        // 17 rows (rows = √(5·n) for n = 60): 17 × 34 = 578 grid points.
+        let dense = s.grid(17);
+        let got = even_surface(&s, 60, &[], 7);
+        let mut rng = Rng::new(7);
+        let mut picked = vec![rng.below(dense.len())];
+        let mut near = vec![f64::INFINITY; dense.len()];
+        while picked.len() < 60 {
+            let last = dense[picked[picked.len() - 1]].0;
+            let mut far = 0;
+            for (i, (p, _)) in dense.iter().enumerate() {
+                near[i] = near[i].min((p - last).norm_squared());
+                if near[i] > near[far] {
+                    far = i;
+                }
+            }
+            picked.push(far);
+        }
+        assert_eq!(got.len(), picked.len());
+        for (k, (g, &want)) in got.iter().zip(&picked).enumerate() {
+            assert_eq!(g.0, dense[want].0, "pick {k}");
+        }
+        // The pass itself, on lengths past a multiple of the lanes: every nearest distance
+        // lowered, the maximum over all of them.
+        for len in [1, 5, 7, 12, 13] {
+            let xyz: [Vec<f64>; 3] = std::array::from_fn(|_| (0..len).map(|_| rng.uniform()).collect());
+            let mut nearest: Vec<f64> = (0..len).map(|_| rng.uniform()).collect();
+            let c = [0.5, 0.2, 0.7];
+            let want: Vec<f64> = (0..len)
+                .map(|i| {
+                    let d = (0..3).map(|k| (xyz[k][i] - c[k]).powi(2)).sum::<f64>();
+                    nearest[i].min(d)
+                })
+                .collect();
+            let top = fold_nearest([&xyz[0], &xyz[1], &xyz[2]], &mut nearest, c);
+            assert_eq!(nearest, want, "{len} points");
+            assert_eq!(top, want.iter().copied().fold(f64::NEG_INFINITY, f64::max), "{len} points");
+        }
+    }
+
     #[test]
     fn even_points_on_a_sphere_are_evenly_spread() {
         let s = Superquadric { size: [0.05; 3], eps1: 1.0, eps2: 1.0, pose: Isometry3::identity() };
