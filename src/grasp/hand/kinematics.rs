@@ -31,6 +31,21 @@ pub fn link_poses_into(hand: &Hand, q: &[f64], out: &mut Vec<Isometry3<f64>>) {
     }
 }
 
+/// [`link_poses_into`] for the links marked in `needed` only, which must include every
+/// marked link's ancestors; the other entries of `out` are left as they were (`out` already
+/// holds one pose per link).
+pub fn link_poses_of(hand: &Hand, q: &[f64], needed: &[bool], out: &mut [Isometry3<f64>]) {
+    for (l, link) in hand.links.iter().enumerate() {
+        if needed[l] && link.parent_joint.is_none() {
+            out[l] = Isometry3::identity();
+        }
+    }
+    for j in hand.joints.iter().filter(|j| needed[j.child]) {
+        let v = j.coupling.value(q);
+        out[j.child] = out[j.parent] * j.origin * joint_motion(j, v);
+    }
+}
+
 /// Link poses (root frame) for DOF values `q`.
 pub fn link_poses(hand: &Hand, q: &[f64]) -> Vec<Isometry3<f64>> {
     let mut out = Vec::with_capacity(hand.links.len());
@@ -74,4 +89,30 @@ pub fn point_jacobian(hand: &Hand, poses: &[Isometry3<f64>], link: usize, p: &Po
         }
     }
     jac
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The poses of a marked finger (and its ancestors) are the full pass's; the rest stay.
+    #[test]
+    fn marked_link_poses_match_the_full_pass() {
+        let hand = crate::grasp::hand::builtin::load("sah_right", &Default::default()).unwrap();
+        let q: Vec<f64> = (0..hand.dofs.len()).map(|k| 0.1 + 0.07 * k as f64).collect();
+        let full = link_poses(&hand, &q);
+        let tip = hand.links.len() - 1;
+        let mut needed = vec![false; hand.links.len()];
+        for ji in joint_path(&hand, tip) {
+            needed[hand.joints[ji].parent] = true;
+            needed[hand.joints[ji].child] = true;
+        }
+        let stale = Isometry3::translation(1.0, 2.0, 3.0);
+        let mut out = vec![stale; hand.links.len()];
+        link_poses_of(&hand, &q, &needed, &mut out);
+        assert!(needed.iter().filter(|n| **n).count() >= 3);
+        for (l, (got, want)) in out.iter().zip(&full).enumerate() {
+            assert_eq!(*got, if needed[l] { *want } else { stale }, "link {l}");
+        }
+    }
 }

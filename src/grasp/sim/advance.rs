@@ -81,6 +81,8 @@ pub struct Advancer<'a> {
     scene: &'a Scene,
     opts: &'a SimOptions,
     poses: Vec<Isometry3<f64>>,
+    /// Per link: whether the query's loop needs its pose (a moving link or an ancestor).
+    needed: Vec<bool>,
     q: Vec<f64>,
     rates: Vec<f64>,
     candidates: Vec<(f64, f64, Item)>,
@@ -136,6 +138,7 @@ impl<'a> Advancer<'a> {
             scene,
             opts,
             poses: Vec::new(),
+            needed: Vec::new(),
             q: Vec::new(),
             rates: Vec::new(),
             candidates: Vec::new(),
@@ -161,6 +164,16 @@ impl<'a> Advancer<'a> {
         self.safe.fill(Known::NOTHING);
         self.tri_known.iter_mut().for_each(Vec::clear);
         motion.poses_at(self.hand, 0.0, &mut self.q, &mut self.poses);
+        // The loop below reads the moving links' poses and their chains' only.
+        self.needed.clear();
+        self.needed.resize(self.hand.links.len(), false);
+        for &l in moving {
+            let mut at = Some(l);
+            while let Some(k) = at.filter(|&k| !self.needed[k]) {
+                self.needed[k] = true;
+                at = self.hand.links[k].parent_joint.map(|j| self.hand.joints[j].parent);
+            }
+        }
         let statics: Vec<(usize, Isometry3<f64>, Sphere)> = fixed
             .iter()
             .flat_map(|&l| self.body.link_geoms[l].iter().map(move |&g| (g, l)))
@@ -182,7 +195,9 @@ impl<'a> Advancer<'a> {
         let mut s = 0.0;
         loop {
             toc.iterations += 1;
-            motion.poses_at(self.hand, s, &mut self.q, &mut self.poses);
+            if s > 0.0 {
+                motion.poses_of(self.hand, s, &self.needed, &mut self.q, &mut self.poses);
+            }
             motion.rates_at(s, &mut self.rates);
             let horizon = motion.next_event(s);
             let mut cap = horizon - s;

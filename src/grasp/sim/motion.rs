@@ -15,7 +15,7 @@
 //! (parallel flexion axes keep each other fixed), `|p − o_j| ≤ R_j` (the reach) and
 //! `|ṗ − ȯ_j| ≤ Σ_{i≤j} |ω_i| R_j + Σ_{i>j} |ω_i| R_i`.
 
-use crate::grasp::hand::kinematics::link_poses_into;
+use crate::grasp::hand::kinematics::{link_poses_into, link_poses_of};
 use crate::grasp::hand::{Hand, JointKind};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -210,6 +210,24 @@ impl Motion {
         link_poses_into(hand, q, out);
         let root = self.root_at(s);
         for p in out.iter_mut() {
+            *p = root * *p;
+        }
+    }
+
+    /// [`Motion::poses_at`] for the links marked in `needed` (which holds their ancestors)
+    /// only; the other entries of `out` (one pose per link) are left as they were.
+    pub fn poses_of(
+        &self,
+        hand: &Hand,
+        s: f64,
+        needed: &[bool],
+        q: &mut Vec<f64>,
+        out: &mut [Isometry3<f64>],
+    ) {
+        self.dofs_at(s, q);
+        link_poses_of(hand, q, needed, out);
+        let root = self.root_at(s);
+        for (p, _) in out.iter_mut().zip(needed).filter(|(_, n)| **n) {
             *p = root * *p;
         }
     }

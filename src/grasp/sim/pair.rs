@@ -202,21 +202,26 @@ impl Eval<'_> {
         let Some(chain) = &self.bound.planar else {
             return self.piece.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);
         };
-        let mut buf = [(0.0, 0.0, 0usize); 16];
-        let mut heap: Vec<(f64, f64, usize)> = Vec::new();
-        let order: &mut [(f64, f64, usize)] = if self.piece.points.len() <= buf.len() {
+        let mut buf = [(0.0, 0.0); 16];
+        let mut heap: Vec<(f64, f64)> = Vec::new();
+        let order: &mut [(f64, f64)] = if self.piece.points.len() <= buf.len() {
             &mut buf[..self.piece.points.len()]
         } else {
-            heap.resize(self.piece.points.len(), (0.0, 0.0, 0));
+            heap.resize(self.piece.points.len(), (0.0, 0.0));
             &mut heap
         };
-        for (k, p) in self.piece.points.iter().enumerate() {
-            let (q, g) = quad(p);
-            order[k] = (q, g, k);
+        for (o, p) in order.iter_mut().zip(self.piece.points) {
+            *o = quad(p);
         }
-        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        // Nearest first, taken one at a time (usually one or two are needed, so no full sort);
+        // a vertex taken has its bound set to infinity. The minimum found does not depend on
+        // the order among equal bounds.
         let mut fine = f64::INFINITY;
-        for &(q, gap, k) in order.iter() {
+        loop {
+            let (k, &(q, gap)) = order
+                .iter()
+                .enumerate()
+                .fold((0, &(f64::INFINITY, 0.0)), |b, e| if e.1.0 < b.1.0 { e } else { b });
             if q >= fine {
                 break;
             }
@@ -224,6 +229,7 @@ impl Eval<'_> {
                 fine = fine.min(q);
                 break;
             }
+            order[k].0 = f64::INFINITY;
             let exact = chain.first_crossing(
                 &(self.piece.pose * self.piece.points[k]),
                 n,

@@ -16,6 +16,10 @@ use nalgebra::{Point3, Vector3};
 /// Moving joints on one link's path at most (the motion bound's chain has the same room).
 pub const CHAIN: usize = 16;
 
+/// Chains up to this long (a finger's) take their root-finding terms in a short array, which
+/// needs no zeroing of the unused entries of a [`CHAIN`]-long one.
+const SHORT: usize = 5;
+
 /// A planar chain at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Planar {
@@ -34,7 +38,23 @@ impl Planar {
     /// advanced `gap` along the unit direction `n` (`horizon` when it does not), found to
     /// within `tol` of advance, from below.
     pub fn first_crossing(&self, p: &Point3<f64>, n: &Vector3<f64>, gap: f64, horizon: f64, tol: f64) -> f64 {
-        let mut terms = [(0.0, 0.0, 0.0); CHAIN];
+        if self.len <= SHORT {
+            self.crossing::<SHORT>(p, n, gap, horizon, tol)
+        } else {
+            self.crossing::<CHAIN>(p, n, gap, horizon, tol)
+        }
+    }
+
+    /// [`Planar::first_crossing`] with the terms in an array of `N ≥ len`.
+    fn crossing<const N: usize>(
+        &self,
+        p: &Point3<f64>,
+        n: &Vector3<f64>,
+        gap: f64,
+        horizon: f64,
+        tol: f64,
+    ) -> f64 {
+        let mut terms = [(0.0, 0.0, 0.0); N];
         let mut theta = 0.0;
         for (k, term) in terms.iter_mut().enumerate().take(self.len) {
             theta += self.rates[k];
@@ -85,7 +105,24 @@ impl Planar {
         horizon: f64,
         tol: f64,
     ) -> f64 {
-        let mut terms = [(0.0, 0.0, 0.0); CHAIN + 1];
+        if self.len < SHORT {
+            self.reaches::<SHORT>(anchor, n, p, gap, horizon, tol)
+        } else {
+            self.reaches::<{ CHAIN + 1 }>(anchor, n, p, gap, horizon, tol)
+        }
+    }
+
+    /// [`Planar::plane_reaches`] with the terms in an array of `N > len`.
+    fn reaches<const N: usize>(
+        &self,
+        anchor: &Point3<f64>,
+        n: &Vector3<f64>,
+        p: &Point3<f64>,
+        gap: f64,
+        horizon: f64,
+        tol: f64,
+    ) -> f64 {
+        let mut terms = [(0.0, 0.0, 0.0); N];
         let total: f64 = self.rates[..self.len].iter().sum();
         let comps =
             |v: Vector3<f64>| (n.dot(&(v - self.axis * self.axis.dot(&v))), n.dot(&self.axis.cross(&v)));
