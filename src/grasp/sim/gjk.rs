@@ -137,9 +137,9 @@ impl Stop {
 }
 
 /// The query behind [`distance`], ending as `stop` says. With `graph` (B's vertex graph, B a
-/// convex polytope's vertices) B's supports are found by climbing from the last one, and the
-/// support that ends the loop is confirmed by a full scan, so the answer is certified the
-/// same way.
+/// convex polytope's own vertices, as the graph was built from them) B's supports are found
+/// by climbing from the last one, and the support that ends the loop is confirmed by a full
+/// scan ([`Graph::confirm`]), so the answer is certified the same way.
 pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, stop: Stop) -> Outcome {
     if a.is_empty() || b.is_empty() || graph.is_some_and(|g| g.len() != b.len()) {
         return Outcome::Failed;
@@ -191,10 +191,10 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, st
             (w, lower, done)
         };
         let (mut w, mut lower, mut done) = ends(ib);
-        if done && graph.is_some() {
-            let scan = argmax(b, v);
-            if b[scan].dot(v) > b[ib].dot(v) {
-                ib = scan;
+        if done && let Some(g) = graph {
+            let confirmed = g.confirm(b, v, ib);
+            if confirmed != ib {
+                ib = confirmed;
                 (w, lower, done) = ends(ib);
             }
         }

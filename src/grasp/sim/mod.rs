@@ -18,7 +18,7 @@
 pub mod advance;
 pub mod body;
 pub mod cast;
-pub mod climb;
+mod climb;
 mod cluster;
 pub mod contacts;
 pub mod convert;
