@@ -243,7 +243,6 @@ pub fn solve(p: &ForceProblem, form: ConeForm) -> ForceSolution {
         }
     }
     let a = CscMatrix::new_from_triplets(rows.b.len(), nx, rows.i, rows.j, rows.v);
-    let settings = DefaultSettings { verbose: false, max_iter: 200, ..DefaultSettings::default() };
     let failed = || ForceSolution {
         status: ForceStatus::Failed,
         forces: Vec::new(),
@@ -251,10 +250,23 @@ pub fn solve(p: &ForceProblem, form: ConeForm) -> ForceSolution {
         torsional_moments: Vec::new(),
         objective_value: f64::NAN,
     };
-    let Ok(mut solver) = DefaultSolver::new(&pm, &q, &a, &rows.b, &rows.cones, settings) else {
+    // First without iterative refinement of the KKT solves (a third of the solver's time on
+    // these small problems); anything short of a clean solve is repeated with it.
+    let run = |refine: bool| {
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 200,
+            iterative_refinement_enable: refine,
+            ..DefaultSettings::default()
+        };
+        let mut solver = DefaultSolver::new(&pm, &q, &a, &rows.b, &rows.cones, settings).ok()?;
+        solver.solve();
+        Some(solver)
+    };
+    let Some(solver) = run(false).filter(|s| s.solution.status == SolverStatus::Solved).or_else(|| run(true))
+    else {
         return failed();
     };
-    solver.solve();
     let status = match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => ForceStatus::Solved,
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => ForceStatus::Infeasible,
