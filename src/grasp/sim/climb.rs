@@ -8,6 +8,7 @@
 //! hull vertex a hair inside its neighbours' plane, so callers that certify a bound with the
 //! support confirm it with one full scan ([`Graph::confirm`], as [`gjk`](super::gjk) does).
 
+use super::gjk::argmax;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::ConvexPolyhedron;
 
@@ -113,35 +114,26 @@ impl Graph {
     }
 }
 
-/// The index of the first point of `pts` with the largest `d·p`.
-fn argmax(pts: &[Vector], d: Vector) -> usize {
-    let mut best = 0;
-    let mut val = f64::NEG_INFINITY;
-    for (i, p) in pts.iter().enumerate() {
-        let x = p.dot(d);
-        if x > val {
-            val = x;
-            best = i;
-        }
-    }
-    best
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_climb_finds_the_scan_maximum_on_a_sphere_hull() {
-        // 200 points on a sphere (all hull vertices), 500 directions, every start.
-        let pts: Vec<Vector> = (0..200)
+    /// `n` points spread on the unit sphere (a golden-angle spiral): all hull vertices.
+    fn sphere(n: usize) -> Vec<Vector> {
+        (0..n)
             .map(|i| {
-                let z = 1.0 - 2.0 * (i as f64 + 0.5) / 200.0;
+                let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
                 let phi = i as f64 * 2.399_963;
                 let r = (1.0 - z * z).sqrt();
                 Vector::new(r * phi.cos(), r * phi.sin(), z)
             })
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn the_climb_finds_the_scan_maximum_on_a_sphere_hull() {
+        // 200 points on a sphere (all hull vertices), 500 directions, every start.
+        let pts = sphere(200);
         let hull = ConvexPolyhedron::from_convex_hull(&pts).unwrap();
         let g = Graph::of(&hull);
         assert_eq!(g.len(), hull.points().len());
@@ -160,14 +152,7 @@ mod tests {
     /// vertex counts past a multiple of its lanes.
     #[test]
     fn confirm_answers_what_a_plain_scan_answers() {
-        let sphere: Vec<Vector> = (0..203)
-            .map(|i| {
-                let z = 1.0 - 2.0 * (i as f64 + 0.5) / 203.0;
-                let phi = i as f64 * 2.399_963;
-                let r = (1.0 - z * z).sqrt();
-                Vector::new(r * phi.cos(), r * phi.sin(), z)
-            })
-            .collect();
+        let sphere = sphere(203);
         let mut boxy: Vec<Vector> = (0..8)
             .map(|k| Vector::new((k & 1) as f64, (k >> 1 & 1) as f64, (k >> 2 & 1) as f64 * 2.0))
             .collect();

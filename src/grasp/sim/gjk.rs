@@ -98,9 +98,9 @@ pub enum Start {
     From(Seed),
 }
 
-/// The index of the point of `pts` with the largest `d·p`.
+/// The index of the first point of `pts` with the largest `d·p`.
 #[inline]
-fn argmax(pts: &[Vector], d: Vector) -> usize {
+pub(super) fn argmax(pts: &[Vector], d: Vector) -> usize {
     let mut best = 0;
     let mut val = f64::NEG_INFINITY;
     for (i, p) in pts.iter().enumerate() {
