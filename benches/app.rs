@@ -7,13 +7,13 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use semgrasp::app::loaded::LoadedObject;
-use semgrasp::app::state::{Action, App, RunState};
-use semgrasp::app::ui::AppUi;
-use semgrasp::app::viewport::ViewportGpu;
-use semgrasp::render::RenderContext;
-use semgrasp::semantics::annotation::{Annotation, Role};
-use semgrasp::semantics::primitive::PrimitiveShape;
+use semgrasp_app::loaded::LoadedObject;
+use semgrasp_app::state::{Action, App, RunState};
+use semgrasp_app::ui::AppUi;
+use semgrasp_app::viewport::ViewportGpu;
+use semgrasp_core::semantics::annotation::{Annotation, Role};
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_render::RenderContext;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -42,7 +42,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn bench(c: &mut Criterion) {
-    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_025_mug/textured.obj");
     let object = LoadedObject::open(Some(&path)).unwrap();
     let top = object.model.mesh.positions.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
     let app = App::new(object, Arc::new(|| {})).unwrap();

@@ -7,9 +7,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::{Hand, builtin};
-use semgrasp::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, TocEngine, simulate};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, TocEngine, simulate};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -69,7 +69,7 @@ fn bench(c: &mut Criterion) {
     let hand = builtin::load("sah_right", &Default::default()).unwrap();
     let body = HandBody::new(&hand).unwrap();
     for name in ["ycb_006_mustard_bottle", "ycb_025_mug"] {
-        let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+        let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
         let model =
             ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
         let scene = Scene::new(ObjectShape::new(&model.mesh).unwrap());

@@ -3,9 +3,9 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::{link_poses_into, point_jacobian};
-use semgrasp::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::{link_poses_into, point_jacobian};
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -3,17 +3,17 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 
 fn bench(c: &mut Criterion) {
-    let obj = semgrasp::data::require("objects/ycb_006_mustard_bottle/textured.obj");
+    let obj = semgrasp_testdata::require("objects/ycb_006_mustard_bottle/textured.obj");
     let opts = LoadOptions { decode_texture: false, ..Default::default() };
     let mut g = c.benchmark_group("inspect");
     g.sample_size(20);
     g.bench_function("mustard_geometry_and_properties", |b| {
         b.iter(|| ObjectModel::load(&obj, &opts).unwrap())
     });
-    let tex = semgrasp::data::require("objects/ycb_006_mustard_bottle/texture_map.jpg");
+    let tex = semgrasp_testdata::require("objects/ycb_006_mustard_bottle/texture_map.jpg");
     g.sample_size(10);
     g.bench_function("mustard_texture_decode", |b| b.iter(|| image::open(&tex).unwrap().to_rgba8()));
     g.finish();

@@ -8,17 +8,19 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan};
-use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::planner::{
+    CancelToken, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan,
+};
+use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use std::hint::black_box;
 use std::time::Instant;
 
 const GRASPIT_PER_CORE: f64 = 20.0;
 
 fn model(name: &str) -> ObjectModel {
-    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap()
 }
 

@@ -9,8 +9,8 @@ mod qhull_ref;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Point3, Vector3, Vector6};
-use semgrasp::grasp::analysis::forces::{ConeForm, ForceProblem, Objective, closure_margin, solve};
-use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+use semgrasp_core::grasp::analysis::forces::{ConeForm, ForceProblem, Objective, closure_margin, solve};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 use std::hint::black_box;
 use std::time::Instant;
 

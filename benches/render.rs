@@ -6,19 +6,19 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use semgrasp::app::scene::{
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_render::{RenderContext, Renderer, Target, View};
+use semgrasp_view::{
     Assets, GraspView, HandMeshes, ObjectView, Show, compose, frame, object_mesh, object_texture,
 };
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
-use semgrasp::grasp::superquadric::DecomposeOptions;
-use semgrasp::render::{RenderContext, Renderer, Target, View};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
 use std::sync::Arc;
 use std::time::Instant;
 
 fn bench(c: &mut Criterion) {
-    let path = semgrasp::data::require("objects/ycb_006_mustard_bottle/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_006_mustard_bottle/textured.obj");
     let model = ObjectModel::load(&path, &LoadOptions::default()).unwrap();
     let object = PlanObject::new("mustard", &model, &DecomposeOptions::default()).unwrap();
     let hands = vec![PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap()];

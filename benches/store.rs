@@ -5,20 +5,20 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Vector3};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
-use semgrasp::grasp::sim::{HandBody, Obstacle};
-use semgrasp::grasp::superquadric::DecomposeOptions;
-use semgrasp::semantics::primitive::PrimitiveShape;
-use semgrasp::semantics::{LoadOptions, ObjectModel};
-use semgrasp::store::Store;
-use semgrasp::store::grasps::NewRun;
-use semgrasp::store::query::{Query, answer};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp_core::grasp::query::{Query, answer};
+use semgrasp_core::grasp::sim::{HandBody, Obstacle};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_store::Store;
+use semgrasp_store::grasps::NewRun;
 use std::hint::black_box;
 use std::time::Instant;
 
 fn bench(c: &mut Criterion) {
-    let path = semgrasp::data::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
     let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
     let po = PlanObject::new("can", &m, &DecomposeOptions::default()).unwrap();
     let hands: Vec<PlanHand> = ["sah_left", "sah_right"]
@@ -47,7 +47,7 @@ fn bench(c: &mut Criterion) {
         force_closure: r.force_closure,
         stats: serde_json::json!({}),
     };
-    let refs: Vec<&semgrasp::grasp::hand::Hand> = hands.iter().map(|h| h.hand.as_ref()).collect();
+    let refs: Vec<&semgrasp_core::grasp::hand::Hand> = hands.iter().map(|h| h.hand.as_ref()).collect();
     c.bench_function("store/write_600_grasps", |b| {
         b.iter(|| black_box(store.replace_grasps("can", &run, &refs, &grasps).unwrap()))
     });

@@ -29,6 +29,11 @@ if [ ! -f "$data/MANIFEST.md" ]; then
   exit 1
 fi
 
-cargo fmt --check
-cargo clippy --all-targets --features lmi --locked -- -D warnings
-cargo test --features lmi --locked
+# The built-in hands that are not the project's own are found on the hand search path, as a
+# user's are: the shared data's hands folder.
+export SEMGRASP_HANDS="${SEMGRASP_HANDS:-$(cd "$data/hands" && pwd)}"
+
+cargo fmt --all --check
+bash scripts/check-layers.sh
+cargo clippy --workspace --all-targets --features lmi --locked -- -D warnings
+cargo test --workspace --features lmi --locked

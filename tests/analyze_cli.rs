@@ -86,7 +86,7 @@ fn bad_fields_are_named() {
 
 #[test]
 fn hull_volume_of_known_polytopes() {
-    use semgrasp::grasp::analysis::hull_volume;
+    use semgrasp_core::grasp::analysis::hull_volume;
     // The 6-cube [−1, 1]^6 has volume 64; the cross-polytope ±e_i has 2^6 / 6!.
     let cube: Vec<Vector6<f64>> =
         (0..64u32).map(|b| Vector6::from_fn(|i, _| if b >> i & 1 == 1 { 1.0 } else { -1.0 })).collect();

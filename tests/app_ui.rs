@@ -9,17 +9,17 @@ use common::hand_vertices;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use semgrasp::app::loaded::LoadedObject;
-use semgrasp::app::state::{Action, App, RunState};
-use semgrasp::app::ui::AppUi;
-use semgrasp::grasp::planner::{CancelToken, PlannedGrasp, Problem, plan};
-use semgrasp::semantics::annotation::{Annotation, Role};
-use semgrasp::semantics::primitive::PrimitiveShape;
+use semgrasp_app::loaded::LoadedObject;
+use semgrasp_app::state::{Action, App, RunState};
+use semgrasp_app::ui::AppUi;
+use semgrasp_core::grasp::planner::{CancelToken, PlannedGrasp, Problem, plan};
+use semgrasp_core::semantics::annotation::{Annotation, Role};
+use semgrasp_core::semantics::primitive::PrimitiveShape;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// A flat cylinder over the top rim of the mug's body.
-fn opening(model: &semgrasp::semantics::ObjectModel) -> (Annotation, Point3<f64>, f64, f64) {
+fn opening(model: &semgrasp_core::semantics::ObjectModel) -> (Annotation, Point3<f64>, f64, f64) {
     let v = &model.mesh.positions;
     let top = v.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
     let rim: Vec<&Point3<f64>> = v.iter().filter(|p| p.z > top - 0.004).collect();
@@ -59,7 +59,7 @@ fn ids(grasps: &[Arc<PlannedGrasp>]) -> Vec<(u64, u64)> {
 
 #[test]
 fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restores_the_set() {
-    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_025_mug/textured.obj");
     let object = LoadedObject::open(Some(&path)).unwrap();
     let model = object.model.clone();
     let app = App::new(object, Arc::new(|| {})).unwrap();
@@ -129,8 +129,8 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
 
 #[test]
 fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_computed_one() {
-    use semgrasp::app::document::ManualPlane;
-    use semgrasp::semantics::default_object::RADIUS;
+    use semgrasp_app::document::ManualPlane;
+    use semgrasp_core::semantics::default_object::RADIUS;
     let object = LoadedObject::open(None).unwrap();
     let props = object.model.properties.clone();
     let computed = props.stable_planes.len();
@@ -185,13 +185,13 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
 
 #[test]
 fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_restores_everything() {
-    use semgrasp::app::state::StoreLink;
-    use semgrasp::store::Store;
+    use semgrasp_app::state::StoreLink;
+    use semgrasp_store::Store;
     let dir = std::env::temp_dir().join(format!("semgrasp-app-db-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let db = dir.join("objects.db");
-    let path = semgrasp::data::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
     let object = LoadedObject::open(Some(&path)).unwrap();
     let name = object.name.clone();
     let model = object.model.clone();

@@ -4,7 +4,7 @@
 //! The test command installs `xvfb` and `x11-apps`; under `CI` their absence fails the test.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use semgrasp::render::srgb_to_linear;
+use semgrasp_render::srgb_to_linear;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -45,7 +45,7 @@ fn lit(p: [u8; 3], c: [u8; 3]) -> bool {
     (0..=70).any(|i| {
         let s = 0.3 + 0.01 * i as f32;
         (0..3).all(|k| {
-            let e = semgrasp::render::linear_to_srgb(to(c[k]) * s) * 255.0;
+            let e = semgrasp_render::linear_to_srgb(to(c[k]) * s) * 255.0;
             (e - f32::from(p[k])).abs() <= 10.0
         })
     })
@@ -99,7 +99,7 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     });
     let first = rx.recv_timeout(Duration::from_secs(120));
     // The default mug's label: its blue band and red dots, lit.
-    let model = semgrasp::semantics::default_object::default_model(&Default::default()).unwrap();
+    let model = semgrasp_core::semantics::default_object::default_model(&Default::default()).unwrap();
     let tex = &model.texture.as_ref().unwrap().image;
     let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
     for p in tex.pixels() {

@@ -76,7 +76,7 @@ fn json_report_has_the_documented_fields() {
 
 #[test]
 fn json_on_an_open_scan_and_a_given_mass() {
-    let obj = semgrasp::data::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let obj = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
     let (code, out, err) =
         run(&["inspect", obj.to_str().unwrap(), "--mass", "0.349", "--no-texture", "--json"]);
     assert_eq!(code, 0, "{err}");

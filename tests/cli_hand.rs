@@ -63,7 +63,7 @@ fn hand_show_text_for_a_graspit_hand_and_a_urdf_path() {
     let (code, out, err) = run(&["hand", "show", "dlr_hand_ii"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("12 actuated DOFs") && out.contains("1.047619 × d2"), "{out}");
-    let urdf = semgrasp::data::require("hands/franka_hand/franka_hand.urdf");
+    let urdf = semgrasp_testdata::require("hands/franka_hand/franka_hand.urdf");
     let (code, out, err) = run(&["hand", "show", urdf.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("1 actuated DOFs") && out.contains("panda_finger_joint2"), "{out}");

@@ -14,7 +14,7 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     std::fs::create_dir_all(&dir).unwrap();
     let db = dir.join("q.db");
     let dbs = db.to_str().unwrap();
-    let mesh = semgrasp::data::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
     let lid = dir.join("lid.json");
     // The can's top at z ≈ 0.1 m (scanner frame): an "opening" primitive over it.
     std::fs::write(

@@ -6,10 +6,10 @@ mod common;
 
 use common::{Rng, random_grasp};
 use nalgebra::{Point3, Vector3, Vector6};
-use semgrasp::grasp::analysis::forces::{
+use semgrasp_core::grasp::analysis::forces::{
     ConeForm, ForceProblem, ForceStatus, Objective, closure_margin, solve,
 };
-use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 
 const G: f64 = 9.81;
 

@@ -1,8 +1,8 @@
 //! The same solid through every reader gives the same mesh; per-format features survive.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use semgrasp::semantics::io::{obj, stl};
-use semgrasp::semantics::{LoadOptions, ObjectModel, Units};
+use semgrasp_core::semantics::io::{obj, stl};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units};
 use std::path::{Path, PathBuf};
 
 fn write(name: &str, bytes: &[u8]) -> PathBuf {

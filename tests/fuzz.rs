@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use proptest::prelude::*;
-use semgrasp::semantics::io::{iv, obj, ply, stl};
-use semgrasp::semantics::{LoadOptions, Mesh, MeshError, ObjectModel, shapes};
+use semgrasp_core::semantics::io::{iv, obj, ply, stl};
+use semgrasp_core::semantics::{LoadOptions, Mesh, MeshError, ObjectModel, shapes};
 use std::path::Path;
 
 const OBJ: &[u8] =

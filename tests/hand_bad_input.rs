@@ -1,8 +1,8 @@
 //! Broken hand descriptions: clear errors naming the file and the element, never a panic.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use semgrasp::grasp::hand::urdf::UrdfOptions;
-use semgrasp::grasp::hand::{builtin, sidecar, urdf};
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::{builtin, sidecar, urdf};
 use std::path::{Path, PathBuf};
 
 fn dir() -> PathBuf {

@@ -3,16 +3,18 @@
 
 mod common;
 
-use semgrasp::grasp::hand::graspit;
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::hand::urdf::UrdfOptions;
-use semgrasp::grasp::hand::{JointKind, Shape};
+use semgrasp_core::grasp::hand::graspit;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::{JointKind, Shape};
 
 #[test]
 fn dlr_hand_loads_with_its_coupled_chains() {
-    let hand =
-        graspit::load(&semgrasp::data::require("hands/dlr_hand_ii_graspit/DLR.xml"), &UrdfOptions::default())
-            .unwrap();
+    let hand = graspit::load(
+        &semgrasp_testdata::require("hands/dlr_hand_ii_graspit/DLR.xml"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
     assert_eq!(hand.dofs.len(), 12);
     assert_eq!(hand.joints.len(), 16);
     assert!(hand.joints.iter().all(|j| j.kind == JointKind::Revolute));
@@ -26,9 +28,11 @@ fn dlr_hand_loads_with_its_coupled_chains() {
 
 #[test]
 fn dlr_links_join_end_to_end_and_jacobians_match_finite_differences() {
-    let hand =
-        graspit::load(&semgrasp::data::require("hands/dlr_hand_ii_graspit/DLR.xml"), &UrdfOptions::default())
-            .unwrap();
+    let hand = graspit::load(
+        &semgrasp_testdata::require("hands/dlr_hand_ii_graspit/DLR.xml"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
     let q: Vec<f64> = hand.dofs.iter().map(|d| 0.6 * d.lower + 0.4 * d.upper).collect();
     let poses = link_poses(&hand, &q);
     // Each phalanx mesh reaches the next joint: consecutive links' meshes overlap or touch.

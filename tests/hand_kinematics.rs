@@ -5,8 +5,8 @@
 use nalgebra::{Matrix4, Point3};
 mod common;
 
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::hand::urdf::{UrdfOptions, load};
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::urdf::{UrdfOptions, load};
 use std::collections::HashMap;
 
 #[derive(serde::Deserialize)]
@@ -32,7 +32,7 @@ fn fk_matches_yourdfpy_on_random_configurations() {
     let doc: Doc = serde_json::from_str(include_str!("data/fk_reference.json")).unwrap();
     assert_eq!(doc.hands.len(), 9);
     for h in &doc.hands {
-        let path = semgrasp::data::require(&format!("hands/{}", h.urdf));
+        let path = semgrasp_testdata::require(&format!("hands/{}", h.urdf));
         let hand = load(&path, &UrdfOptions { meshes: false }).unwrap();
         assert_eq!(hand.links[hand.root].name, h.root, "{}", h.urdf);
         let names: Vec<&str> = hand.dofs.iter().map(|d| d.name.as_str()).collect();
@@ -60,8 +60,8 @@ fn jacobians_match_finite_differences() {
         "shadow_hand_dexurdf/shadow_hand_right.urdf",
         "allegro_hand_dexurdf/allegro_hand_right.urdf",
     ] {
-        let hand =
-            load(&semgrasp::data::require(&format!("hands/{rel}")), &UrdfOptions { meshes: false }).unwrap();
+        let hand = load(&semgrasp_testdata::require(&format!("hands/{rel}")), &UrdfOptions { meshes: false })
+            .unwrap();
         let q: Vec<f64> = hand.dofs.iter().map(|d| 0.3 * d.lower + 0.7 * d.upper).collect();
         for link in 0..hand.links.len() {
             common::assert_jacobian_matches_fd(&hand, &q, link, Point3::new(0.01, -0.02, 0.015), true);

@@ -5,10 +5,10 @@
 mod common;
 
 use nalgebra::{Point3, Vector3};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
-use semgrasp::grasp::hand::urdf::UrdfOptions;
-use semgrasp::grasp::hand::{Hand, JointKind, Shape};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::{link_poses, point_jacobian};
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::{Hand, JointKind, Shape};
 
 /// Links and joints counted straight from the URDF's XML.
 fn urdf_counts(hand: &Hand) -> (usize, usize) {
@@ -21,7 +21,7 @@ fn urdf_counts(hand: &Hand) -> (usize, usize) {
 
 #[test]
 fn every_builtin_hand_loads_with_its_declared_structure() {
-    let names: Vec<String> = builtin::builtin().into_iter().map(|(n, _)| n).collect();
+    let names: Vec<String> = builtin::builtin().unwrap().into_iter().map(|(n, _)| n).collect();
     for want in [
         "barrett_bh8_280",
         "svh_right",
@@ -97,7 +97,7 @@ fn actuated_dofs_are_those_the_sidecars_declare() {
 /// (palm centre, 5 cm along the approach) or, for the thumb, towards the other fingertips.
 #[test]
 fn closing_velocities_close_the_hand() {
-    for (name, _) in builtin::builtin() {
+    for (name, _) in builtin::builtin().unwrap() {
         let hand = builtin::load(&name, &UrdfOptions { meshes: false }).unwrap();
         let q = hand
             .preshapes
@@ -165,7 +165,7 @@ fn svh_left_and_right_are_mirror_images() {
                 else {
                     continue;
                 };
-                let world = |m: &semgrasp::semantics::Mesh, pose: nalgebra::Isometry3<f64>| {
+                let world = |m: &semgrasp_core::semantics::Mesh, pose: nalgebra::Isometry3<f64>| {
                     let mut w = m.clone();
                     w.positions.iter_mut().for_each(|p| *p = pose * *p);
                     w
@@ -173,7 +173,7 @@ fn svh_left_and_right_are_mirror_images() {
                 let (wr, wl) = (world(mr, pr[i] * gr.origin), world(ml, pl[j] * gl.origin));
                 // Outwardness Σ area·(triangle centre − vertex centroid): 3 × volume for a closed
                 // mesh, positive for any outward-wound one (several SVH meshes are open).
-                let stats = |m: &semgrasp::semantics::Mesh| {
+                let stats = |m: &semgrasp_core::semantics::Mesh| {
                     let c = m.positions.iter().fold(Vector3::zeros(), |a, p| a + p.coords)
                         / m.positions.len() as f64;
                     let out: f64 = (0..m.triangles.len())

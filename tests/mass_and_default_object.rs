@@ -2,10 +2,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Point3, Vector3};
-use semgrasp::semantics::default_object::{self as mug, default_model};
-use semgrasp::semantics::mass::mass_properties;
-use semgrasp::semantics::topology::edge_report;
-use semgrasp::semantics::{LoadOptions, shapes};
+use semgrasp_core::semantics::default_object::{self as mug, default_model};
+use semgrasp_core::semantics::mass::mass_properties;
+use semgrasp_core::semantics::topology::edge_report;
+use semgrasp_core::semantics::{LoadOptions, shapes};
 use std::f64::consts::PI;
 
 #[test]

@@ -6,19 +6,19 @@
 mod common;
 use common::hand_vertices;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::{Hand, builtin};
-use semgrasp::grasp::planner::candidates::{generate, hand_runs};
-use semgrasp::grasp::planner::{
+use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::grasp::planner::candidates::{generate, hand_runs};
+use semgrasp_core::grasp::planner::{
     CancelToken, Half, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, PlannedGrasp, Problem, plan,
 };
-use semgrasp::grasp::superquadric::DecomposeOptions;
-use semgrasp::semantics::annotation::{Annotation, Role};
-use semgrasp::semantics::primitive::PrimitiveShape;
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::annotation::{Annotation, Role};
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use std::collections::HashSet;
 
 fn model(name: &str) -> ObjectModel {
-    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap()
 }
 
@@ -271,7 +271,7 @@ fn bimanual_sets_on_the_cracker_box_lie_on_the_two_sides_of_the_middle_plane() {
         };
         assert_eq!(
             sign > 0.0,
-            hand.side == semgrasp::grasp::hand::Side::Left,
+            hand.side == semgrasp_core::grasp::hand::Side::Left,
             "left hands hold the positive half"
         );
         count[usize::from(sign < 0.0)] += 1;

@@ -7,7 +7,7 @@ mod common;
 use common::qhull_ref::epsilon_qhull;
 use common::{Rng, random_grasp};
 use nalgebra::{Point3, Rotation3, Vector3};
-use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 
 fn space(mu: f64, edges: usize) -> WrenchSpace {
     WrenchSpace {

@@ -2,10 +2,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::Vector3;
-use semgrasp::data::require;
-use semgrasp::semantics::properties::MassSource;
-use semgrasp::semantics::stable::PlaneKind;
-use semgrasp::semantics::{LoadOptions, ObjectModel, UnitSource, Units};
+use semgrasp_core::semantics::properties::MassSource;
+use semgrasp_core::semantics::stable::PlaneKind;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel, UnitSource, Units};
+use semgrasp_testdata::require;
 
 const YCB: [&str; 9] = [
     "ycb_003_cracker_box",

@@ -11,8 +11,8 @@ use common::render::*;
 use common::snapshot::assert_snapshot;
 use image::RgbaImage;
 use nalgebra::{Matrix4, Point3, Vector3};
-use semgrasp::app::scene::{Assets, PickTarget, Show, compose, frame};
-use semgrasp::render::{AMBIENT, BACKGROUND, Camera, RenderScene, Renderer, View};
+use semgrasp_render::{AMBIENT, BACKGROUND, Camera, RenderScene, Renderer, View};
+use semgrasp_view::{Assets, PickTarget, Show, compose, frame};
 
 #[test]
 fn textured_mug_shows_its_texture_under_the_headlight_and_its_projected_silhouette() {
@@ -238,7 +238,7 @@ fn superquadric_wireframes_lie_on_their_projected_surfaces() {
     let mut r = Renderer::new(&ctx);
     let assets = Assets::default();
     let p = prepare(ycb("ycb_006_mustard_bottle"));
-    let d = semgrasp::grasp::superquadric::decompose_mesh(&p.model.mesh, &Default::default()).unwrap();
+    let d = semgrasp_core::grasp::superquadric::decompose_mesh(&p.model.mesh, &Default::default()).unwrap();
     let parts: Vec<_> = d.parts.iter().map(|part| part.sq.clone()).collect();
     let mut v = view(&p, Show { superquadrics: true, ..Show::none() });
     v.superquadrics = &parts;

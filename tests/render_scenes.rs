@@ -11,15 +11,15 @@ use common::render::*;
 use common::snapshot::assert_snapshot;
 use image::RgbaImage;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::app::scene::{
-    self, Assets, GraspView, HandMeshes, PickTarget, Show, add_primitives, compose, frame, palette,
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::semantics::LoadOptions;
+use semgrasp_core::semantics::annotation::{Annotation, Role};
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_render::{AMBIENT, BACKGROUND, Camera, RenderScene, Renderer, Target, View};
+use semgrasp_view::{
+    Assets, GraspView, HandMeshes, PickTarget, Show, add_primitives, compose, frame, palette,
 };
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::render::{AMBIENT, BACKGROUND, Camera, RenderScene, Renderer, Target, View};
-use semgrasp::semantics::LoadOptions;
-use semgrasp::semantics::annotation::{Annotation, Role};
-use semgrasp::semantics::primitive::PrimitiveShape;
 use std::sync::Arc;
 
 fn all_primitives() -> Vec<Annotation> {
@@ -101,7 +101,7 @@ fn sah_preshapes_put_the_fingertips_where_forward_kinematics_does() {
     let palm = Isometry3::identity();
     // One camera for every preshape, framing the open hand.
     let mut open = RenderScene::default();
-    scene::add_hand(&mut open, &meshes, &hand, &palm, &hand.preshapes[0].dofs, palette::hand(), id);
+    semgrasp_view::add_hand(&mut open, &meshes, &hand, &palm, &hand.preshapes[0].dofs, palette::hand(), id);
     let (lo, hi) = open.bounds().unwrap();
     let pad = Vector3::repeat((hi - lo).norm() * 0.15);
     let camera = Camera::framing(lo - pad, hi + pad, View::Iso, W as f32 / H as f32);
@@ -109,7 +109,7 @@ fn sah_preshapes_put_the_fingertips_where_forward_kinematics_does() {
     assert!(hand.preshapes.len() >= 3);
     for pre in &hand.preshapes {
         let mut s = RenderScene::default();
-        scene::add_hand(&mut s, &meshes, &hand, &palm, &pre.dofs, palette::hand(), id);
+        semgrasp_view::add_hand(&mut s, &meshes, &hand, &palm, &pre.dofs, palette::hand(), id);
         let img = shoot(&ctx, &mut r, &s, &camera);
         assert_snapshot(&format!("sah_preshape_{}", pre.name), &img);
         let root = palm * hand.palm.inverse();
@@ -142,9 +142,9 @@ fn sah_preshapes_put_the_fingertips_where_forward_kinematics_does() {
 
 /// The planner's best grasps (up to 5) on the soup can, best first.
 fn soup_can_grasps()
--> (Prepared, semgrasp::grasp::hand::Hand, Vec<semgrasp::grasp::planner::PlannedGrasp>, f64) {
-    use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
-    use semgrasp::grasp::superquadric::DecomposeOptions;
+-> (Prepared, semgrasp_core::grasp::hand::Hand, Vec<semgrasp_core::grasp::planner::PlannedGrasp>, f64) {
+    use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+    use semgrasp_core::grasp::superquadric::DecomposeOptions;
     let model = ycb("ycb_005_tomato_soup_can");
     let object = PlanObject::new("can", &model, &DecomposeOptions::default()).unwrap();
     let hands = vec![PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap()];
@@ -194,8 +194,8 @@ fn a_grasp_shows_its_hand_contacts_and_friction_cones() {
     let size = (p.model.mesh.diagonal() as f32 * 0.08).clamp(0.004, 0.02);
     let bare = |contacts: &[([f64; 3], [f64; 3])], cone_of: Option<usize>| {
         let mut s = RenderScene::default();
-        scene::add_object(&mut s, &p.mesh, p.texture.as_ref());
-        scene::add_contacts(
+        semgrasp_view::add_object(&mut s, &p.mesh, p.texture.as_ref());
+        semgrasp_view::add_contacts(
             &mut s,
             &assets,
             contacts,
@@ -204,7 +204,7 @@ fn a_grasp_shows_its_hand_contacts_and_friction_cones() {
             &Show { contacts: true, ..Show::none() },
         );
         if let Some(k) = cone_of {
-            scene::add_contacts(
+            semgrasp_view::add_contacts(
                 &mut s,
                 &assets,
                 &contacts[k..=k],
@@ -282,7 +282,7 @@ fn picking_returns_the_ids_points_and_normals_a_cpu_ray_cast_finds() {
     let Some(ctx) = context() else { return };
     let mut r = Renderer::new(&ctx);
     let assets = Assets::default();
-    let model = semgrasp::semantics::default_object::default_model(&LoadOptions::default()).unwrap();
+    let model = semgrasp_core::semantics::default_object::default_model(&LoadOptions::default()).unwrap();
     let p = prepare(model);
     let half = [0.015, 0.015, 0.02];
     let obstacle = Annotation {

@@ -3,10 +3,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::Point3;
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::hand::urdf::UrdfOptions;
-use semgrasp::grasp::hand::{Hand, Shape};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::{Hand, Shape};
 use std::collections::HashMap;
 
 /// `quantity -> numbers` from the SAH table of docs/hands.md.
@@ -134,8 +134,8 @@ fn sah_left_mirrors_sah_right() {
                 else {
                     panic!("mesh")
                 };
-                let vr = semgrasp::semantics::mass::mass_properties(mr).unwrap();
-                let vl = semgrasp::semantics::mass::mass_properties(ml).unwrap();
+                let vr = semgrasp_core::semantics::mass::mass_properties(mr).unwrap();
+                let vl = semgrasp_core::semantics::mass::mass_properties(ml).unwrap();
                 assert!(vr.volume > 0.0 && vl.volume > 0.0, "{}: winding flipped back", link.name);
                 assert!((vr.volume - vl.volume).abs() < 1e-15);
                 for (a, b) in mr.positions.iter().zip(&ml.positions) {

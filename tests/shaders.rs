@@ -19,12 +19,12 @@ fn every_wgsl_file_parses_and_validates() {
             .validate(&module)
             .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
             let name = path.file_name().unwrap().to_string_lossy().to_string();
-            let embedded = semgrasp::render::SHADERS.iter().find(|(n, _)| *n == name);
+            let embedded = semgrasp_render::SHADERS.iter().find(|(n, _)| *n == name);
             assert_eq!(embedded.map(|e| e.1), Some(source.as_str()), "{name} is not the embedded shader");
             names.push(name);
         }
     }
-    assert_eq!(names.len(), semgrasp::render::SHADERS.len());
+    assert_eq!(names.len(), semgrasp_render::SHADERS.len());
 }
 
 #[test]

@@ -6,9 +6,9 @@ mod common;
 
 use common::sim::{box_mesh, one_joint_hand};
 use nalgebra::{Isometry3, Point3, Vector3};
-use semgrasp::grasp::sim::advance::Advancer;
-use semgrasp::grasp::sim::motion::Motion;
-use semgrasp::grasp::sim::{HandBody, ObjectShape, Scene, SimOptions};
+use semgrasp_core::grasp::sim::advance::Advancer;
+use semgrasp_core::grasp::sim::motion::Motion;
+use semgrasp_core::grasp::sim::{HandBody, ObjectShape, Scene, SimOptions};
 
 const TAU: f64 = 1e-4;
 

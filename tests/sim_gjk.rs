@@ -10,10 +10,10 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp::grasp::sim::gjk::{Outcome, Start, Stop, distance, query};
-use semgrasp::grasp::sim::object::Sphere;
-use semgrasp::grasp::sim::{ObjectShape, convert};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::sim::gjk::{Outcome, Start, Stop, distance, query};
+use semgrasp_core::grasp::sim::object::Sphere;
+use semgrasp_core::grasp::sim::{ObjectShape, convert};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 
 fn v(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x, y, z)
@@ -191,7 +191,7 @@ fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_
 
 /// The YCB mug and its collision geometry.
 fn mug() -> (ObjectModel, ObjectShape) {
-    let path = semgrasp::data::require("objects/ycb_025_mug/textured.obj");
+    let path = semgrasp_testdata::require("objects/ycb_025_mug/textured.obj");
     let m = ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
     let shape = ObjectShape::new(&m.mesh).unwrap();
     (m, shape)

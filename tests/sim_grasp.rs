@@ -7,9 +7,11 @@ mod common;
 
 use common::sim::{box_mesh, link_clearance, mirrored_y, penetration, ycb};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::sim::{
+    GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate,
+};
 
 const TAU: f64 = 1e-4;
 
@@ -28,7 +30,7 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
         .iter()
         .map(|&g| &body.geoms[g])
         .max_by(|a, b| {
-            let ymax = |g: &semgrasp::grasp::sim::body::LinkGeom| {
+            let ymax = |g: &semgrasp_core::grasp::sim::body::LinkGeom| {
                 g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
             };
             ymax(a).total_cmp(&ymax(b))
@@ -78,7 +80,7 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
 
 /// The SAH's palm frame for the soup-can tests: approach along world x, fingers along −y.
 fn sah_start(
-    hand: &semgrasp::grasp::hand::Hand,
+    hand: &semgrasp_core::grasp::hand::Hand,
     center: Point3<f64>,
     at: Vector3<f64>,
     preshape: &str,
@@ -236,9 +238,9 @@ fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
     // must put every finger on it, as GraspIt!'s auto-grasp does.
     let hand = builtin::load("dlr_hand_ii", &Default::default()).unwrap();
     let body = HandBody::new(&hand).unwrap();
-    let path = semgrasp::data::require("objects/graspit_flask/flask.xml");
-    let opts = semgrasp::semantics::LoadOptions { decode_texture: false, ..Default::default() };
-    let model = semgrasp::semantics::ObjectModel::load(&path, &opts).unwrap();
+    let path = semgrasp_testdata::require("objects/graspit_flask/flask.xml");
+    let opts = semgrasp_core::semantics::LoadOptions { decode_texture: false, ..Default::default() };
+    let model = semgrasp_core::semantics::ObjectModel::load(&path, &opts).unwrap();
     let scene = Scene::new(ObjectShape::new(&model.mesh).unwrap());
     let q = vec![
         -0.0605386, 0.0, 0.322379, 0.21407, 0.0, 0.0894097, 0.187575, 0.0, 0.0497547, 0.215765, 0.0,
@@ -268,8 +270,8 @@ fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
 
 #[test]
 fn obstacles_reject_the_approach_or_stop_the_finger_that_touches_them() {
-    use semgrasp::grasp::sim::{Failure, Obstacle};
-    use semgrasp::semantics::primitive::PrimitiveShape;
+    use semgrasp_core::grasp::sim::{Failure, Obstacle};
+    use semgrasp_core::semantics::primitive::PrimitiveShape;
     let hand = builtin::load("franka_hand", &Default::default()).unwrap();
     let body = HandBody::new(&hand).unwrap();
     let cube = box_mesh(Point3::new(0.0, 0.0, 0.2), Vector3::repeat(0.02));

@@ -7,11 +7,11 @@ mod common;
 use common::Rng;
 use common::sim::{link_clearance_below, ycb};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::Hand;
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::sim::advance::Advancer;
-use semgrasp::grasp::sim::motion::Motion;
-use semgrasp::grasp::sim::{HandBody, ObjectShape, Scene, SimOptions, cast};
+use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::sim::advance::Advancer;
+use semgrasp_core::grasp::sim::motion::Motion;
+use semgrasp_core::grasp::sim::{HandBody, ObjectShape, Scene, SimOptions, cast};
 
 const TAU: f64 = 1e-4;
 
@@ -43,7 +43,7 @@ fn random_start(
     let root = palm * hand.palm.inverse();
     let q: Vec<f64> = hand.dofs.iter().map(|d| d.lower + (d.upper - d.lower) * 0.6 * rng.next()).collect();
     let poses: Vec<Isometry3<f64>> =
-        semgrasp::grasp::hand::kinematics::link_poses(hand, &q).into_iter().map(|p| root * p).collect();
+        semgrasp_core::grasp::hand::kinematics::link_poses(hand, &q).into_iter().map(|p| root * p).collect();
     let all: Vec<usize> = (0..hand.links.len()).collect();
     (link_clearance_below(body, object, &poses, &all, 2.0 * TAU) >= 2.0 * TAU).then_some((root, q))
 }

@@ -2,11 +2,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Point3, Vector3};
-use semgrasp::semantics::Mesh;
-use semgrasp::semantics::hull::ConvexHull;
-use semgrasp::semantics::mass::mass_properties;
-use semgrasp::semantics::shapes;
-use semgrasp::semantics::stable::{PlaneKind, StableOptions, StablePlane, stable_planes};
+use semgrasp_core::semantics::Mesh;
+use semgrasp_core::semantics::hull::ConvexHull;
+use semgrasp_core::semantics::mass::mass_properties;
+use semgrasp_core::semantics::shapes;
+use semgrasp_core::semantics::stable::{PlaneKind, StableOptions, StablePlane, stable_planes};
 use std::f64::consts::PI;
 
 fn planes_of(mesh: &Mesh) -> Vec<StablePlane> {

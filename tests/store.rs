@@ -4,15 +4,15 @@
 #![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
-use semgrasp::grasp::superquadric::DecomposeOptions;
-use semgrasp::semantics::annotation::{Annotation, Role};
-use semgrasp::semantics::primitive::PrimitiveShape;
-use semgrasp::semantics::{LoadOptions, ObjectModel};
-use semgrasp::store::grasps::NewRun;
-use semgrasp::store::record::properties;
-use semgrasp::store::{Store, StoreError};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::annotation::{Annotation, Role};
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_store::grasps::NewRun;
+use semgrasp_store::record::properties;
+use semgrasp_store::{Store, StoreError};
 use std::path::{Path, PathBuf};
 
 #[path = "common/cli.rs"]
@@ -26,7 +26,7 @@ fn temp(name: &str) -> PathBuf {
 }
 
 fn mesh_path(name: &str) -> PathBuf {
-    semgrasp::data::require(&format!("objects/{name}/textured.obj"))
+    semgrasp_testdata::require(&format!("objects/{name}/textured.obj"))
 }
 
 fn load(path: &Path) -> ObjectModel {
@@ -269,9 +269,9 @@ fn export_json_round_trips_every_float() {
 
 #[test]
 fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
-    use semgrasp::grasp::hand::kinematics::link_poses;
-    use semgrasp::grasp::sim::{HandBody, Obstacle};
-    use semgrasp::store::query::{Query, answer};
+    use semgrasp_core::grasp::hand::kinematics::link_poses;
+    use semgrasp_core::grasp::query::{Query, answer};
+    use semgrasp_core::grasp::sim::{HandBody, Obstacle};
     let dir = temp("query");
     let db = dir.join("q.db");
     let path = mesh_path("ycb_005_tomato_soup_can");
@@ -432,23 +432,23 @@ fn hands_restore_from_the_database_alone_even_from_the_shared_data() {
     for name in ["sah_left", "svh_right", "franka_hand"] {
         let h = builtin::load(name, &Default::default()).unwrap();
         store.add_hand(&h).unwrap();
-        let files = semgrasp::store::grasps::hand_files(&h).unwrap();
+        let files = semgrasp_store::grasps::hand_files(&h).unwrap();
         let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
-        let back = store.load_hand(&semgrasp::store::codec::hash(&parts), &dir.join("restored")).unwrap();
+        let back = store.load_hand(&semgrasp_store::codec::hash(&parts), &dir.join("restored")).unwrap();
         assert_eq!(back.name, h.name);
         assert_eq!(back.dofs.len(), h.dofs.len());
         assert_eq!(back.links.len(), h.links.len());
         // The restored model is the same hand: same link poses in a preshape.
         let q: Vec<f64> = h.preshapes.first().map_or(vec![0.0; h.dofs.len()], |p| p.dofs.clone());
         let (a, b) = (
-            semgrasp::grasp::hand::kinematics::link_poses(&h, &q),
-            semgrasp::grasp::hand::kinematics::link_poses(&back, &q),
+            semgrasp_core::grasp::hand::kinematics::link_poses(&h, &q),
+            semgrasp_core::grasp::hand::kinematics::link_poses(&back, &q),
         );
         assert!(
             a.iter().zip(&b).all(|(x, y)| (x.translation.vector - y.translation.vector).norm() < 1e-12),
             "{name}"
         );
-        let verts = |h: &semgrasp::grasp::hand::Hand| {
+        let verts = |h: &semgrasp_core::grasp::hand::Hand| {
             h.links.iter().map(|l| l.convex.iter().map(Vec::len).sum::<usize>()).sum::<usize>()
         };
         assert_eq!(verts(&back), verts(&h), "{name}: collision hulls");

@@ -5,10 +5,10 @@ mod common;
 
 use common::Rng;
 use nalgebra::{Isometry3, Point3, Vector3};
-use semgrasp::grasp::superquadric::distance::surface_distance;
-use semgrasp::grasp::superquadric::sample::even_surface;
-use semgrasp::grasp::superquadric::{DecomposeOptions, FitOptions, Superquadric, decompose_mesh, fit};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::superquadric::distance::surface_distance;
+use semgrasp_core::grasp::superquadric::sample::even_surface;
+use semgrasp_core::grasp::superquadric::{DecomposeOptions, FitOptions, Superquadric, decompose_mesh, fit};
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 
 /// Random sizes 2–8 cm, exponents 0.1–1.0 (convex shapes, as household objects are; pinched
 /// shapes with ε > 1 are fitted less reliably), random pose.
@@ -105,7 +105,7 @@ fn gauss(rng: &mut Rng) -> f64 {
 }
 
 fn ycb(name: &str) -> ObjectModel {
-    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap()
 }
 
@@ -134,8 +134,8 @@ fn ycb_box_can_and_bottle_are_covered_within_two_millimetres() {
 fn the_mug_splits_into_body_and_handle() {
     let m = ycb("ycb_025_mug");
     let opts = DecomposeOptions::default();
-    let pts = semgrasp::grasp::superquadric::sample::mesh_points(&m.mesh, opts.points, opts.seed);
-    let d = semgrasp::grasp::superquadric::decompose(&pts, &opts).unwrap();
+    let pts = semgrasp_core::grasp::superquadric::sample::mesh_points(&m.mesh, opts.points, opts.seed);
+    let d = semgrasp_core::grasp::superquadric::decompose(&pts, &opts).unwrap();
     // The handle box, from the mesh alone: the body's vertical axis through the median x, y of
     // the vertices (the handle holds few of them), the handle on the side of the vertex
     // farthest from it, beyond the 90th percentile of the vertices' distances from the axis

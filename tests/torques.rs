@@ -2,14 +2,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
 
 use nalgebra::{Point3, Vector3};
-use semgrasp::grasp::analysis::torques::{LinkForce, gravity_torques, impedance_reference, joint_torques};
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::analysis::torques::{
+    LinkForce, gravity_torques, impedance_reference, joint_torques,
+};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
 
 /// The work Σ f·p − Σ m g·p_com as a function of q (points fixed in their links).
 fn work(
-    hand: &semgrasp::grasp::hand::Hand,
+    hand: &semgrasp_core::grasp::hand::Hand,
     q: &[f64],
     locals: &[(usize, Point3<f64>, Vector3<f64>)],
     g: &Vector3<f64>,
@@ -78,10 +80,10 @@ fn torques_are_the_virtual_work_of_the_forces_and_gravity() {
 #[test]
 fn joint_torque_limits_bound_the_optimal_forces() {
     use nalgebra::{Rotation3, Vector6};
-    use semgrasp::grasp::analysis::Contact;
-    use semgrasp::grasp::analysis::ContactModel;
-    use semgrasp::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, solve};
-    use semgrasp::grasp::analysis::torques::torque_limit_rows;
+    use semgrasp_core::grasp::analysis::Contact;
+    use semgrasp_core::grasp::analysis::ContactModel;
+    use semgrasp_core::grasp::analysis::forces::{ConeForm, ForceProblem, ForceStatus, Objective, solve};
+    use semgrasp_core::grasp::analysis::torques::torque_limit_rows;
     let hand = builtin::load("sah_right", &UrdfOptions { meshes: false }).unwrap();
     let q = hand.preshape("precision").unwrap().dofs.clone();
     let poses = link_poses(&hand, &q);

@@ -7,11 +7,12 @@
 
 use anyhow::{Context, bail};
 use nalgebra::{Point3, Vector3, Vector6};
-use semgrasp::grasp::analysis::forces::{
+use semgrasp_core::grasp::analysis::forces::{
     ConeForm, ForceProblem, ForceStatus, Objective, closure_margin, solve,
 };
-use semgrasp::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon, hull_volume};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon, hull_volume};
+use semgrasp_core::semantics::json::ContactJson;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -22,13 +23,6 @@ pub struct AnalyzeArgs {
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ContactJson {
-    point: [f64; 3],
-    normal: [f64; 3],
 }
 
 fn default_edges() -> usize {
@@ -127,7 +121,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
             // The mesh shares the contacts' frame and unit (metres): no unit detection.
             let opts = LoadOptions {
                 decode_texture: false,
-                units: Some(semgrasp::semantics::Units::M),
+                units: Some(semgrasp_core::semantics::Units::M),
                 ..Default::default()
             };
             let m = ObjectModel::load(&path, &opts)?;

@@ -6,10 +6,11 @@
 
 use super::hand::matrix;
 use anyhow::{Context, bail};
-use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
-use semgrasp::semantics::annotation;
-use semgrasp::semantics::{LoadOptions, ObjectModel};
-use semgrasp::store::{ObjectRecord, Store, StoredGrasp};
+use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp_core::semantics::annotation;
+use semgrasp_core::semantics::json::ContactJson;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_store::{ObjectRecord, Store, StoredGrasp};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -123,13 +124,6 @@ struct TextureJson {
 }
 
 #[derive(Serialize)]
-struct ContactJson<'a> {
-    point: [f64; 3],
-    normal: [f64; 3],
-    link: &'a str,
-}
-
-#[derive(Serialize)]
 struct GraspJson<'a> {
     rank: usize,
     hand: &'a str,
@@ -145,7 +139,7 @@ struct GraspJson<'a> {
     theta_ref: &'a [f64],
     torques: &'a [f64],
     forces: &'a [[f64; 3]],
-    contacts: Vec<ContactJson<'a>>,
+    contacts: Vec<ContactJson>,
     epsilon: f64,
     epsilon_upper: f64,
     volume: f64,
@@ -169,11 +163,7 @@ fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
         theta_ref: &g.theta_ref,
         torques: &g.torques,
         forces: &g.forces,
-        contacts: g
-            .contacts
-            .iter()
-            .map(|c| ContactJson { point: c.point.coords.into(), normal: c.normal.into(), link: &c.link })
-            .collect(),
+        contacts: g.contacts.iter().map(|c| ContactJson::new(&c.point, &c.normal, &c.link)).collect(),
         epsilon: g.epsilon,
         epsilon_upper: g.epsilon_upper,
         volume: g.volume,
@@ -185,7 +175,7 @@ fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
 /// The export JSON of an object record and its grasps.
 fn export(
     o: &ObjectRecord,
-    grasps: Option<&(semgrasp::store::StoredRun, Vec<StoredGrasp>)>,
+    grasps: Option<&(semgrasp_store::StoredRun, Vec<StoredGrasp>)>,
 ) -> serde_json::Value {
     let m = &o.mesh;
     serde_json::json!({

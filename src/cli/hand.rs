@@ -4,9 +4,9 @@
 //! (limits, couplings), links and preshapes, with `--json` each link's pose relative to the
 //! root link for the chosen preshape (`docs/cli.md`).
 
-use semgrasp::grasp::hand::kinematics::link_poses;
-use semgrasp::grasp::hand::urdf::UrdfOptions;
-use semgrasp::grasp::hand::{Hand, JointKind, builtin};
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::urdf::UrdfOptions;
+use semgrasp_core::grasp::hand::{Hand, JointKind, builtin};
 use serde::Serialize;
 
 #[derive(Debug, clap::Subcommand)]
@@ -36,6 +36,13 @@ struct ListEntry {
     side: &'static str,
     dofs: usize,
     source: String,
+}
+
+/// A built-in hand whose description is not on the search path, and why.
+#[derive(Serialize)]
+struct MissingEntry {
+    name: String,
+    reason: String,
 }
 
 #[derive(Serialize)]
@@ -86,13 +93,10 @@ struct ShowJson<'a> {
     fingers: Vec<FingerJson>,
     palm_pose: [[f64; 4]; 4],
     approach: [f64; 3],
-    preshapes: Vec<&'a semgrasp::grasp::hand::Preshape>,
+    preshapes: Vec<&'a semgrasp_core::grasp::hand::Preshape>,
 }
 
-pub(crate) fn matrix(m: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
-    let h = m.to_homogeneous();
-    [0, 1, 2, 3].map(|r| [h[(r, 0)], h[(r, 1)], h[(r, 2)], h[(r, 3)]])
-}
+pub(crate) use semgrasp_core::semantics::json::matrix;
 
 fn show_json(hand: &Hand, preshape: &str, q: &[f64]) -> anyhow::Result<String> {
     let poses = link_poses(hand, q);
@@ -213,26 +217,45 @@ fn show_text(hand: &Hand, preshape: &str, q: &[f64]) -> String {
 pub fn run(cmd: &HandCommand) -> anyhow::Result<()> {
     match cmd {
         HandCommand::List { json } => {
+            let search = super::hand_path();
             let mut entries = Vec::new();
-            for (name, path) in builtin::builtin() {
-                let hand = builtin::load(path.to_str().unwrap_or(&name), &UrdfOptions { meshes: false })?;
-                entries.push(ListEntry {
-                    name,
-                    side: hand.side.name(),
-                    dofs: hand.dofs.len(),
-                    source: hand.source.display().to_string(),
-                });
+            let mut missing = Vec::new();
+            for a in builtin::available(search)? {
+                match a.hand {
+                    Ok(hand) => entries.push(ListEntry {
+                        name: a.name,
+                        side: hand.side.name(),
+                        dofs: hand.dofs.len(),
+                        source: hand.source.display().to_string(),
+                    }),
+                    Err(e) => missing.push(MissingEntry { name: a.name, reason: format!("{e:#}") }),
+                }
             }
             if *json {
-                println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "hands": entries }))?);
+                let v = serde_json::json!({
+                    "hands": entries,
+                    "unavailable": missing,
+                    "search_path": search.dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+                });
+                println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
                 for e in &entries {
                     println!("{:20} {:6} {:3} DOFs  {}", e.name, e.side, e.dofs, e.source);
                 }
+                if !missing.is_empty() {
+                    println!(
+                        "\n{} more built-in hands need their descriptions on the hand search path ({}):",
+                        missing.len(),
+                        search.describe()
+                    );
+                    for m in &missing {
+                        println!("  {:20} {}", m.name, m.reason);
+                    }
+                }
             }
         }
         HandCommand::Show { hand, preshape, json } => {
-            let h = builtin::load(hand, &UrdfOptions::default())?;
+            let h = builtin::load_in(hand, &UrdfOptions::default(), super::hand_path())?;
             let (name, q) = match preshape {
                 Some(p) => {
                     let found = h.preshape(p).ok_or_else(|| {

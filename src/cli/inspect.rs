@@ -5,8 +5,8 @@
 //! `docs/conventions.md`).
 
 use anyhow::Context;
-use semgrasp::semantics::stable::PlaneKind;
-use semgrasp::semantics::{LoadOptions, ObjectModel, Units, default_object};
+use semgrasp_core::semantics::stable::PlaneKind;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units, default_object};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -21,7 +21,7 @@ pub struct InspectArgs {
     #[arg(long)]
     pub mass: Option<f64>,
     /// Density in kg/m³ used when no mass is known.
-    #[arg(long, default_value_t = semgrasp::semantics::properties::DEFAULT_DENSITY)]
+    #[arg(long, default_value_t = semgrasp_core::semantics::properties::DEFAULT_DENSITY)]
     pub density: f64,
     /// Skip decoding the texture.
     #[arg(long)]
@@ -37,7 +37,7 @@ impl InspectArgs {
             file: None,
             units: None,
             mass: None,
-            density: semgrasp::semantics::properties::DEFAULT_DENSITY,
+            density: semgrasp_core::semantics::properties::DEFAULT_DENSITY,
             no_texture: false,
             json: false,
         }
@@ -82,7 +82,7 @@ struct CleanupJson {
 pub struct InspectJson {
     file: String,
     units: &'static str,
-    unit_source: semgrasp::semantics::UnitSource,
+    unit_source: semgrasp_core::semantics::UnitSource,
     input_vertices: usize,
     input_triangles: usize,
     vertices: usize,
@@ -94,7 +94,7 @@ pub struct InspectJson {
     mass_volume: f64,
     hull_volume: f64,
     mass: f64,
-    mass_source: semgrasp::semantics::properties::MassSource,
+    mass_source: semgrasp_core::semantics::properties::MassSource,
     mass_properties: String,
     center_of_mass: [f64; 3],
     inertia: [[f64; 3]; 3],

@@ -19,8 +19,20 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "semgrasp", version, about)]
 struct Cli {
+    /// A folder to search for hand descriptions (the `search:` files of built-in sidecars),
+    /// before those of $SEMGRASP_HANDS; may be given more than once.
+    #[arg(long, global = true, value_name = "DIR")]
+    hand_path: Vec<std::path::PathBuf>,
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+/// The hand search path of this run (`--hand-path`, then `$SEMGRASP_HANDS`).
+static HAND_PATH: std::sync::OnceLock<semgrasp_core::grasp::hand::HandPath> = std::sync::OnceLock::new();
+
+/// The hand search path of this run.
+pub(crate) fn hand_path() -> &'static semgrasp_core::grasp::hand::HandPath {
+    HAND_PATH.get_or_init(semgrasp_core::grasp::hand::HandPath::from_env)
 }
 
 #[derive(Debug, Subcommand)]
@@ -52,17 +64,17 @@ enum Command {
 /// Loads `OBJECT` (or, when absent, the embedded default mug) with its display name.
 pub(crate) fn load_object(
     path: Option<&std::path::Path>,
-    opts: &semgrasp::semantics::LoadOptions,
-) -> anyhow::Result<(semgrasp::semantics::ObjectModel, String)> {
+    opts: &semgrasp_core::semantics::LoadOptions,
+) -> anyhow::Result<(semgrasp_core::semantics::ObjectModel, String)> {
     use anyhow::Context;
     Ok(match path {
         Some(p) => (
-            semgrasp::semantics::ObjectModel::load(p, opts)
+            semgrasp_core::semantics::ObjectModel::load(p, opts)
                 .with_context(|| format!("loading {}", p.display()))?,
             p.display().to_string(),
         ),
         None => (
-            semgrasp::semantics::default_object::default_model(opts)
+            semgrasp_core::semantics::default_object::default_model(opts)
                 .context("building the default object")?,
             "default mug".into(),
         ),
@@ -72,6 +84,7 @@ pub(crate) fn load_object(
 /// Parses the command line and runs it.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
+    let _ = HAND_PATH.set(semgrasp_core::grasp::hand::HandPath::with_env(cli.hand_path.clone()));
     let result = match cli.command {
         Some(Command::Inspect(args)) => inspect::run(&args),
         Some(Command::Hand(cmd)) => hand::run(&cmd),
@@ -84,7 +97,7 @@ pub fn run() -> ExitCode {
         Some(Command::Open(args)) => open::run_open(&args),
         // The main job: the app on the embedded mug where there is a display, else the
         // headless report on the same object.
-        None if semgrasp::app::shell::has_display() => {
+        None if semgrasp_app::shell::has_display() => {
             open::run_open(&open::OpenArgs { object: None, db: None, name: None })
         }
         None => inspect::run(&inspect::InspectArgs::default_object()),

@@ -4,7 +4,7 @@
 
 use anyhow::{Context, bail};
 use clap::Args;
-use semgrasp::app::shell::{ShellOptions, has_display, run};
+use semgrasp_app::shell::{ShellOptions, has_display, run};
 use std::path::PathBuf;
 
 /// `semgrasp open` arguments.

@@ -10,13 +10,14 @@ use super::hand::matrix;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Vector3;
-use semgrasp::grasp::hand::{Hand, Side, builtin};
-use semgrasp::grasp::planner::{
+use semgrasp_core::grasp::hand::{Hand, Side, builtin};
+use semgrasp_core::grasp::planner::{
     CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan,
 };
-use semgrasp::grasp::superquadric::DecomposeOptions;
-use semgrasp::semantics::annotation::{self, Annotation};
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::annotation::{self, Annotation};
+use semgrasp_core::semantics::json::ContactJson;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -103,13 +104,6 @@ pub struct PlanArgs {
 }
 
 #[derive(Serialize)]
-struct ContactJson {
-    point: [f64; 3],
-    normal: [f64; 3],
-    link: String,
-}
-
-#[derive(Serialize)]
 struct GraspJson {
     hand: String,
     side: &'static str,
@@ -163,7 +157,7 @@ struct Report {
 
 /// The hands for a family name and side.
 fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
-    let known: Vec<String> = builtin::builtin().into_iter().map(|(n, _)| n).collect();
+    let known: Vec<String> = builtin::builtin()?.into_iter().map(|(n, _)| n).collect();
     let sides: &[&str] = match side {
         SideArg::Right => &["right"],
         SideArg::Left => &["left"],
@@ -174,10 +168,14 @@ fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
     if family.len() == sides.len() {
         return family
             .iter()
-            .map(|n| builtin::load(n, &Default::default()).with_context(|| format!("loading hand {n}")))
+            .map(|n| {
+                builtin::load_in(n, &Default::default(), super::hand_path())
+                    .with_context(|| format!("loading hand {n}"))
+            })
             .collect();
     }
-    let hand = builtin::load(name, &Default::default()).with_context(|| format!("loading hand {name}"))?;
+    let hand = builtin::load_in(name, &Default::default(), super::hand_path())
+        .with_context(|| format!("loading hand {name}"))?;
     if side == SideArg::Both && hand.side != Side::None {
         bail!(
             "--side both needs a left and a right hand: {name}_left and {name}_right are not both built in"
@@ -211,11 +209,7 @@ fn report(
                 contacts: g
                     .contacts
                     .iter()
-                    .map(|c| ContactJson {
-                        point: c.point.coords.into(),
-                        normal: c.normal.into(),
-                        link: hand.links[c.link].name.clone(),
-                    })
+                    .map(|c| ContactJson::new(&c.point, &c.normal, &hand.links[c.link].name))
                     .collect(),
                 epsilon: g.epsilon,
                 epsilon_upper: g.epsilon_upper,

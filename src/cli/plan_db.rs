@@ -10,15 +10,17 @@ use super::plan::PlanArgs;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::{Point3, Vector3};
-use semgrasp::grasp::hand::Hand;
-use semgrasp::grasp::planner::{CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, Problem, plan};
-use semgrasp::grasp::sim::ObjectShape;
-use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
-use semgrasp::semantics::annotation;
-use semgrasp::semantics::obb::Plane;
-use semgrasp::semantics::stable::{PlaneKind, StablePlane};
-use semgrasp::store::grasps::{NewRun, hand_files};
-use semgrasp::store::{ObjectRecord, Store, codec, now};
+use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::planner::{
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, Problem, plan,
+};
+use semgrasp_core::grasp::sim::ObjectShape;
+use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp_core::semantics::annotation;
+use semgrasp_core::semantics::obb::Plane;
+use semgrasp_core::semantics::stable::{PlaneKind, StablePlane};
+use semgrasp_store::grasps::{NewRun, hand_files};
+use semgrasp_store::{ObjectRecord, Store, codec, now};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::Arc;
@@ -95,7 +97,7 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
             let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
             Ok(codec::hash(&parts))
         })
-        .collect::<Result<_, semgrasp::store::StoreError>>()?;
+        .collect::<Result<_, semgrasp_store::StoreError>>()?;
     let plan_hands: Vec<PlanHand> = hands.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
     let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
     if let Some(t) = args.threads {

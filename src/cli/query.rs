@@ -9,12 +9,12 @@
 use super::hand::matrix;
 use anyhow::{Context, bail};
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::analysis::contact::friction;
-use semgrasp::grasp::sim::{HandBody, Obstacle};
-use semgrasp::semantics::annotation::PoseJson;
-use semgrasp::semantics::primitive::PrimitiveShape;
-use semgrasp::store::query::{Query, answer};
-use semgrasp::store::{ObjectRecord, Store};
+use semgrasp_core::grasp::analysis::contact::friction;
+use semgrasp_core::grasp::query::{Query, answer};
+use semgrasp_core::grasp::sim::{HandBody, Obstacle};
+use semgrasp_core::semantics::annotation::PoseJson;
+use semgrasp_core::semantics::primitive::PrimitiveShape;
+use semgrasp_store::{ObjectRecord, Store};
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -139,7 +139,7 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         .iter()
         .enumerate()
         .map(|(i, ob)| {
-            let p = ob.pose.to_isometry().map_err(anyhow::Error::msg);
+            let p = ob.pose.to_isometry().map_err(anyhow::Error::from);
             p.and_then(|p| Obstacle::primitive(&ob.name, &ob.shape, &p).map_err(anyhow::Error::from))
                 .with_context(|| format!("obstacles[{i}] ({:?})", ob.name))
         })

@@ -7,13 +7,13 @@
 use anyhow::{Context, bail};
 use clap::Args;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
-use semgrasp::app::scene::{
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
+use semgrasp_core::semantics::{LoadOptions, annotation};
+use semgrasp_render::{RenderContext, Renderer, Target, View};
+use semgrasp_view::{
     Assets, GraspView, HandMeshes, ObjectView, Show, compose, frame, object_mesh, object_texture,
 };
-use semgrasp::grasp::hand::builtin;
-use semgrasp::grasp::superquadric::{DecomposeOptions, decompose_mesh};
-use semgrasp::render::{RenderContext, Renderer, Target, View};
-use semgrasp::semantics::{LoadOptions, annotation};
 use serde::Deserialize;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -127,7 +127,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut hand_data = None;
     if let (Some(plan), Some(path)) = (&plan, &args.plan) {
         let g = &plan.grasps[args.grasp];
-        let hand = builtin::load(&g.hand, &Default::default())
+        let hand = builtin::load_in(&g.hand, &Default::default(), super::hand_path())
             .with_context(|| format!("loading hand {}", g.hand))?;
         if g.dofs.len() != hand.dofs.len() {
             bail!(
@@ -171,7 +171,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         });
     }
     let started = Instant::now();
-    let ctx = RenderContext::headless(semgrasp::render::AdapterChoice::PreferHardware)?;
+    let ctx = RenderContext::headless(semgrasp_render::AdapterChoice::PreferHardware)?;
     let mut renderer = Renderer::new(&ctx);
     let target = Target::new(&ctx, width, height)?;
     let camera = frame(&view, &assets, preset, width as f32 / height as f32);

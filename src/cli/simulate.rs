@@ -10,11 +10,14 @@
 
 use super::hand::matrix;
 use anyhow::{Context, bail};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use semgrasp::grasp::hand::{Hand, builtin};
-use semgrasp::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate};
-use semgrasp::semantics::LoadOptions;
-use serde::{Deserialize, Serialize};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::grasp::sim::{
+    GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate,
+};
+use semgrasp_core::semantics::LoadOptions;
+use semgrasp_core::semantics::json::{ContactJson, PoseJson};
+use serde::Serialize;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -41,18 +44,11 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PoseJson {
-    translation: [f64; 3],
-    rotation: [f64; 4],
-}
-
+/// A simulated contact: the contact of every JSON output, with its finger and gap.
 #[derive(Serialize)]
-struct ContactJson {
-    point: [f64; 3],
-    normal: [f64; 3],
-    link: String,
+struct SimContactJson {
+    #[serde(flatten)]
+    contact: ContactJson,
     finger: Option<String>,
     distance: f64,
 }
@@ -63,7 +59,7 @@ struct Report {
     object: String,
     palm_pose: [[f64; 4]; 4],
     dofs: Vec<f64>,
-    contacts: Vec<ContactJson>,
+    contacts: Vec<SimContactJson>,
     obstacle_contacts: Vec<String>,
     finger_contacts: Vec<[String; 2]>,
     failure: Option<String>,
@@ -77,16 +73,8 @@ struct Report {
 
 fn palm_pose(args: &SimulateArgs, hand: &Hand, object: &ObjectShape) -> anyhow::Result<Isometry3<f64>> {
     if let Some(text) = &args.palm {
-        let p: PoseJson = serde_json::from_str(text)
-            .context("--palm is not {\"translation\": [x,y,z], \"rotation\": [w,x,y,z]}")?;
-        let q = Quaternion::new(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]);
-        if p.translation.iter().chain(&p.rotation).any(|v| !v.is_finite()) || q.norm() < 1e-9 {
-            bail!("--palm needs finite numbers and a non-zero quaternion");
-        }
-        return Ok(Isometry3::from_parts(
-            Translation3::from(Vector3::from(p.translation)),
-            UnitQuaternion::from_quaternion(q),
-        ));
+        let p: PoseJson = serde_json::from_str(text).context("--palm is not a pose")?;
+        return p.to_isometry().context("--palm");
     }
     let rot = UnitQuaternion::rotation_between(&hand.approach, &Vector3::x())
         .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
@@ -106,10 +94,8 @@ fn report(hand: &Hand, object: &str, g: &SimulatedGrasp) -> Report {
         contacts: g
             .contacts
             .iter()
-            .map(|c| ContactJson {
-                point: c.point.coords.into(),
-                normal: c.normal.into_inner().into(),
-                link: name(c.link),
+            .map(|c| SimContactJson {
+                contact: ContactJson::new(&c.point, &c.normal, &name(c.link)),
                 finger: c.finger.map(|f| hand.fingers[f].name.clone()),
                 distance: c.distance,
             })
@@ -132,7 +118,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     }
     let opts = LoadOptions { decode_texture: false, ..Default::default() };
     let (model, object) = super::load_object(args.object.as_deref(), &opts)?;
-    let hand = builtin::load(&args.hand, &Default::default())
+    let hand = builtin::load_in(&args.hand, &Default::default(), super::hand_path())
         .with_context(|| format!("loading hand {}", args.hand))?;
     let dofs = match &args.preshape {
         Some(n) => hand

@@ -2,9 +2,9 @@
 #![allow(dead_code, clippy::unwrap_used, clippy::panic)]
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use semgrasp::grasp::analysis::Contact;
-use semgrasp::grasp::hand::Hand;
-use semgrasp::grasp::hand::kinematics::{link_poses, point_jacobian};
+use semgrasp_core::grasp::analysis::Contact;
+use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::hand::kinematics::{link_poses, point_jacobian};
 
 /// Every hull vertex of the hand model's links, object frame, palm at `palm` with `q`.
 pub fn hand_vertices(hand: &Hand, palm: &Isometry3<f64>, q: &[f64]) -> Vec<Point3<f64>> {

@@ -20,5 +20,5 @@ pub fn epsilon_qhull(w: &[Vector6<f64>]) -> f64 {
         // qhull: n · x + offset = 0 on the facet, negative inside.
         eps = eps.min(-f.offset());
     }
-    if eps > semgrasp::grasp::analysis::quality::EPSILON_ZERO { eps } else { 0.0 }
+    if eps > semgrasp_core::grasp::analysis::quality::EPSILON_ZERO { eps } else { 0.0 }
 }

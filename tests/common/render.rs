@@ -3,12 +3,12 @@
 
 use image::RgbaImage;
 use nalgebra::{Matrix4, Point3, Vector3};
-use semgrasp::app::scene::{self, ObjectView, Show};
-use semgrasp::render::{
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_render::{
     Camera, MeshData, RenderContext, RenderScene, Renderer, Target, TextureData, linear_to_srgb,
     srgb_to_linear,
 };
-use semgrasp::semantics::{LoadOptions, ObjectModel};
+use semgrasp_view::{ObjectView, Show};
 use std::sync::Arc;
 
 /// The software context; under `CI` a missing adapter fails the test, elsewhere it skips.
@@ -109,7 +109,7 @@ pub const W: u32 = 320;
 pub const H: u32 = 240;
 
 pub fn ycb(name: &str) -> ObjectModel {
-    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     ObjectModel::load(&path, &LoadOptions::default()).unwrap()
 }
 
@@ -120,8 +120,8 @@ pub struct Prepared {
 }
 
 pub fn prepare(model: ObjectModel) -> Prepared {
-    let mesh = Arc::new(scene::object_mesh(&model));
-    let texture = scene::object_texture(&model).map(Arc::new);
+    let mesh = Arc::new(semgrasp_view::object_mesh(&model));
+    let texture = semgrasp_view::object_texture(&model).map(Arc::new);
     Prepared { model, mesh, texture }
 }
 
@@ -152,7 +152,7 @@ pub fn ids(ctx: &RenderContext, r: &mut Renderer, scene: &RenderScene, camera: &
 }
 
 /// The nearest hit of a ray with triangles (Möller–Trumbore), with the triangle index.
-pub fn ray_mesh(o: Point3<f64>, d: Vector3<f64>, m: &semgrasp::semantics::Mesh) -> Option<(f64, usize)> {
+pub fn ray_mesh(o: Point3<f64>, d: Vector3<f64>, m: &semgrasp_core::semantics::Mesh) -> Option<(f64, usize)> {
     ray_mesh_bary(o, d, m).map(|(dist, t, _)| (dist, t))
 }
 
@@ -160,7 +160,7 @@ pub fn ray_mesh(o: Point3<f64>, d: Vector3<f64>, m: &semgrasp::semantics::Mesh) 
 pub fn ray_mesh_bary(
     o: Point3<f64>,
     d: Vector3<f64>,
-    m: &semgrasp::semantics::Mesh,
+    m: &semgrasp_core::semantics::Mesh,
 ) -> Option<(f64, usize, [f64; 2])> {
     let mut best: Option<(f64, usize, [f64; 2])> = None;
     for t in 0..m.triangles.len() {

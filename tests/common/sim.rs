@@ -3,10 +3,10 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::contact;
-use semgrasp::grasp::hand::Hand;
-use semgrasp::grasp::hand::urdf::{UrdfOptions, load};
-use semgrasp::grasp::sim::{HandBody, ObjectShape, convert};
-use semgrasp::semantics::{Mesh, shapes};
+use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::hand::urdf::{UrdfOptions, load};
+use semgrasp_core::grasp::sim::{HandBody, ObjectShape, convert};
+use semgrasp_core::semantics::{Mesh, shapes};
 
 /// A hand from URDF text (written to a fresh temporary folder).
 pub fn urdf_hand(name: &str, text: &str) -> Hand {
@@ -69,9 +69,9 @@ pub fn penetration(body: &HandBody, object: &ObjectShape, poses: &[Isometry3<f64
 
 /// A YCB object's mesh (no texture) from the shared data.
 pub fn ycb(name: &str) -> Mesh {
-    let path = semgrasp::data::require(&format!("objects/{name}/textured.obj"));
-    let opts = semgrasp::semantics::LoadOptions { decode_texture: false, ..Default::default() };
-    semgrasp::semantics::ObjectModel::load(&path, &opts).unwrap().mesh
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
+    let opts = semgrasp_core::semantics::LoadOptions { decode_texture: false, ..Default::default() };
+    semgrasp_core::semantics::ObjectModel::load(&path, &opts).unwrap().mesh
 }
 
 /// `mesh` mirrored across the plane y = 0 (winding flipped back to outward).

@@ -1,0 +1,208 @@
+//! The teacher's editable document (annotations and planner settings) and its undo history.
+//!
+//! In: edits as whole new documents. Out: the current document, undo and redo. Every edit
+//! pushes the previous document, so undo restores exactly what was there (and a replan of it
+//! gives exactly the grasps it had, the planner being deterministic for a seed).
+
+use nalgebra::{Point3, Vector3};
+use semgrasp_core::grasp::planner::PlanOptions;
+use semgrasp_core::semantics::annotation::Annotation;
+use semgrasp_core::semantics::stable::{PlaneKind, StablePlane};
+
+/// Which hands plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SideChoice {
+    /// The right hand.
+    Right,
+    /// The left hand.
+    Left,
+    /// Both.
+    Both,
+}
+
+/// The planner settings the teacher chooses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSettings {
+    /// Hand family (`sah`) or a built-in hand's name.
+    pub hand: String,
+    /// Sides.
+    pub side: SideChoice,
+    /// Preshapes to use (empty: all).
+    pub preshapes: Vec<String>,
+    /// Friction coefficient (None: from the material table).
+    pub friction: Option<f64>,
+    /// Tables under every stable plane.
+    pub stable_planes: bool,
+    /// Bimanual on middle plane 0.
+    pub bimanual: bool,
+    /// Candidates per hand.
+    pub candidates: usize,
+    /// Grasps kept per hand and side.
+    pub max_grasps: usize,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            hand: "sah".into(),
+            side: SideChoice::Right,
+            preshapes: Vec::new(),
+            friction: None,
+            stable_planes: false,
+            bimanual: false,
+            candidates: 600,
+            max_grasps: 100,
+        }
+    }
+}
+
+impl PlanSettings {
+    /// The planner options these settings mean (everything else at its default).
+    pub fn options(&self) -> PlanOptions {
+        PlanOptions {
+            candidates: self.candidates,
+            max_grasps: self.max_grasps,
+            preshapes: self.preshapes.clone(),
+            friction: self.friction,
+            stable_planes: self.stable_planes,
+            bimanual: self.bimanual.then_some(0),
+            // Small chunks: the first grasps reach the viewport after 16 candidates, not 64
+            // (the set is the same for any chunk size: it is merged in candidate order).
+            chunk: 16,
+            ..PlanOptions::default()
+        }
+    }
+}
+
+/// A stable plane the teacher modelled by hand; the planner uses it like a computed one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManualPlane {
+    /// Unit outward normal (from the object towards the table).
+    pub normal: Vector3<f64>,
+    /// The centre of mass projected onto the plane.
+    pub point: Point3<f64>,
+}
+
+impl ManualPlane {
+    /// The plane through three picked surface points, its normal turned away from the centre of
+    /// mass, then moved along the normal until it supports the hull (touches it, no vertex
+    /// beyond), as a table under the object would. None when the points are collinear.
+    pub fn from_points(p: [Point3<f64>; 3], hull: &[Point3<f64>], com: &Point3<f64>) -> Option<ManualPlane> {
+        let n = (p[1] - p[0]).cross(&(p[2] - p[0])).try_normalize(1e-12)?;
+        let n = if n.dot(&(p[0] - com)) < 0.0 { -n } else { n };
+        let support = hull.iter().map(|v| n.dot(&v.coords)).fold(n.dot(&p[0].coords), f64::max);
+        let point = com + n * (support - n.dot(&com.coords));
+        Some(ManualPlane { normal: n, point })
+    }
+
+    /// As the planner's stable plane (probability unknown: 0).
+    pub fn to_stable(&self) -> StablePlane {
+        StablePlane {
+            kind: PlaneKind::Facet,
+            normal: self.normal,
+            point: self.point,
+            probability: 0.0,
+            margin: 0.0,
+            axis: None,
+            members: 1,
+            first_triangle: u32::MAX,
+        }
+    }
+}
+
+/// What the teacher edits.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Document {
+    /// Semantic primitives.
+    pub annotations: Vec<Annotation>,
+    /// Stable planes modelled by hand.
+    pub planes: Vec<ManualPlane>,
+    /// Planner settings.
+    pub settings: PlanSettings,
+}
+
+/// Undo and redo stacks of whole documents.
+#[derive(Debug, Clone, Default)]
+pub struct History {
+    undo: Vec<Document>,
+    redo: Vec<Document>,
+}
+
+/// Undo steps kept.
+pub const UNDO_DEPTH: usize = 200;
+
+impl History {
+    /// Records `previous` before an edit; clears the redo stack.
+    pub fn record(&mut self, previous: Document) {
+        self.undo.push(previous);
+        if self.undo.len() > UNDO_DEPTH {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+    }
+
+    /// The document before the last edit, with `current` kept for redo.
+    pub fn undo(&mut self, current: &Document) -> Option<Document> {
+        let d = self.undo.pop()?;
+        self.redo.push(current.clone());
+        Some(d)
+    }
+
+    /// The document the last undo left, with `current` kept for undo.
+    pub fn redo(&mut self, current: &Document) -> Option<Document> {
+        let d = self.redo.pop()?;
+        self.undo.push(current.clone());
+        Some(d)
+    }
+
+    /// Whether there is something to undo.
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+
+    /// Whether there is something to redo.
+    pub fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plane_from_three_points_supports_the_hull_and_faces_away_from_the_centre() {
+        // A unit cube's vertices; three points picked on its top face, slightly inside.
+        let hull: Vec<Point3<f64>> = (0..8)
+            .map(|k| Point3::new(f64::from(k & 1), f64::from((k >> 1) & 1), f64::from((k >> 2) & 1)))
+            .collect();
+        let com = Point3::new(0.5, 0.5, 0.5);
+        let picked = [Point3::new(0.1, 0.1, 0.98), Point3::new(0.9, 0.1, 0.98), Point3::new(0.1, 0.9, 0.98)];
+        let p = ManualPlane::from_points(picked, &hull, &com).unwrap();
+        assert!((p.normal - Vector3::z()).norm() < 1e-12);
+        assert!((p.point - Point3::new(0.5, 0.5, 1.0)).norm() < 1e-12);
+        // Picked the other way round: the same plane.
+        let q = ManualPlane::from_points([picked[0], picked[2], picked[1]], &hull, &com).unwrap();
+        assert_eq!(p, q);
+        assert!(ManualPlane::from_points([picked[0], picked[0], picked[1]], &hull, &com).is_none());
+    }
+
+    #[test]
+    fn undo_and_redo_walk_the_edits_back_and_forth() {
+        let mut h = History::default();
+        let a = Document::default();
+        let mut b = a.clone();
+        b.settings.candidates = 10;
+        let mut c = b.clone();
+        c.settings.bimanual = true;
+        h.record(a.clone());
+        h.record(b.clone());
+        assert_eq!(h.undo(&c), Some(b.clone()));
+        assert_eq!(h.undo(&b), Some(a.clone()));
+        assert_eq!(h.undo(&a), None);
+        assert_eq!(h.redo(&a), Some(b.clone()));
+        // A new edit drops the redo stack.
+        h.record(b.clone());
+        assert!(!h.can_redo());
+    }
+}

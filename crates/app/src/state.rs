@@ -1,0 +1,392 @@
+//! The app's state and the one place it changes: UI actions are data ([`Action`]) queued by the
+//! panels and applied by [`App::sync`] once per frame, together with the planner worker's
+//! events.
+//!
+//! In: actions, worker events. Out: the document (with undo), the live grasp set of the newest
+//! generation, the view, status text, and writes to the attached object database (annotations
+//! as they change, grasps when a run finishes).
+
+use super::camera::OrbitCamera;
+use super::document::{Document, History, PlanSettings};
+use super::loaded::{AppError, HandSet, LoadedObject};
+use super::worker::{DEBOUNCE, PlanRequest, PlannerWorker, Wake, WorkerEvent};
+use semgrasp_core::grasp::planner::{PlanEvent, PlanResult, PlannedGrasp};
+use semgrasp_core::semantics::annotation::Annotation;
+use semgrasp_store::Store;
+use semgrasp_view::{Assets, Show};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What the teacher did.
+#[derive(Debug, Clone)]
+pub enum Action {
+    /// Add a primitive (and select it).
+    AddPrimitive(Annotation),
+    /// Replace primitive `0`.
+    UpdatePrimitive(usize, Annotation),
+    /// Delete primitive `0`.
+    DeletePrimitive(usize),
+    /// Add a stable plane modelled by hand.
+    AddPlane(super::document::ManualPlane),
+    /// Delete manual plane `0`.
+    DeletePlane(usize),
+    /// New planner settings.
+    SetSettings(PlanSettings),
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Select a primitive.
+    SelectPrimitive(Option<usize>),
+    /// Select a grasp (index into the shown list).
+    SelectGrasp(Option<usize>),
+    /// Stand the object on stable plane `0` (None: show all planes as overlay settings say).
+    ShowStablePlane(Option<usize>),
+    /// Overlays.
+    SetShow(Show),
+    /// Open a mesh file.
+    Open(PathBuf),
+    /// Open an object from a database.
+    OpenFromStore(PathBuf, String),
+    /// Save the object, annotations and grasps into a database (and keep it attached).
+    SaveToStore(PathBuf),
+    /// Frame the object.
+    Frame,
+}
+
+/// Where the current run stands.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    /// Waiting for the debounce or the worker.
+    Queued,
+    /// Searching.
+    Running,
+    /// Finished.
+    Done,
+    /// Failed with a message.
+    Failed(String),
+}
+
+/// The newest generation's grasps as they stream in.
+#[derive(Debug, Clone)]
+pub struct RunView {
+    /// Generation shown.
+    pub generation: u64,
+    /// State.
+    pub state: RunState,
+    /// Grasps so far (final set once done), best first.
+    pub grasps: Vec<Arc<PlannedGrasp>>,
+    /// (done, total, force closure).
+    pub progress: (usize, usize, usize),
+    /// The finished result.
+    pub result: Option<Arc<PlanResult>>,
+    /// When the edit that asked for it was made.
+    pub asked: Instant,
+    /// Seconds from the edit to the first grasp.
+    pub first_grasp: Option<f64>,
+    /// Runs cancelled by newer edits so far.
+    pub cancelled: usize,
+    /// Generations the worker reported cancelled.
+    pub cancelled_generations: Vec<u64>,
+}
+
+impl RunView {
+    /// A generation just asked for, carrying the cancellation counts so far.
+    fn queued(generation: u64, cancelled: usize, cancelled_generations: Vec<u64>) -> RunView {
+        RunView {
+            generation,
+            state: RunState::Queued,
+            grasps: Vec::new(),
+            progress: (0, 0, 0),
+            result: None,
+            asked: Instant::now(),
+            first_grasp: None,
+            cancelled,
+            cancelled_generations,
+        }
+    }
+}
+
+/// An attached object database.
+#[derive(Debug)]
+pub struct StoreLink {
+    /// Its file.
+    pub path: PathBuf,
+    /// The open database.
+    pub store: Store,
+}
+
+/// The whole app state.
+#[derive(Debug)]
+pub struct App {
+    /// The object.
+    pub object: LoadedObject,
+    /// The teacher's document.
+    pub doc: Document,
+    /// Its undo history.
+    pub history: History,
+    /// Hands of the current settings.
+    pub hands: HandSet,
+    /// Shared unit meshes.
+    pub assets: Assets,
+    /// The planner worker.
+    pub worker: PlannerWorker,
+    /// The run shown.
+    pub run: RunView,
+    /// Camera.
+    pub camera: OrbitCamera,
+    /// Overlays.
+    pub show: Show,
+    /// Selected primitive.
+    pub selected_primitive: Option<usize>,
+    /// Selected grasp.
+    pub selected_grasp: Option<usize>,
+    /// The stable plane the object stands on in the view.
+    pub stable_plane: Option<usize>,
+    /// The attached database.
+    pub store: Option<StoreLink>,
+    /// Status line (last error or notice).
+    pub status: String,
+    /// Recently opened files, newest first.
+    pub recent: Vec<PathBuf>,
+    pending: Vec<Action>,
+}
+
+impl App {
+    /// Opens `object` and starts planning it; `wake` repaints the UI.
+    pub fn new(object: LoadedObject, wake: Wake) -> Result<App, AppError> {
+        let doc = Document::default();
+        let assets = Assets::default();
+        let hands = HandSet::load(&doc.settings, &assets)?;
+        let worker = PlannerWorker::spawn(wake, DEBOUNCE, PlannerWorker::default_threads())
+            .map_err(|e| AppError::Open { name: "the planner thread".into(), message: e.to_string() })?;
+        let camera = OrbitCamera::framing(&object.model);
+        let mut app = App {
+            object,
+            doc,
+            history: History::default(),
+            hands,
+            assets,
+            worker,
+            run: RunView::queued(0, 0, Vec::new()),
+            camera,
+            show: Show::default(),
+            selected_primitive: None,
+            selected_grasp: None,
+            stable_plane: None,
+            store: None,
+            status: String::new(),
+            recent: Vec::new(),
+            pending: Vec::new(),
+        };
+        app.replan();
+        Ok(app)
+    }
+
+    /// Attaches an object database holding this object, with its stored annotations.
+    pub fn attach(&mut self, link: StoreLink, annotations: Vec<Annotation>) {
+        self.store = Some(link);
+        self.doc.annotations = annotations;
+        self.history = History::default();
+        self.replan();
+        self.restore_grasps();
+    }
+
+    /// Queues an action for the next sync point.
+    pub fn push(&mut self, action: Action) {
+        self.pending.push(action);
+    }
+
+    /// Every stable plane: the computed ones, then the manual ones.
+    pub fn stable_planes(&self) -> Vec<semgrasp_core::semantics::stable::StablePlane> {
+        let mut v = self.object.model.properties.stable_planes.clone();
+        v.extend(self.doc.planes.iter().map(|p| p.to_stable()));
+        v
+    }
+
+    /// The planner's object with the manual planes added to its stable planes.
+    fn plan_object(&self) -> Arc<semgrasp_core::grasp::planner::PlanObject> {
+        if self.doc.planes.is_empty() {
+            return self.object.plan.clone();
+        }
+        let mut o = (*self.object.plan).clone();
+        o.stable_planes = self.stable_planes();
+        Arc::new(o)
+    }
+
+    /// Asks the worker for a new search of the current document.
+    pub fn replan(&mut self) {
+        let request = PlanRequest {
+            object: self.plan_object(),
+            hands: self.hands.hands.clone(),
+            annotations: self.doc.annotations.clone(),
+            options: self.doc.settings.options(),
+        };
+        let generation = self.worker.submit(request);
+        if matches!(self.run.state, RunState::Running | RunState::Queued) && self.run.generation != 0 {
+            self.run.cancelled += 1;
+        }
+        let cancelled_generations = std::mem::take(&mut self.run.cancelled_generations);
+        self.run = RunView::queued(generation, self.run.cancelled, cancelled_generations);
+        self.selected_grasp = None;
+    }
+
+    fn edit(&mut self, next: Document) {
+        if next == self.doc {
+            return;
+        }
+        let previous = std::mem::replace(&mut self.doc, next);
+        self.history.record(previous);
+        self.document_changed();
+    }
+
+    /// An edit of a copy of the document (one undo step when it changes anything).
+    fn edit_with(&mut self, change: impl FnOnce(&mut Document)) {
+        let mut d = self.doc.clone();
+        change(&mut d);
+        self.edit(d);
+    }
+
+    /// Puts back a document from the history (undo, redo), dropping selections it no longer has.
+    fn restore(&mut self, d: Document) {
+        self.doc = d;
+        self.selected_primitive = self.selected_primitive.filter(|&i| i < self.doc.annotations.len());
+        self.document_changed();
+    }
+
+    fn document_changed(&mut self) {
+        if self.hands.key != (self.doc.settings.hand.clone(), self.doc.settings.side) {
+            match HandSet::load(&self.doc.settings, &self.assets) {
+                Ok(h) => self.hands = h,
+                Err(e) => self.status = e.to_string(),
+            }
+        }
+        if let Some(link) = &mut self.store
+            && let Err(e) = link.store.set_annotations(&self.object.name, &self.doc.annotations)
+        {
+            self.status = format!("{}: annotations not saved: {e}", link.path.display());
+        }
+        self.replan();
+    }
+
+    /// The sync point: applies queued actions, then the worker's events. Returns whether
+    /// anything changed.
+    pub fn sync(&mut self) -> bool {
+        let actions = std::mem::take(&mut self.pending);
+        let mut changed = !actions.is_empty();
+        for a in actions {
+            self.apply(a);
+        }
+        for e in self.worker.poll() {
+            changed = true;
+            self.on_event(e);
+        }
+        changed
+    }
+
+    fn apply(&mut self, action: Action) {
+        match action {
+            Action::AddPrimitive(a) => {
+                self.selected_primitive = Some(self.doc.annotations.len());
+                self.edit_with(|d| d.annotations.push(a));
+            }
+            Action::UpdatePrimitive(i, a) if i < self.doc.annotations.len() => {
+                self.edit_with(|d| d.annotations[i] = a)
+            }
+            Action::DeletePrimitive(i) if i < self.doc.annotations.len() => {
+                self.selected_primitive = None;
+                self.edit_with(|d| {
+                    d.annotations.remove(i);
+                });
+            }
+            Action::AddPlane(p) => self.edit_with(|d| d.planes.push(p)),
+            Action::DeletePlane(k) if k < self.doc.planes.len() => {
+                self.stable_plane = None;
+                self.edit_with(|d| {
+                    d.planes.remove(k);
+                });
+            }
+            Action::UpdatePrimitive(..) | Action::DeletePrimitive(_) | Action::DeletePlane(_) => {}
+            Action::SetSettings(s) => self.edit_with(|d| d.settings = s),
+            Action::Undo => {
+                if let Some(d) = self.history.undo(&self.doc) {
+                    self.restore(d);
+                }
+            }
+            Action::Redo => {
+                if let Some(d) = self.history.redo(&self.doc) {
+                    self.restore(d);
+                }
+            }
+            Action::SelectPrimitive(i) => self.selected_primitive = i,
+            Action::SelectGrasp(i) => self.selected_grasp = i.filter(|&i| i < self.run.grasps.len()),
+            Action::ShowStablePlane(k) => self.stable_plane = k.filter(|&k| k < self.stable_planes().len()),
+            Action::SetShow(s) => self.show = s,
+            Action::Frame => self.camera = OrbitCamera::framing(&self.object.model),
+            Action::Open(path) => match LoadedObject::open(Some(&path)) {
+                Ok(o) => self.replace_object(o, Vec::new(), Some(path)),
+                Err(e) => self.status = e.to_string(),
+            },
+            Action::OpenFromStore(path, name) => self.open_from_store(path, &name),
+            Action::SaveToStore(path) => self.save_to_store(path),
+        }
+    }
+
+    pub(super) fn replace_object(
+        &mut self,
+        object: LoadedObject,
+        annotations: Vec<Annotation>,
+        recent: Option<PathBuf>,
+    ) {
+        self.camera = OrbitCamera::framing(&object.model);
+        self.object = object;
+        self.doc.annotations = annotations;
+        self.doc.planes = Vec::new();
+        self.history = History::default();
+        self.selected_primitive = None;
+        self.stable_plane = None;
+        if let Some(p) = recent {
+            self.recent.retain(|r| r != &p);
+            self.recent.insert(0, p);
+            self.recent.truncate(10);
+            self.store = None;
+        }
+        self.status = format!("opened {} in {:.2} s", self.object.name, self.object.seconds);
+        self.replan();
+    }
+
+    fn on_event(&mut self, e: WorkerEvent) {
+        if let WorkerEvent::Cancelled(g) = e {
+            self.run.cancelled_generations.push(g);
+        }
+        if e.generation() != self.run.generation {
+            return;
+        }
+        match e {
+            WorkerEvent::Started(..) => self.run.state = RunState::Running,
+            WorkerEvent::Plan(_, PlanEvent::Added(g)) => {
+                if self.run.first_grasp.is_none() {
+                    self.run.first_grasp = Some(self.run.asked.elapsed().as_secs_f64());
+                }
+                let at = self
+                    .run
+                    .grasps
+                    .partition_point(|h| h.epsilon > g.epsilon || (h.epsilon == g.epsilon && h.id < g.id));
+                self.run.grasps.insert(at, g);
+            }
+            WorkerEvent::Plan(_, PlanEvent::Removed(id)) => self.run.grasps.retain(|g| g.id != id),
+            WorkerEvent::Plan(_, PlanEvent::Progress { done, total, force_closure }) => {
+                self.run.progress = (done, total, force_closure)
+            }
+            WorkerEvent::Finished(_, result) => {
+                self.run.grasps = result.grasps.iter().cloned().map(Arc::new).collect();
+                self.run.state = RunState::Done;
+                self.run.result = Some(result);
+                self.save_grasps();
+            }
+            WorkerEvent::Cancelled(_) => {}
+            WorkerEvent::Failed(_, message) => self.run.state = RunState::Failed(message),
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! The built-in hands: every sidecar among the embedded assets ([`super::assets`]: the SAH the
+//! project authors, and sidecars of common hands whose descriptions are found on the hand
+//! search path, [`super::search`]), found by name.
+//!
+//! In: a name (`sah_right`, `svh_left`, ...) or a path (sidecar `.json`, `.urdf`, GraspIt!
+//! `.xml`), and the hand search path. Out: the loaded [`Hand`].
+
+use super::HandError;
+use super::model::Hand;
+use super::search::HandPath;
+use super::urdf::UrdfOptions;
+use std::path::{Path, PathBuf};
+
+/// The assets folder ([`super::assets::dir`]).
+pub fn assets_dir() -> Result<PathBuf, HandError> {
+    super::assets::dir().map_err(|e| HandError::format(&e.path.clone(), e.to_string()))
+}
+
+/// Built-in hands as `(name, sidecar path)`, sorted by name (whether or not their
+/// descriptions are on the search path: [`available`] tells).
+pub fn builtin() -> Result<Vec<(String, PathBuf)>, HandError> {
+    let mut out = Vec::new();
+    let mut dirs = vec![assets_dir()?.join("hands")];
+    while let Some(d) = dirs.pop() {
+        let Ok(rd) = std::fs::read_dir(&d) else { continue };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if let Some(stem) = p
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .filter(|_| p.extension().and_then(|x| x.to_str()) == Some("json"))
+            {
+                out.push((stem.to_string(), p.clone()));
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// A built-in hand and whether it loads here.
+#[derive(Debug)]
+pub struct Availability {
+    /// Its name.
+    pub name: String,
+    /// Its sidecar.
+    pub sidecar: PathBuf,
+    /// The hand (kinematics only, no meshes), or why it does not load (for a sidecar whose
+    /// description is not on the search path: the `search:` file it needs).
+    pub hand: Result<Hand, HandError>,
+}
+
+/// Every built-in hand, tried on `search` without meshes.
+pub fn available(search: &HandPath) -> Result<Vec<Availability>, HandError> {
+    Ok(builtin()?
+        .into_iter()
+        .map(|(name, sidecar)| {
+            let hand = super::sidecar::load_in(&sidecar, &UrdfOptions { meshes: false }, search);
+            Availability { name, sidecar, hand }
+        })
+        .collect())
+}
+
+/// Names of the built-in hands that load on `search` (the planner's "all hands").
+pub fn loadable(search: &HandPath) -> Result<Vec<String>, HandError> {
+    Ok(available(search)?.into_iter().filter(|a| a.hand.is_ok()).map(|a| a.name).collect())
+}
+
+/// Loads a hand by built-in name or path, `search:` descriptions on `$SEMGRASP_HANDS`.
+pub fn load(name_or_path: &str, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    load_in(name_or_path, opts, &HandPath::from_env())
+}
+
+/// Loads a hand by built-in name or path, `search:` descriptions on `search`.
+pub fn load_in(name_or_path: &str, opts: &UrdfOptions, search: &HandPath) -> Result<Hand, HandError> {
+    let p = Path::new(name_or_path);
+    match p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("json") => super::sidecar::load_in(p, opts, search),
+        Some("urdf") => super::urdf::load(p, opts),
+        Some("xml") => super::graspit::load(p, opts),
+        _ => {
+            let all = builtin()?;
+            match all.iter().find(|(n, _)| n == name_or_path) {
+                Some((_, path)) => super::sidecar::load_in(path, opts, search),
+                None => Err(HandError::format(
+                    p,
+                    format!(
+                        "no built-in hand of that name (known: {}) and not a .json, .urdf or .xml path",
+                        all.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ")
+                    ),
+                )),
+            }
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! The grasp record a robot reads back: what the database stores of a planned grasp, and the
+//! way back to the planner's [`PlannedGrasp`] (what the app shows when it reopens an object).
+//!
+//! In: a [`StoredGrasp`] (decoded by the store) and the hand it names. Out: a [`PlannedGrasp`],
+//! or the record answered by the robot's [`query`](super::query).
+
+use crate::grasp::hand::Hand;
+use crate::grasp::planner::{Half, PlannedContact, PlannedGrasp};
+use nalgebra::{Isometry3, Point3, Vector3};
+
+/// A contact as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredContact {
+    /// Object frame.
+    pub point: Point3<f64>,
+    /// Into the object.
+    pub normal: Vector3<f64>,
+    /// Link name.
+    pub link: String,
+}
+
+/// A grasp as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredGrasp {
+    /// 0 = best.
+    pub rank: usize,
+    /// Hand name.
+    pub hand: String,
+    /// Hand content hash.
+    pub hand_hash: String,
+    /// `left`, `right`, `none`.
+    pub side: String,
+    /// Bimanual half: `positive`, `negative`.
+    pub half: Option<String>,
+    /// Preshape.
+    pub preshape: String,
+    /// Palm at the grasp.
+    pub palm_pose: Isometry3<f64>,
+    /// Palm where the approach began.
+    pub start_pose: Isometry3<f64>,
+    /// Preshape DOFs.
+    pub start_dofs: Vec<f64>,
+    /// Approach direction.
+    pub approach: Vector3<f64>,
+    /// DOFs at contact.
+    pub dofs: Vec<f64>,
+    /// Impedance reference.
+    pub theta_ref: Vec<f64>,
+    /// Joint torques.
+    pub torques: Vec<f64>,
+    /// Contact forces (N).
+    pub forces: Vec<[f64; 3]>,
+    /// Contacts.
+    pub contacts: Vec<StoredContact>,
+    /// Epsilon.
+    pub epsilon: f64,
+    /// Its upper bound.
+    pub epsilon_upper: f64,
+    /// Wrench-hull volume.
+    pub volume: f64,
+    /// Feasible stable planes.
+    pub stable_planes: Vec<usize>,
+    /// Regrasp pairs.
+    pub regrasp_pairs: Vec<[usize; 2]>,
+}
+
+impl StoredGrasp {
+    /// The planner's grasp this row was written from, for `hand` (at index `hand_index` of the
+    /// caller's hand list; it must be the hand the row names). None when a contact names a link
+    /// the hand does not have. Bimanual partners are not stored: they come back empty.
+    pub fn to_planned(&self, hand_index: usize, hand: &Hand) -> Option<PlannedGrasp> {
+        let contacts = self
+            .contacts
+            .iter()
+            .map(|c| {
+                Some(PlannedContact { point: c.point, normal: c.normal, link: hand.link_index(&c.link)? })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(PlannedGrasp {
+            id: self.rank as u64,
+            hand: hand_index,
+            side: hand.side,
+            half: self.half.as_deref().map(|h| Half::from_name(h).unwrap_or(Half::Negative)),
+            preshape: self.preshape.clone(),
+            palm_pose: self.palm_pose,
+            start_pose: self.start_pose,
+            start_dofs: self.start_dofs.clone(),
+            approach: self.approach,
+            dofs: self.dofs.clone(),
+            contacts,
+            epsilon: self.epsilon,
+            epsilon_upper: self.epsilon_upper,
+            volume: self.volume,
+            forces: self.forces.clone(),
+            torques: self.torques.clone(),
+            theta_ref: self.theta_ref.clone(),
+            stable_planes: self.stable_planes.clone(),
+            regrasp_pairs: self.regrasp_pairs.clone(),
+            bimanual_pairs: Vec::new(),
+        })
+    }
+}

@@ -1,0 +1,426 @@
+//! Hands, planner runs and grasps in the database.
+//!
+//! In: the hands (their description files are stored, so a robot needs only the database), a
+//! planner run's parameters and counts, and its grasps. Out: an object's grasp set replaced in
+//! one transaction (a reader sees the old set or the new one, never a mix), and read back
+//! bit-exact ([`StoredRun`], [`StoredGrasp`]).
+
+use super::codec::{f64s, hash, to_f64s};
+use super::{Store, StoreError, now};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rusqlite::{OptionalExtension, params};
+use semgrasp_core::grasp::hand::{Hand, Shape};
+use semgrasp_core::grasp::planner::{Half, PlannedGrasp};
+pub use semgrasp_core::grasp::stored::{StoredContact, StoredGrasp};
+use std::path::{Path, PathBuf};
+
+/// A planner run as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredRun {
+    /// Row id.
+    pub id: i64,
+    /// The options (JSON).
+    pub params: serde_json::Value,
+    /// Seed.
+    pub seed: u64,
+    /// semgrasp version that planned.
+    pub version: String,
+    /// The annotations it was planned under (annotation JSON).
+    pub constraints: serde_json::Value,
+    /// Start (s since the epoch).
+    pub started: f64,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Candidates evaluated.
+    pub candidates: usize,
+    /// Force-closure grasps found.
+    pub force_closure: usize,
+    /// Counts (JSON).
+    pub stats: serde_json::Value,
+}
+
+/// A new run's description.
+#[derive(Debug, Clone)]
+pub struct NewRun {
+    /// Options (JSON).
+    pub params: serde_json::Value,
+    /// Seed.
+    pub seed: u64,
+    /// Annotations planned under (annotation JSON).
+    pub constraints: serde_json::Value,
+    /// Start.
+    pub started: f64,
+    /// Wall time.
+    pub seconds: f64,
+    /// Candidates.
+    pub candidates: usize,
+    /// Force closure.
+    pub force_closure: usize,
+    /// Counts (JSON).
+    pub stats: serde_json::Value,
+}
+
+/// Translation then quaternion `[w, x, y, z]`: decodes to the same isometry, bit for bit.
+fn pose(p: &Isometry3<f64>) -> Vec<u8> {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    f64s(&[t.x, t.y, t.z, q.w, q.i, q.j, q.k])
+}
+
+fn to_pose(b: &[u8], column: &str) -> Result<Isometry3<f64>, StoreError> {
+    let v = to_f64s(b, column)?;
+    if v.len() != 7 {
+        return Err(StoreError::Corrupt(format!("column {column}: {} numbers, not 7", v.len())));
+    }
+    Ok(Isometry3::from_parts(
+        Translation3::new(v[0], v[1], v[2]),
+        UnitQuaternion::new_unchecked(Quaternion::new(v[3], v[4], v[5], v[6])),
+    ))
+}
+
+/// `p` made absolute against the working folder, `.` and `..` removed lexically (symbolic
+/// links are kept, as the hand loader saw them).
+fn lexical(p: &Path) -> PathBuf {
+    let p =
+        if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(p) };
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// The relative path from folder `from` to `to` (both relative to one root).
+fn relative(from: &Path, to: &Path) -> String {
+    let (f, t): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
+    let same = f.iter().zip(&t).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in same..f.len() {
+        out.push("..");
+    }
+    for c in &t[same..] {
+        out.push(c);
+    }
+    out.display().to_string()
+}
+
+/// The files that describe a hand: its description file (first), the URDF or GraspIt! XML a
+/// sidecar names, and the link meshes, as (path relative to their deepest common folder,
+/// bytes). A sidecar's `urdf` / `graspit` is rewritten to the stored description's relative
+/// path, so the stored tree is self-contained (no `search:` references) and loads from wherever
+/// it is restored.
+pub fn hand_files(hand: &Hand) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
+    let entry = hand.sidecar.clone().unwrap_or_else(|| hand.source.clone());
+    let mut paths = vec![entry.clone()];
+    // The sidecar's description is the file the hand was loaded from (`hand.source`).
+    let description = hand.sidecar.is_some().then(|| lexical(&hand.source));
+    if let Some(d) = &description {
+        paths.push(d.clone());
+    }
+    for l in &hand.links {
+        for g in l.visuals.iter().chain(&l.collisions) {
+            if let Shape::Mesh { file, .. } = &g.shape {
+                paths.push(file.clone());
+            }
+        }
+    }
+    let mut abs: Vec<PathBuf> = Vec::new();
+    for p in paths {
+        let c = lexical(&p);
+        if !abs.contains(&c) {
+            abs.push(c);
+        }
+    }
+    let mut common: PathBuf = abs[0].parent().map_or_else(PathBuf::new, Path::to_path_buf);
+    while !abs.iter().all(|p| p.starts_with(&common)) {
+        if !common.pop() {
+            break;
+        }
+    }
+    let rel = |p: &Path| p.strip_prefix(&common).map_or_else(|_| p.to_path_buf(), Path::to_path_buf);
+    abs.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut bytes = std::fs::read(p).map_err(|source| StoreError::Io { path: p.clone(), source })?;
+            if i == 0
+                && let Some(d) = &description
+                && let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(&bytes)
+            {
+                let from = rel(p).parent().map_or_else(PathBuf::new, Path::to_path_buf);
+                for key in ["urdf", "graspit"] {
+                    if v.get(key).is_some() {
+                        v[key] = relative(&from, &rel(d)).into();
+                    }
+                }
+                bytes = serde_json::to_vec_pretty(&v).unwrap_or(bytes);
+            }
+            Ok((rel(p).display().to_string(), bytes))
+        })
+        .collect()
+}
+
+impl Store {
+    /// Stores a hand (once per content hash); returns its id.
+    pub fn add_hand(&mut self, hand: &Hand) -> Result<i64, StoreError> {
+        let files = hand_files(hand)?;
+        let tx = self.conn.transaction()?;
+        let id = insert_hand(&tx, hand, &files)?;
+        tx.commit()?;
+        Ok(id)
+    }
+
+    /// Replaces the object's grasp set with a new run's, in one transaction.
+    pub fn replace_grasps(
+        &mut self,
+        object: &str,
+        run: &NewRun,
+        hands: &[&Hand],
+        grasps: &[PlannedGrasp],
+    ) -> Result<i64, StoreError> {
+        let oid = self.object_id(object)?;
+        let files: Vec<Vec<(String, Vec<u8>)>> =
+            hands.iter().map(|h| hand_files(h)).collect::<Result<_, _>>()?;
+        let tx = self.conn.transaction()?;
+        let hand_ids: Vec<i64> =
+            hands.iter().zip(&files).map(|(h, f)| insert_hand(&tx, h, f)).collect::<Result<_, _>>()?;
+        tx.execute("DELETE FROM runs WHERE object_id = ?1", [oid])?;
+        tx.execute(
+            "INSERT INTO runs (object_id, params, seed, version, constraints, started, seconds, candidates,
+             force_closure, stats) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+            params![
+                oid,
+                run.params.to_string(),
+                run.seed as i64,
+                env!("CARGO_PKG_VERSION"),
+                run.constraints.to_string(),
+                run.started,
+                run.seconds,
+                run.candidates as i64,
+                run.force_closure as i64,
+                run.stats.to_string()
+            ],
+        )?;
+        let rid = tx.last_insert_rowid();
+        {
+            let mut g_st = tx.prepare(
+                "INSERT INTO grasps (run_id, hand_id, rank, side, half, preshape, palm_pose, start_pose, start_dofs,
+                 approach, dofs, theta_ref, torques, forces, epsilon, epsilon_upper, volume, stable_planes,
+                 regrasp_pairs) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16,
+                 ?17, ?18, ?19)",
+            )?;
+            let mut c_st = tx.prepare(
+                "INSERT INTO contacts (grasp_id, k, point, normal, link) VALUES (?1, ?2, ?3, ?4, ?5)",
+            )?;
+            for (rank, g) in grasps.iter().enumerate() {
+                let hand = hands.get(g.hand).ok_or_else(|| {
+                    StoreError::Invalid(format!("grasp {rank} names hand {} of {}", g.hand, hands.len()))
+                })?;
+                let half = g.half.map(Half::name);
+                let forces: Vec<f64> = g.forces.iter().flatten().copied().collect();
+                let a = g.approach;
+                g_st.execute(params![
+                    rid,
+                    hand_ids[g.hand],
+                    rank as i64,
+                    g.side.name(),
+                    half,
+                    g.preshape,
+                    pose(&g.palm_pose),
+                    pose(&g.start_pose),
+                    f64s(&g.start_dofs),
+                    f64s(&[a.x, a.y, a.z]),
+                    f64s(&g.dofs),
+                    f64s(&g.theta_ref),
+                    f64s(&g.torques),
+                    f64s(&forces),
+                    g.epsilon,
+                    g.epsilon_upper,
+                    g.volume,
+                    serde_json::to_string(&g.stable_planes).unwrap_or_default(),
+                    serde_json::to_string(&g.regrasp_pairs).unwrap_or_default(),
+                ])?;
+                let gid = tx.last_insert_rowid();
+                for (k, c) in g.contacts.iter().enumerate() {
+                    let link = hand.links.get(c.link).map(|l| l.name.clone()).unwrap_or_default();
+                    c_st.execute(params![
+                        gid,
+                        k as i64,
+                        f64s(&[c.point.x, c.point.y, c.point.z]),
+                        f64s(&[c.normal.x, c.normal.y, c.normal.z]),
+                        link
+                    ])?;
+                }
+            }
+        }
+        tx.execute("UPDATE objects SET updated = ?2 WHERE id = ?1", params![oid, now()])?;
+        tx.commit()?;
+        Ok(rid)
+    }
+
+    /// The object's current run and its grasps, best first (`None` if never planned).
+    pub fn grasps(&self, object: &str) -> Result<Option<(StoredRun, Vec<StoredGrasp>)>, StoreError> {
+        let oid = self.object_id(object)?;
+        let run = self
+            .conn
+            .query_row(
+                "SELECT id, params, seed, version, constraints, started, seconds, candidates, force_closure, stats
+                 FROM runs WHERE object_id = ?1 ORDER BY id DESC LIMIT 1",
+                [oid],
+                |r| {
+                    Ok((
+                        r.get::<_, i64>(0)?,
+                        r.get::<_, String>(1)?,
+                        r.get::<_, i64>(2)?,
+                        r.get::<_, String>(3)?,
+                        r.get::<_, String>(4)?,
+                        r.get::<_, f64>(5)?,
+                        r.get::<_, f64>(6)?,
+                        r.get::<_, i64>(7)?,
+                        r.get::<_, i64>(8)?,
+                        r.get::<_, String>(9)?,
+                    ))
+                },
+            )
+            .optional()?;
+        let Some(r) = run else { return Ok(None) };
+        fn js<T: serde::de::DeserializeOwned>(s: &str, c: &str) -> Result<T, StoreError> {
+            serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("column {c}: {e}")))
+        }
+        let run = StoredRun {
+            id: r.0,
+            params: js(&r.1, "runs.params")?,
+            seed: r.2 as u64,
+            version: r.3,
+            constraints: js(&r.4, "runs.constraints")?,
+            started: r.5,
+            seconds: r.6,
+            candidates: r.7 as usize,
+            force_closure: r.8 as usize,
+            stats: js(&r.9, "runs.stats")?,
+        };
+        let mut st = self.conn.prepare(
+            "SELECT g.id, g.rank, h.name, h.hash, g.side, g.half, g.preshape, g.palm_pose, g.start_pose,
+             g.start_dofs, g.approach, g.dofs, g.theta_ref, g.torques, g.forces, g.epsilon, g.epsilon_upper,
+             g.volume, g.stable_planes, g.regrasp_pairs
+             FROM grasps g JOIN hands h ON g.hand_id = h.id WHERE g.run_id = ?1 ORDER BY g.rank",
+        )?;
+        let mut c_st =
+            self.conn.prepare("SELECT point, normal, link FROM contacts WHERE grasp_id = ?1 ORDER BY k")?;
+        let mut rows = st.query([run.id])?;
+        let mut out = Vec::new();
+        while let Some(row) = rows.next()? {
+            let gid: i64 = row.get(0)?;
+            let blob = |i: usize| row.get::<_, Vec<u8>>(i);
+            let approach = to_f64s(&blob(10)?, "grasps.approach")?;
+            if approach.len() != 3 {
+                return Err(StoreError::Corrupt("column grasps.approach: not 3 numbers".into()));
+            }
+            let forces = to_f64s(&blob(14)?, "grasps.forces")?;
+            let contacts = c_st
+                .query_map([gid], |r| {
+                    Ok((r.get::<_, Vec<u8>>(0)?, r.get::<_, Vec<u8>>(1)?, r.get::<_, String>(2)?))
+                })?
+                .map(|c| {
+                    let (p, n, link) = c?;
+                    let (p, n) = (to_f64s(&p, "contacts.point")?, to_f64s(&n, "contacts.normal")?);
+                    if p.len() != 3 || n.len() != 3 {
+                        return Err(StoreError::Corrupt(
+                            "a contact's point or normal is not 3 numbers".into(),
+                        ));
+                    }
+                    Ok(StoredContact {
+                        point: Point3::new(p[0], p[1], p[2]),
+                        normal: Vector3::new(n[0], n[1], n[2]),
+                        link,
+                    })
+                })
+                .collect::<Result<Vec<_>, StoreError>>()?;
+            out.push(StoredGrasp {
+                rank: row.get::<_, i64>(1)? as usize,
+                hand: row.get(2)?,
+                hand_hash: row.get(3)?,
+                side: row.get(4)?,
+                half: row.get(5)?,
+                preshape: row.get(6)?,
+                palm_pose: to_pose(&blob(7)?, "grasps.palm_pose")?,
+                start_pose: to_pose(&blob(8)?, "grasps.start_pose")?,
+                start_dofs: to_f64s(&blob(9)?, "grasps.start_dofs")?,
+                approach: Vector3::new(approach[0], approach[1], approach[2]),
+                dofs: to_f64s(&blob(11)?, "grasps.dofs")?,
+                theta_ref: to_f64s(&blob(12)?, "grasps.theta_ref")?,
+                torques: to_f64s(&blob(13)?, "grasps.torques")?,
+                forces: forces.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+                contacts,
+                epsilon: row.get(15)?,
+                epsilon_upper: row.get(16)?,
+                volume: row.get(17)?,
+                stable_planes: js(&row.get::<_, String>(18)?, "grasps.stable_planes")?,
+                regrasp_pairs: js(&row.get::<_, String>(19)?, "grasps.regrasp_pairs")?,
+            });
+        }
+        Ok(Some((run, out)))
+    }
+}
+
+fn insert_hand(
+    tx: &rusqlite::Transaction,
+    hand: &Hand,
+    files: &[(String, Vec<u8>)],
+) -> Result<i64, StoreError> {
+    let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
+    let h = hash(&parts);
+    if let Some(id) = tx.query_row("SELECT id FROM hands WHERE hash = ?1", [&h], |r| r.get(0)).optional()? {
+        return Ok(id);
+    }
+    let entry = files.first().map(|f| f.0.clone()).unwrap_or_default();
+    tx.execute(
+        "INSERT INTO hands (name, side, hash, entry) VALUES (?1, ?2, ?3, ?4)",
+        params![hand.name, hand.side.name(), h, entry],
+    )?;
+    let id = tx.last_insert_rowid();
+    for (p, b) in files {
+        tx.execute("INSERT INTO hand_files (hand_id, path, content) VALUES (?1, ?2, ?3)", params![id, p, b])?;
+    }
+    Ok(id)
+}
+
+impl Store {
+    /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the
+    /// database. A stored path that would leave `dir` (absolute, or with `..`) is an error.
+    pub fn load_hand(&self, hash: &str, dir: &Path) -> Result<Hand, StoreError> {
+        let (id, entry): (i64, String) = self
+            .conn
+            .query_row("SELECT id, entry FROM hands WHERE hash = ?1", [hash], |r| Ok((r.get(0)?, r.get(1)?)))
+            .optional()?
+            .ok_or_else(|| StoreError::Invalid(format!("no hand with hash {hash} in the database")))?;
+        let root = dir.join(hash);
+        let mut st = self.conn.prepare("SELECT path, content FROM hand_files WHERE hand_id = ?1")?;
+        let files = st.query_map([id], |r| Ok((r.get::<_, String>(0)?, r.get::<_, Vec<u8>>(1)?)))?;
+        for f in files {
+            let (rel, bytes) = f?;
+            let p = Path::new(&rel);
+            if p.is_absolute() || p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
+                return Err(StoreError::Invalid(format!(
+                    "hand {hash}: stored file {rel} would be restored outside its folder"
+                )));
+            }
+            let out = root.join(p);
+            if let Some(parent) = out.parent() {
+                std::fs::create_dir_all(parent)
+                    .map_err(|source| StoreError::Io { path: parent.to_path_buf(), source })?;
+            }
+            std::fs::write(&out, bytes).map_err(|source| StoreError::Io { path: out.clone(), source })?;
+        }
+        semgrasp_core::grasp::hand::builtin::load(
+            &root.join(&entry).display().to_string(),
+            &Default::default(),
+        )
+        .map_err(|e| StoreError::Invalid(format!("hand {hash}: {e}")))
+    }
+}

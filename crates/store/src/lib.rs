@@ -1,0 +1,140 @@
+//! semgrasp-store, the object database: SQLite (bundled) holding objects, the teacher's annotations, hands,
+//! planner runs and grasps, self-contained and portable to a robot (`docs/database.md`).
+//!
+//! In: object models, annotations, hands and planner results. Out: the same read back, with
+//! bit-exact floats. Every multi-row write is one transaction; the file runs in WAL mode (a
+//! reader can read while a writer writes) with foreign keys on. A foreign, corrupt or newer
+//! file is an error before anything is written.
+
+pub mod codec;
+pub mod grasps;
+pub mod objects;
+pub mod record;
+pub mod schema;
+
+pub use grasps::{StoredGrasp, StoredRun};
+pub use objects::{ObjectRecord, ObjectSummary};
+
+use rusqlite::{Connection, OpenFlags};
+use std::path::{Path, PathBuf};
+
+/// A database that cannot be used, or a request it cannot answer.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// SQLite failed (the message names the statement's problem).
+    #[error("database: {0}")]
+    Sqlite(#[from] rusqlite::Error),
+    /// Not a semgrasp database.
+    #[error("not a semgrasp database: {0}")]
+    Foreign(String),
+    /// Written by a newer semgrasp.
+    #[error("the database has schema version {found}; this semgrasp reads up to {supported}")]
+    NewerSchema {
+        /// Its version.
+        found: i32,
+        /// Ours.
+        supported: i32,
+    },
+    /// A stored value that does not decode.
+    #[error("corrupt database: {0}")]
+    Corrupt(String),
+    /// No such object.
+    #[error("no object named {0:?} in the database")]
+    NoObject(String),
+    /// The object exists already.
+    #[error("an object named {0:?} is already in the database (remove it first)")]
+    Exists(String),
+    /// A value that cannot be stored.
+    #[error("{0}")]
+    Invalid(String),
+    /// A file that cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// An open database.
+#[derive(Debug)]
+pub struct Store {
+    conn: Connection,
+    path: PathBuf,
+}
+
+/// Seconds since the Unix epoch.
+pub fn now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+}
+
+impl Store {
+    /// Opens (creating it if missing) a database for reading and writing.
+    pub fn open(path: &Path) -> Result<Store, StoreError> {
+        let with = |e: StoreError| with_path(e, path);
+        let mut conn = Connection::open(path).map_err(|e| with(e.into()))?;
+        conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
+        // Check what the file is before anything is written to it.
+        check_readable(&conn).map_err(with)?;
+        schema::prepare(&mut conn).map_err(with)?;
+        conn.pragma_update(None, "journal_mode", "WAL").map_err(|e| with(e.into()))?;
+        conn.pragma_update(None, "foreign_keys", true).map_err(|e| with(e.into()))?;
+        conn.pragma_update(None, "synchronous", "NORMAL").map_err(|e| with(e.into()))?;
+        Ok(Store { conn, path: path.to_path_buf() })
+    }
+
+    /// Opens an existing database read-only (a missing file is an error).
+    pub fn open_read_only(path: &Path) -> Result<Store, StoreError> {
+        let with = |e: StoreError| with_path(e, path);
+        if !path.exists() {
+            return Err(StoreError::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such database file"),
+            });
+        }
+        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
+            .map_err(|e| with(e.into()))?;
+        conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
+        check_readable(&conn).map_err(with)?;
+        let app: i32 =
+            conn.query_row("PRAGMA application_id", [], |r| r.get(0)).map_err(|e| with(e.into()))?;
+        let version: i32 =
+            conn.query_row("PRAGMA user_version", [], |r| r.get(0)).map_err(|e| with(e.into()))?;
+        if app != schema::APPLICATION_ID {
+            return Err(with(StoreError::Foreign(format!("application_id {app:#x}"))));
+        }
+        if version != schema::VERSION {
+            return Err(with(if version > schema::VERSION {
+                StoreError::NewerSchema { found: version, supported: schema::VERSION }
+            } else {
+                StoreError::Invalid(format!(
+                    "schema version {version} needs migrating: open it for writing once"
+                ))
+            }));
+        }
+        Ok(Store { conn, path: path.to_path_buf() })
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `PRAGMA integrity_check`: `ok`, or SQLite's list of problems.
+    pub fn integrity_check(&self) -> Result<String, StoreError> {
+        Ok(self.conn.query_row("PRAGMA integrity_check", [], |r| r.get(0))?)
+    }
+}
+
+/// A readable SQLite file (not a random file or a damaged header).
+fn check_readable(conn: &Connection) -> Result<(), StoreError> {
+    conn.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get::<_, i64>(0))
+        .map(|_| ())
+        .map_err(|e| StoreError::Corrupt(format!("SQLite cannot read it: {e}")))
+}
+
+/// Errors keep their kind; the caller names the file (the CLI adds it as context).
+fn with_path(e: StoreError, _path: &Path) -> StoreError {
+    e
+}

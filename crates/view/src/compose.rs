@@ -1,0 +1,114 @@
+//! One call that assembles a whole view of an object: the object, the overlays `Show` asks
+//! for, hands at their grasps, and a camera framing it all.
+//!
+//! In: [`ObjectView`] (borrowed object data, prepared meshes, grasps to show). Out: the
+//! [`RenderScene`] and, from [`frame`], a [`Camera`] for a preset view.
+
+use super::{
+    Assets, HandMeshes, PickTarget, Show, add_axes, add_contacts, add_grid, add_hand, add_middle_planes,
+    add_object, add_primitives, add_stable_planes, add_superquadrics, palette,
+};
+use nalgebra::{Isometry3, Point3};
+use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::superquadric::Superquadric;
+use semgrasp_core::semantics::ObjectModel;
+use semgrasp_core::semantics::annotation::Annotation;
+use semgrasp_render::{Camera, MeshData, RenderScene, TextureData, View};
+use std::sync::Arc;
+
+/// A hand at a grasp.
+#[derive(Debug, Clone)]
+pub struct GraspView<'a> {
+    /// The hand.
+    pub hand: &'a Hand,
+    /// Its tessellated links.
+    pub meshes: &'a HandMeshes,
+    /// Palm pose (object frame).
+    pub palm_pose: Isometry3<f64>,
+    /// DOF values.
+    pub dofs: &'a [f64],
+    /// Contacts: point and normal (into the object).
+    pub contacts: Vec<([f64; 3], [f64; 3])>,
+    /// Its index in the grasp list (its pick ID).
+    pub index: usize,
+    /// Drawn in the selection colour.
+    pub selected: bool,
+}
+
+/// Everything to draw for one object.
+#[derive(Debug, Clone)]
+pub struct ObjectView<'a> {
+    /// The object.
+    pub model: &'a ObjectModel,
+    /// Its render mesh ([`super::object_mesh`]).
+    pub mesh: &'a Arc<MeshData>,
+    /// Its texture.
+    pub texture: Option<&'a Arc<TextureData>>,
+    /// The teacher's primitives.
+    pub annotations: &'a [Annotation],
+    /// Superquadric parts.
+    pub superquadrics: &'a [Superquadric],
+    /// Hands at grasps.
+    pub grasps: Vec<GraspView<'a>>,
+    /// The friction coefficient the cones are drawn with.
+    pub friction: f64,
+    /// Only this stable plane (else all, when shown).
+    pub stable_plane: Option<usize>,
+    /// The selected primitive.
+    pub selected_primitive: Option<usize>,
+    /// Overlays.
+    pub show: Show,
+}
+
+/// Builds the draw list, ground grid and axes included when shown.
+pub fn compose(view: &ObjectView, assets: &Assets) -> RenderScene {
+    let mut scene = RenderScene::default();
+    add_object(&mut scene, view.mesh, view.texture);
+    let show = &view.show;
+    if show.primitives {
+        add_primitives(&mut scene, assets, view.annotations, view.selected_primitive);
+    }
+    if show.stable_planes {
+        add_stable_planes(&mut scene, assets, view.model, view.stable_plane);
+    }
+    if show.middle_planes {
+        add_middle_planes(&mut scene, assets, view.model);
+    }
+    if show.superquadrics {
+        add_superquadrics(&mut scene, view.superquadrics, 8);
+    }
+    let size = (view.model.mesh.diagonal() as f32 * 0.08).clamp(0.004, 0.02);
+    for g in &view.grasps {
+        let colour = if g.selected { palette::hand_selected() } else { palette::hand() };
+        add_hand(&mut scene, g.meshes, g.hand, &g.palm_pose, g.dofs, colour, PickTarget::Grasp(g.index).id());
+        add_contacts(&mut scene, assets, &g.contacts, view.friction, size, show);
+    }
+    if let Some((lo, hi)) = view.model.mesh.bounds() {
+        let diag = (hi - lo).norm() as f32;
+        if show.grid {
+            let step = 10f32.powf((diag / 8.0).log10().round());
+            add_grid(
+                &mut scene,
+                [((lo.x + hi.x) * 0.5) as f32, ((lo.y + hi.y) * 0.5) as f32],
+                lo.z as f32,
+                diag,
+                step,
+            );
+        }
+        if show.axes {
+            add_axes(&mut scene, diag * 0.3);
+        }
+    }
+    scene
+}
+
+/// A camera for `view` framing the object and every hand (not the grid).
+pub fn frame(view: &ObjectView, assets: &Assets, preset: View, aspect: f32) -> Camera {
+    let mut core = ObjectView { show: Show { grid: false, axes: false, ..view.show }, ..view.clone() };
+    core.show.stable_planes = false;
+    core.show.middle_planes = false;
+    let scene = compose(&core, assets);
+    let (lo, hi) =
+        scene.bounds().unwrap_or((Point3::new(-0.05, -0.05, -0.05), Point3::new(0.05, 0.05, 0.05)));
+    Camera::framing(lo, hi, preset, aspect)
+}
