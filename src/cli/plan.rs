@@ -54,25 +54,25 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 0)]
     pub middle_plane: usize,
     /// Grasps kept per hand (and side) at most.
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, default_value_t = PlanOptions::default().max_grasps)]
     pub max_grasps: usize,
     /// Candidates per hand (and side).
-    #[arg(long, default_value_t = 2000)]
+    #[arg(long, default_value_t = PlanOptions::default().candidates)]
     pub candidates: usize,
     /// Preshapes to try (default: all of the hand's).
     #[arg(long, value_delimiter = ',')]
     pub preshapes: Vec<String>,
     /// Roll angles per start point.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = PlanOptions::default().rolls)]
     pub rolls: usize,
     /// Palm-centre distance (m) from the superquadric surface at the start.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = PlanOptions::default().standoff)]
     pub standoff: f64,
     /// Friction coefficient (default: from the hand's and object's materials).
     #[arg(long)]
     pub friction: Option<f64>,
     /// Grasps with epsilon at or below this are dropped.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = PlanOptions::default().min_epsilon)]
     pub min_epsilon: f64,
     /// Object mass (kg; default: the object model's).
     #[arg(long)]
@@ -81,7 +81,7 @@ pub struct PlanArgs {
     #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
     pub gravity: Option<Vec<f64>>,
     /// Seed of the candidate sampling.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = PlanOptions::default().seed)]
     pub seed: u64,
     /// Worker threads (default: all cores).
     #[arg(long)]

@@ -43,7 +43,7 @@ pub struct QueryArgs {
     pub hand: Option<String>,
     /// Only this side (`left`, `right`, `none`).
     #[arg(long)]
-    pub side: Option<String>,
+    pub side: Option<semgrasp_core::grasp::hand::Side>,
     /// Answers at most.
     #[arg(long, default_value_t = 10)]
     pub limit: usize,
@@ -182,7 +182,7 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         place,
         regrasp: args.regrasp.as_ref().map(|v| [v[0], v[1]]),
         hand: args.hand.clone(),
-        side: args.side.clone(),
+        side: args.side,
         limit: args.limit,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: o.mass,

@@ -37,7 +37,7 @@ pub struct SimulateArgs {
     #[arg(long, value_delimiter = ',', num_args = 3)]
     pub approach: Option<Vec<f64>>,
     /// Contact threshold in metres.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = SimOptions::default().threshold)]
     pub threshold: f64,
     /// Print JSON instead of a summary.
     #[arg(long)]

@@ -9,7 +9,7 @@ use super::codec::{f64s, hash, to_f64s};
 use super::{Store, StoreError, now};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rusqlite::{OptionalExtension, params};
-use semgrasp_core::grasp::hand::{Hand, Shape};
+use semgrasp_core::grasp::hand::{Hand, Shape, Side};
 use semgrasp_core::grasp::planner::{Half, PlannedGrasp};
 pub use semgrasp_core::grasp::stored::{StoredContact, StoredGrasp};
 use std::path::{Path, PathBuf};
@@ -58,6 +58,11 @@ pub struct NewRun {
     pub force_closure: usize,
     /// Counts (JSON).
     pub stats: serde_json::Value,
+}
+
+/// A stored value that is not one of the column's words.
+fn corrupt_value(column: &str, value: &str) -> StoreError {
+    StoreError::Corrupt(format!("column {column}: unknown value {value:?}"))
 }
 
 /// Translation then quaternion `[w, x, y, z]`: decodes to the same isometry, bit for bit.
@@ -345,8 +350,14 @@ impl Store {
                 rank: row.get::<_, i64>(1)? as usize,
                 hand: row.get(2)?,
                 hand_hash: row.get(3)?,
-                side: row.get(4)?,
-                half: row.get(5)?,
+                side: {
+                    let s: String = row.get(4)?;
+                    Side::from_name(&s).ok_or_else(|| corrupt_value("grasps.side", &s))?
+                },
+                half: match row.get::<_, Option<String>>(5)? {
+                    None => None,
+                    Some(h) => Some(Half::from_name(&h).ok_or_else(|| corrupt_value("grasps.half", &h))?),
+                },
                 preshape: row.get(6)?,
                 palm_pose: to_pose(&blob(7)?, "grasps.palm_pose")?,
                 start_pose: to_pose(&blob(8)?, "grasps.start_pose")?,

@@ -10,8 +10,8 @@
 
 use crate::grasp::analysis::Contact;
 use crate::grasp::analysis::forces::hold_weight;
-use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
+use crate::grasp::hand::{Hand, Side};
 use crate::grasp::sim::convert;
 use crate::grasp::sim::{HandBody, Obstacle};
 use crate::grasp::stored::StoredGrasp;
@@ -35,7 +35,7 @@ pub struct Query<'a> {
     /// Only this hand (name).
     pub hand: Option<String>,
     /// Only this side.
-    pub side: Option<String>,
+    pub side: Option<Side>,
     /// At most this many answers.
     pub limit: usize,
     /// World gravity (m/s²).
@@ -141,7 +141,7 @@ pub fn answer(q: &Query, grasps: &[StoredGrasp], hands: &[(Hand, HandBody)]) -> 
     let g_obj = q.pose.rotation.inverse() * q.gravity;
     let mut out: Vec<(f64, usize, Answer)> = Vec::new();
     for g in grasps {
-        if q.hand.as_ref().is_some_and(|h| *h != g.hand) || q.side.as_ref().is_some_and(|s| *s != g.side) {
+        if q.hand.as_ref().is_some_and(|h| *h != g.hand) || q.side.is_some_and(|s| s != g.side) {
             continue;
         }
         if let Some([k, l]) = q.regrasp

@@ -4,7 +4,7 @@
 //! In: a [`StoredGrasp`] (decoded by the store) and the hand it names. Out: a [`PlannedGrasp`],
 //! or the record answered by the robot's [`query`](super::query).
 
-use crate::grasp::hand::Hand;
+use crate::grasp::hand::{Hand, Side};
 use crate::grasp::planner::{Half, PlannedContact, PlannedGrasp};
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -28,10 +28,10 @@ pub struct StoredGrasp {
     pub hand: String,
     /// Hand content hash.
     pub hand_hash: String,
-    /// `left`, `right`, `none`.
-    pub side: String,
-    /// Bimanual half: `positive`, `negative`.
-    pub half: Option<String>,
+    /// The hand's side.
+    pub side: Side,
+    /// The bimanual half it holds, if it is one of a bimanual set.
+    pub half: Option<Half>,
     /// Preshape.
     pub preshape: String,
     /// Palm at the grasp.
@@ -80,7 +80,7 @@ impl StoredGrasp {
             id: self.rank as u64,
             hand: hand_index,
             side: hand.side,
-            half: self.half.as_deref().map(|h| Half::from_name(h).unwrap_or(Half::Negative)),
+            half: self.half,
             preshape: self.preshape.clone(),
             palm_pose: self.palm_pose,
             start_pose: self.start_pose,

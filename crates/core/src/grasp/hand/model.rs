@@ -30,6 +30,18 @@ impl Side {
             Side::None => "none",
         }
     }
+
+    /// The side a name spells (`left`, `right`, `none`), if any.
+    pub fn from_name(name: &str) -> Option<Side> {
+        [Side::Left, Side::Right, Side::None].into_iter().find(|s| s.name() == name)
+    }
+}
+
+impl std::str::FromStr for Side {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Side, String> {
+        Side::from_name(s).ok_or_else(|| format!("{s:?} is not a side (left, right or none)"))
+    }
 }
 
 /// A joint's kind.
