@@ -3,7 +3,12 @@
 //! Figures: from an edit (adding or removing an obstacle primitive) to the end of the first
 //! frame that draws the new run's grasps, debounce included, superquadrics cached (goal:
 //! 300 ms); and UI frame times while the planner runs against the idle UI (goal: at most 1.5×).
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};

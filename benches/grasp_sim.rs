@@ -3,7 +3,12 @@
 //! median time per candidate, the mean advancement iterations per time-of-contact query, and
 //! the ratio to the same candidates simulated with parry's nonlinear shape cast in the same
 //! run. Goals: median under 1 ms on one core, at most 3 iterations per query.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};

@@ -1,6 +1,11 @@
 //! Bench `hand_fk`: forward kinematics (all link poses) of the SAH for one DOF vector.
 //! Goal: under 2 µs.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use semgrasp_core::grasp::hand::builtin;

@@ -1,6 +1,11 @@
 //! Bench `inspect`: geometry load + all physical properties of the YCB mustard bottle
 //! (16k triangles), texture decoding measured on its own. Goal: under 50 ms on one core.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};

@@ -5,7 +5,12 @@
 //! all cores, the cancellation latency, and the superquadric decomposition time per object.
 //! Goals: ≥ 1,000 candidates/s per core; a full object under 10 s on two cores; decomposition
 //! under 50 ms. Baseline: GraspIt!'s published ~20 candidates/s per core (not measured here).
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use semgrasp_core::grasp::hand::builtin;

@@ -2,7 +2,12 @@
 //! qhull reference, measured in the same run), the hull-free force-closure test and the
 //! optimal-force SOCP for 4 and 12 contacts, each with its ratio to the qhull epsilon.
 //! Goals: under 0.1 ms for 4 × 8, under 1 ms for 12 × 8.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 #[path = "../tests/common/qhull_ref.rs"]
 mod qhull_ref;

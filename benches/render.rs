@@ -3,7 +3,12 @@
 //! adapter `RenderContext::new_test` finds (the software one, lavapipe, where present). Goal:
 //! under 50 ms per frame on the software adapter with two cores. Prints ms per frame for the
 //! frame alone (submitted and finished) and with the image read back.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use semgrasp_core::grasp::hand::builtin;

@@ -1,7 +1,12 @@
 //! Bench `store`: writing 600 grasps of the SAH on the YCB soup can into the object database
 //! (one transaction, file on disk), and the robot's query over those 600 grasps with 10
 //! obstacles (the 10 best answers, with their forces), in-process. Goals: under 50 ms and under 10 ms.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Vector3};

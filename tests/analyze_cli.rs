@@ -1,5 +1,11 @@
 //! `semgrasp analyze`: the documented JSON, analytic values, and bad input naming the field.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::Vector6;
 use serde_json::Value;

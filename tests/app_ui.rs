@@ -2,7 +2,13 @@
 //! background planner): an obstacle over the YCB mug's opening replans, cancelling the run in
 //! progress, and none of the new grasps enters it; undo (the toolbar button, then Ctrl+Z for a
 //! second edit) brings back exactly the grasps a direct plan of the earlier document gives.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 use common::hand_vertices;

@@ -2,7 +2,13 @@
 //! draws its first grasps; a screenshot of the X screen (xwd) then shows the textured mug, the
 //! hand at a grasp and the grasps' approach lines, not a blank or error window.
 //! The test command installs `xvfb` and `x11-apps`; under `CI` their absence fails the test.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use semgrasp_render::srgb_to_linear;
 use std::io::{BufRead, BufReader};

@@ -1,6 +1,13 @@
 //! Bad input: every broken file gives an error naming the file and the line or byte, and a
 //! non-zero exit; a missing texture is a warning and the geometry still loads.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

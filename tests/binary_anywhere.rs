@@ -2,7 +2,13 @@
 //! and the checkout and the shared data hidden (a private mount namespace lays empty folders
 //! over them), it lists the built-in hands (the SAH from its embedded assets; the others named
 //! with the file they need on the hand search path) and plans with `sah_right`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -1,5 +1,11 @@
 //! `semgrasp hand list` and `hand show`: documented JSON, poses that match the library's FK.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use serde_json::Value;
 

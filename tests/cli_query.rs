@@ -1,5 +1,10 @@
 //! `semgrasp query`: poses, scenes and tasks from the command line, and clear errors.
-#![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use serde_json::Value;
 

@@ -1,6 +1,12 @@
 //! `semgrasp render`: a PNG of the requested size showing the object, a plan's hand at its grasp,
 //! and clear errors for bad arguments and files. Needs an adapter (the software one in CI).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 #[path = "common/cli.rs"]
 mod cli;

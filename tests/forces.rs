@@ -1,6 +1,13 @@
 //! Optimal contact forces: analytic pinches, infeasibility as a status, soft contacts, the
 //! hull-free force-closure test against epsilon, and (with `lmi`) SOCP = LMI optima.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

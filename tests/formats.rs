@@ -1,5 +1,11 @@
 //! The same solid through every reader gives the same mesh; per-format features survive.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use semgrasp_core::semantics::io::{obj, stl};
 use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units};

@@ -1,6 +1,13 @@
 //! Property tests: random and mutated files never panic a parser or the property pipeline;
 //! every failure is an error that names the file.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use proptest::prelude::*;
 use semgrasp_core::semantics::io::{iv, obj, ply, stl};

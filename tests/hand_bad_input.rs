@@ -1,5 +1,11 @@
 //! Broken hand descriptions: clear errors naming the file and the element, never a panic.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use semgrasp_core::grasp::hand::urdf::UrdfOptions;
 use semgrasp_core::grasp::hand::{builtin, sidecar, urdf};

@@ -1,6 +1,13 @@
 //! Hand kinematics against an independent URDF implementation (yourdfpy) and finite
 //! differences.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::{Matrix4, Point3};
 mod common;

@@ -1,6 +1,13 @@
 //! Every built-in hand loads with the structure its description declares, closes the right way,
 //! and left and right hands mirror each other.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

@@ -1,7 +1,12 @@
 //! The planner on the YCB objects with the SAH: yield, constraints checked by independent
 //! geometry (the hand model's link hull vertices at the start and grasp poses, tested against
 //! the primitive or plane directly), determinism and streaming.
-#![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 use common::hand_vertices;

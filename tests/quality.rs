@@ -1,6 +1,13 @@
 //! Epsilon (Q1): the hull-free method against qhull on thousands of random grasps and on
 //! near-degenerate sets whose values come from scipy's qhull; analytic and invariance checks.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

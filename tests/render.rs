@@ -3,7 +3,12 @@
 //! CPU ray cast finds under the documented shading, the silhouette from the camera matrix,
 //! alpha blending of planes, superquadric wires where they project. Goldens and the tolerance
 //! policy: `common/snapshot.rs`, `docs/rendering.md`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

@@ -3,7 +3,12 @@
 //! Independent checks: role colours and pick IDs, fingertips from forward kinematics, contact
 //! and cone blending, picks against a CPU ray cast. Goldens and the tolerance policy:
 //! `common/snapshot.rs`, `docs/rendering.md`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

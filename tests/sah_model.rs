@@ -1,6 +1,13 @@
 //! The SAH model matches the dimension table in docs/hands.md, and its left hand mirrors its
 //! right.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::Point3;
 use semgrasp_core::grasp::hand::builtin;

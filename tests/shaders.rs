@@ -1,6 +1,10 @@
 //! Every WGSL file in `shaders/` parses and validates with naga (the compiler wgpu uses), and
 //! the renderer embeds exactly those files.
-#![allow(clippy::unwrap_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 #[test]
 fn every_wgsl_file_parses_and_validates() {

@@ -1,6 +1,10 @@
 //! Conservative advancement against cases with closed-form answers: a sphere translating
 //! straight at a plane, and a box link rotating about its joint onto a plane.
-#![allow(clippy::unwrap_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

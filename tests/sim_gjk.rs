@@ -1,7 +1,13 @@
 //! semgrasp's own GJK (`grasp::sim::gjk`) against analytic distances and parry's f64 queries:
 //! the gap interval must hold the true distance, the witness points must lie on the shapes, and
 //! overlaps must never be reported as separations.
-#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    missing_docs,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

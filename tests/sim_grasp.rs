@@ -1,7 +1,11 @@
 //! Whole grasps against independent facts: the Franka hand on a cube of known size, the SAH
 //! on the YCB soup can (no penetration, by exact queries afterwards), thin objects that must
 //! not be tunnelled, and left/right mirror symmetry.
-#![allow(clippy::unwrap_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

@@ -1,6 +1,10 @@
 //! Conservative advancement against references: a brute-force, finely sampled distance along
 //! hundreds of random finger motions, and parry's nonlinear shape cast for single-joint motions.
-#![allow(clippy::unwrap_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

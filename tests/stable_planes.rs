@@ -1,5 +1,12 @@
 //! Stable planes against analytic solid angles and an independent Monte-Carlo simulation.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::{Point3, Vector3};
 use semgrasp_core::semantics::Mesh;

@@ -1,7 +1,12 @@
 //! The object database: bit-exact round trips, atomic grasp-set replacement, concurrent
 //! reading, clear errors on foreign, corrupt and newer files (nothing written), and a batch run
 //! killed with SIGKILL at random moments.
-#![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;

@@ -1,5 +1,10 @@
 //! Superquadric fitting and decomposition against known shapes and the YCB scans.
-#![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 mod common;
 

@@ -1,6 +1,10 @@
 //! Runs the `semgrasp` binary: exit code, stdout, stderr. Included by the CLI tests with
 //! `#[path]` (they need nothing else from `common`).
-#![allow(dead_code, clippy::unwrap_used)]
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use std::process::Command;
 

@@ -1,5 +1,8 @@
 //! Reference epsilon from the full convex hull (qhull, a dev-dependency), for tests and benches.
-#![allow(dead_code)]
+#![allow(
+    dead_code,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::Vector6;
 

@@ -1,5 +1,10 @@
 //! Fixtures for the simulation tests: one-joint hands written as URDF, boxes and plates.
-#![allow(dead_code, clippy::unwrap_used, clippy::panic)]
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::contact;

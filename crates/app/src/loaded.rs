@@ -21,28 +21,28 @@ use std::time::Instant;
 #[derive(Debug, thiserror::Error)]
 pub enum AppError {
     /// An object could not be opened.
-    #[error("cannot open {name}: {message}")]
+    #[error("cannot open {name}: {source}")]
     Open {
         /// The file or database entry.
         name: String,
         /// Why.
-        message: String,
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A hand could not be loaded.
-    #[error("cannot load hand {name}: {message}")]
+    #[error("cannot load hand {name}: {source}")]
     Hand {
         /// Its name.
         name: String,
         /// Why.
-        message: String,
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// The object database refused.
-    #[error("object database {path}: {message}")]
+    #[error("object database {}: {source}", path.display())]
     Store {
         /// The database file.
         path: PathBuf,
         /// Why.
-        message: String,
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
@@ -76,7 +76,7 @@ impl LoadedObject {
         t0: Instant,
     ) -> Result<Self, AppError> {
         let plan = PlanObject::new(name, &model, &DecomposeOptions::default())
-            .map_err(|e| AppError::Open { name: name.into(), message: e.to_string() })?;
+            .map_err(|e| AppError::Open { name: name.into(), source: e.into() })?;
         let superquadrics = plan.decomposition.parts.iter().map(|p| p.sq.clone()).collect();
         Ok(LoadedObject {
             name: name.into(),
@@ -103,12 +103,12 @@ impl LoadedObject {
                     name
                 };
                 let model = ObjectModel::load(p, &LoadOptions::default())
-                    .map_err(|e| AppError::Open { name: p.display().to_string(), message: e.to_string() })?;
+                    .map_err(|e| AppError::Open { name: p.display().to_string(), source: e.into() })?;
                 Self::from_model(&name, model, Some(p.to_path_buf()), t0)
             }
             None => {
                 let model = default_object::default_model(&LoadOptions::default())
-                    .map_err(|e| AppError::Open { name: "the default mug".into(), message: e.to_string() })?;
+                    .map_err(|e| AppError::Open { name: "the default mug".into(), source: e.into() })?;
                 Self::from_model("default mug", model, None, t0)
             }
         }
@@ -117,7 +117,7 @@ impl LoadedObject {
     /// Opens object `name` from a database: its stored mesh (in metres) and texture.
     pub fn from_store(store: &Store, path: &Path, name: &str) -> Result<Self, AppError> {
         let t0 = Instant::now();
-        let err = |message: String| AppError::Store { path: path.to_path_buf(), message };
+        let err = |message: String| AppError::Store { path: path.to_path_buf(), source: message.into() };
         let record = store.object(name).map_err(|e| err(e.to_string()))?;
         let opts = LoadOptions {
             units: Some(Units::M),
@@ -166,7 +166,7 @@ impl HandSet {
             SideChoice::Both => &["left", "right"],
         };
         let known: Vec<String> = builtin::builtin()
-            .map_err(|e| AppError::Hand { name: settings.hand.clone(), message: e.to_string() })?
+            .map_err(|e| AppError::Hand { name: settings.hand.clone(), source: e.into() })?
             .into_iter()
             .map(|(n, _)| n)
             .collect();
@@ -176,11 +176,9 @@ impl HandSet {
         let mut hands = Vec::new();
         for n in &names {
             let hand = builtin::load(n, &Default::default())
-                .map_err(|e| AppError::Hand { name: n.clone(), message: e.to_string() })?;
-            hands.push(
-                PlanHand::new(hand)
-                    .map_err(|e| AppError::Hand { name: n.clone(), message: e.to_string() })?,
-            );
+                .map_err(|e| AppError::Hand { name: n.clone(), source: e.into() })?;
+            hands
+                .push(PlanHand::new(hand).map_err(|e| AppError::Hand { name: n.clone(), source: e.into() })?);
         }
         let meshes = hands.iter().map(|h| Arc::new(HandMeshes::new(&h.hand, assets))).collect();
         Ok(HandSet { key: (settings.hand.clone(), settings.side), hands, meshes })

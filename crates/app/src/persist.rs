@@ -15,12 +15,12 @@ use std::time::Instant;
 impl App {
     pub(super) fn open_from_store(&mut self, path: PathBuf, name: &str) {
         let result = Store::open(&path)
-            .map_err(|e| AppError::Store { path: path.clone(), message: e.to_string() })
+            .map_err(|e| AppError::Store { path: path.clone(), source: e.into() })
             .and_then(|store| {
                 let object = LoadedObject::from_store(&store, &path, name)?;
                 let annotations = store
                     .annotations(name)
-                    .map_err(|e| AppError::Store { path: path.clone(), message: e.to_string() })?;
+                    .map_err(|e| AppError::Store { path: path.clone(), source: e.into() })?;
                 Ok((store, object, annotations))
             });
         match result {

@@ -32,7 +32,7 @@ pub struct ShellOptions {
 pub enum ShellError {
     /// The event loop or window could not be created (no display?).
     #[error("cannot open a window: {0}")]
-    Window(String),
+    Window(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// The object could not be opened.
     #[error(transparent)]
     App(#[from] super::loaded::AppError),
@@ -69,7 +69,7 @@ pub fn has_display() -> bool {
 /// Opens the window and runs until it is closed.
 pub fn run(options: ShellOptions) -> Result<(), ShellError> {
     let event_loop =
-        EventLoop::<UserEvent>::with_user_event().build().map_err(|e| ShellError::Window(e.to_string()))?;
+        EventLoop::<UserEvent>::with_user_event().build().map_err(|e| ShellError::Window(Box::new(e)))?;
     let proxy = event_loop.create_proxy();
     let ctx = egui::Context::default();
     let repaint = proxy.clone();
@@ -78,7 +78,7 @@ pub fn run(options: ShellOptions) -> Result<(), ShellError> {
     });
     let mut shell =
         Shell { options, proxy, ctx, running: None, error: None, started: Instant::now(), reported: false };
-    event_loop.run_app(&mut shell).map_err(|e| ShellError::Window(e.to_string()))?;
+    event_loop.run_app(&mut shell).map_err(|e| ShellError::Window(Box::new(e)))?;
     if let Some(r) = &shell.running {
         let median = |v: &[f64]| {
             let mut v = v.to_vec();
@@ -107,7 +107,7 @@ impl Shell {
             Some((path, name)) => {
                 let err = |e: semgrasp_store::StoreError| super::loaded::AppError::Store {
                     path: path.clone(),
-                    message: e.to_string(),
+                    source: e.into(),
                 };
                 let store = semgrasp_store::Store::open(path).map_err(err)?;
                 let object = LoadedObject::from_store(&store, path, name)?;
@@ -120,7 +120,7 @@ impl Shell {
         let attrs = Window::default_attributes()
             .with_title(format!("semgrasp — {}", object.name))
             .with_inner_size(winit::dpi::LogicalSize::new(1400.0, 900.0));
-        let window = Arc::new(el.create_window(attrs).map_err(|e| ShellError::Window(e.to_string()))?);
+        let window = Arc::new(el.create_window(attrs).map_err(|e| ShellError::Window(Box::new(e)))?);
         let mut painter = pollster::block_on(egui_wgpu::winit::Painter::new(
             self.ctx.clone(),
             egui_wgpu::WgpuConfiguration::default(),
@@ -128,7 +128,7 @@ impl Shell {
             egui_wgpu::RendererOptions::default(),
         ));
         pollster::block_on(painter.set_window(egui::ViewportId::ROOT, Some(window.clone())))
-            .map_err(|e| ShellError::Window(e.to_string()))?;
+            .map_err(|e| ShellError::Window(Box::new(e)))?;
         let gpu = painter.render_state().map(|rs| ViewportGpu::new(&rs));
         let state = egui_winit::State::new(
             self.ctx.clone(),

@@ -160,7 +160,7 @@ impl App {
         let assets = Assets::default();
         let hands = HandSet::load(&doc.settings, &assets)?;
         let worker = PlannerWorker::spawn(wake, DEBOUNCE, PlannerWorker::default_threads())
-            .map_err(|e| AppError::Open { name: "the planner thread".into(), message: e.to_string() })?;
+            .map_err(|e| AppError::Open { name: "the planner thread".into(), source: e.into() })?;
         let camera = OrbitCamera::framing(&object.model);
         let mut app = App {
             object,

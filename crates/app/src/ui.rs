@@ -243,9 +243,26 @@ impl AppUi {
             );
             return;
         };
-        if let Some(id) = gpu.paint(&scene, &camera, size) {
-            let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
-            ui.painter().image(id, rect, uv, egui::Color32::WHITE);
+        match gpu.paint(&scene, &camera, size) {
+            Ok(id) => {
+                let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
+                ui.painter().image(id, rect, uv, egui::Color32::WHITE);
+            }
+            Err(e) => {
+                // A GPU failure is told, not hidden behind a blank view.
+                let message = format!("viewport: {e}");
+                ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(235));
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    &message,
+                    egui::FontId::default(),
+                    egui::Color32::DARK_RED,
+                );
+                if app.status != message {
+                    app.status = message;
+                }
+            }
         }
         if app.selected_primitive.is_some() {
             ui.painter().with_clip_rect(rect).add(self.gizmo.shape());
@@ -255,7 +272,13 @@ impl AppUi {
             && let Some(pos) = response.interact_pointer_pos()
         {
             let px = [((pos.x - rect.min.x) * ppp) as u32, ((pos.y - rect.min.y) * ppp) as u32];
-            let picked = gpu.pick(&scene, &camera, px);
+            let picked = match gpu.pick(&scene, &camera, px) {
+                Ok(p) => p,
+                Err(e) => {
+                    app.status = format!("picking: {e}");
+                    None
+                }
+            };
             if let (Some((PickTarget::Object, p)), Some(points)) = (&picked, self.plane_points.as_mut()) {
                 points.push(nalgebra::Point3::from(p.point.map(f64::from)));
                 if points.len() == 3 {

@@ -7,7 +7,7 @@
 
 use super::state::App;
 use nalgebra::{Unit, Vector3};
-use semgrasp_render::{Camera, Line, Pick, RenderContext, RenderScene, Renderer, Target, srgb};
+use semgrasp_render::{Camera, Line, Pick, RenderContext, RenderError, RenderScene, Renderer, Target, srgb};
 use semgrasp_view::{GraspView, ObjectView, PickTarget, compose};
 use std::sync::Arc;
 
@@ -136,11 +136,17 @@ impl ViewportGpu {
         self.ctx.describe()
     }
 
-    /// Renders the scene at `size` pixels and returns the egui texture showing it.
-    pub fn paint(&mut self, scene: &RenderScene, camera: &Camera, size: [u32; 2]) -> Option<egui::TextureId> {
+    /// Renders the scene at `size` pixels and returns the egui texture showing it, or the
+    /// renderer's error (the UI shows it in the status line and the viewport).
+    pub fn paint(
+        &mut self,
+        scene: &RenderScene,
+        camera: &Camera,
+        size: [u32; 2],
+    ) -> Result<egui::TextureId, RenderError> {
         let [w, h] = [size[0].max(1), size[1].max(1)];
         if self.target.as_ref().is_none_or(|t| t.width != w || t.height != h) {
-            let target = Target::new(&self.ctx, w, h).ok()?;
+            let target = Target::new(&self.ctx, w, h)?;
             let mut er = self.egui_renderer.write();
             match self.texture {
                 Some(id) => er.update_egui_texture_from_wgpu_texture(
@@ -159,22 +165,23 @@ impl ViewportGpu {
             }
             self.target = Some(target);
         }
-        let target = self.target.as_ref()?;
-        self.renderer.render(&self.ctx, scene, camera, target).ok()?;
-        self.texture
+        let (Some(target), Some(texture)) = (self.target.as_ref(), self.texture) else {
+            return Err(RenderError::Size(format!("{w}x{h}: no target to render into")));
+        };
+        self.renderer.render(&self.ctx, scene, camera, target)?;
+        Ok(texture)
     }
 
-    /// What lies under a pixel of the last size painted.
+    /// What lies under a pixel of the last size painted (nothing before the first paint).
     pub fn pick(
         &mut self,
         scene: &RenderScene,
         camera: &Camera,
         pixel: [u32; 2],
-    ) -> Option<(PickTarget, Pick)> {
-        let target = self.target.as_mut()?;
-        let picks = self.renderer.pick(&self.ctx, scene, camera, target, &[pixel]).ok()?;
-        let p = picks.into_iter().next().flatten()?;
-        Some((PickTarget::from_id(p.id)?, p))
+    ) -> Result<Option<(PickTarget, Pick)>, RenderError> {
+        let Some(target) = self.target.as_mut() else { return Ok(None) };
+        let picks = self.renderer.pick(&self.ctx, scene, camera, target, &[pixel])?;
+        Ok(picks.into_iter().next().flatten().and_then(|p| Some((PickTarget::from_id(p.id)?, p))))
     }
 }
 

@@ -95,7 +95,7 @@ impl RenderContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| RenderError::Device(e.to_string()))?;
+        .map_err(RenderError::Device)?;
         let info = adapter.get_info();
         let samples = if info.device_type == wgpu::DeviceType::Cpu { 1 } else { SAMPLES };
         Ok(RenderContext { device, queue, adapter: info, samples })
@@ -122,6 +122,6 @@ impl RenderContext {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| RenderError::Readback(e.to_string()))
+            .map_err(|e| RenderError::Gpu { what: "waiting for the GPU", source: Box::new(e) })
     }
 }

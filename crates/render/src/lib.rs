@@ -36,7 +36,16 @@ pub enum RenderError {
     NoAdapter(String),
     /// The device could not be created.
     #[error("could not create the GPU device: {0}")]
-    Device(String),
+    Device(#[source] wgpu::RequestDeviceError),
+    /// The GPU failed while working or handing back a result.
+    #[error("{what}: {source}")]
+    Gpu {
+        /// What was being done.
+        what: &'static str,
+        /// wgpu's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// A mesh in the draw list is inconsistent.
     #[error("invalid mesh in the draw list: {0}")]
     InvalidMesh(String),

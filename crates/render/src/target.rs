@@ -186,10 +186,12 @@ pub fn map_read<T>(
     });
     ctx.wait()?;
     rx.recv()
-        .map_err(|e| RenderError::Readback(e.to_string()))?
-        .map_err(|e| RenderError::Readback(e.to_string()))?;
+        .map_err(|e| RenderError::Gpu { what: "reading back from the GPU", source: Box::new(e) })?
+        .map_err(|e| RenderError::Gpu { what: "mapping the read-back buffer", source: Box::new(e) })?;
     let out = {
-        let view = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Gpu { what: "reading the mapped buffer", source: Box::new(e) })?;
         f(&view)
     };
     buffer.unmap();

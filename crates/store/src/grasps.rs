@@ -432,6 +432,6 @@ impl Store {
             &root.join(&entry).display().to_string(),
             &Default::default(),
         )
-        .map_err(|e| StoreError::Invalid(format!("hand {hash}: {e}")))
+        .map_err(|e| StoreError::Hand { hash: hash.to_string(), source: Box::new(e) })
     }
 }

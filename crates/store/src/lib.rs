@@ -47,6 +47,22 @@ pub enum StoreError {
     /// A value that cannot be stored.
     #[error("{0}")]
     Invalid(String),
+    /// A value that does not encode as JSON.
+    #[error("{what}: {source}")]
+    Json {
+        /// What was being encoded.
+        what: &'static str,
+        /// serde_json's error.
+        source: serde_json::Error,
+    },
+    /// A stored hand that does not load.
+    #[error("hand {hash}: {source}")]
+    Hand {
+        /// Its content hash.
+        hash: String,
+        /// Why.
+        source: Box<semgrasp_core::grasp::hand::HandError>,
+    },
     /// A file that cannot be read.
     #[error("{path}: {source}")]
     Io {
@@ -71,6 +87,17 @@ pub fn now() -> f64 {
 
 impl Store {
     /// Opens (creating it if missing) a database for reading and writing.
+    ///
+    /// ```
+    /// use semgrasp_store::Store;
+    /// let path = std::env::temp_dir().join(format!("semgrasp-doc-{}.db", std::process::id()));
+    /// let store = Store::open(&path)?;
+    /// assert_eq!(store.integrity_check()?, "ok");
+    /// assert!(store.objects()?.is_empty());
+    /// # drop(store);
+    /// # for ext in ["", "-wal", "-shm"] { let _ = std::fs::remove_file(format!("{}{ext}", path.display())); }
+    /// # Ok::<(), semgrasp_store::StoreError>(())
+    /// ```
     pub fn open(path: &Path) -> Result<Store, StoreError> {
         let with = |e: StoreError| with_path(e, path);
         let mut conn = Connection::open(path).map_err(|e| with(e.into()))?;

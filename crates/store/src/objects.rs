@@ -98,12 +98,12 @@ impl Store {
         let triangles: Vec<u32> = m.triangles.iter().flatten().copied().collect();
         let uvs: Vec<f32> = m.uvs.iter().flatten().copied().collect();
         let normals: Vec<f32> = m.normals.iter().flatten().copied().collect();
-        let props =
-            serde_json::to_string(&properties(model)).map_err(|e| StoreError::Invalid(e.to_string()))?;
+        let props = serde_json::to_string(&properties(model))
+            .map_err(|source| StoreError::Json { what: "the object's properties", source })?;
         let sq = decomposition
             .map(|d| serde_json::to_string(&super::record::decomposition(d)))
             .transpose()
-            .map_err(|e| StoreError::Invalid(e.to_string()))?;
+            .map_err(|source| StoreError::Json { what: "the decomposition", source })?;
         let t = now();
         let tx = self.conn.transaction()?;
         let exists: Option<i64> =
@@ -173,7 +173,7 @@ impl Store {
     /// One object, whole.
     pub fn object(&self, name: &str) -> Result<ObjectRecord, StoreError> {
         let id = self.object_id(name)?;
-        #[allow(clippy::type_complexity)]
+        #[expect(clippy::type_complexity, reason = "one row of the query, decoded in place")]
         let row: (String, String, String, String, f64, Option<String>, Vec<u8>, Vec<u8>, Vec<u8>, Vec<u8>) =
             self.conn.query_row(
                 "SELECT source, source_hash, units, unit_source, mass, material, positions, triangles, uvs, normals
@@ -194,7 +194,7 @@ impl Store {
                     ))
                 },
             )?;
-        #[allow(clippy::type_complexity)]
+        #[expect(clippy::type_complexity, reason = "one row of the query, decoded in place")]
         let (texture, texture_name, props, sq, created, updated): (
             Option<Vec<u8>>,
             Option<String>,
@@ -316,9 +316,10 @@ fn write_annotations(
     tx.execute("DELETE FROM annotations WHERE object_id = ?1", [id])?;
     for x in a {
         x.shape.validate().map_err(|e| StoreError::Invalid(format!("annotation {:?}: {e}", x.name)))?;
-        let shape = serde_json::to_string(&x.shape).map_err(|e| StoreError::Invalid(e.to_string()))?;
+        let shape = serde_json::to_string(&x.shape)
+            .map_err(|source| StoreError::Json { what: "an annotation's shape", source })?;
         let pose = serde_json::to_string(&PoseJson::from_isometry(&x.pose))
-            .map_err(|e| StoreError::Invalid(e.to_string()))?;
+            .map_err(|source| StoreError::Json { what: "an annotation's pose", source })?;
         let role = match x.role {
             Role::Obstacle => "obstacle",
             Role::MustTouch => "must_touch",

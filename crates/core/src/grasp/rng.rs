@@ -50,6 +50,25 @@ mod tests {
         assert!((mean - 0.5).abs() < 0.01);
         let var = (0..n).map(|_| r.normal().powi(2)).sum::<f64>() / n as f64;
         assert!((var - 1.0).abs() < 0.05);
-        assert_eq!(Rng::new(3).next_u64(), Rng::new(3).next_u64());
+    }
+
+    /// The published SplitMix64 outputs for state 1234567 (Rosetta Code's "Pseudo-random
+    /// numbers/Splitmix64" task, the reference splitmix64.c): `Rng::new` only mixes the seed
+    /// into the state, so the generator itself is exactly the published one.
+    #[test]
+    fn the_stream_is_the_published_splitmix64() {
+        let mut r = Rng(1234567);
+        let got: Vec<u64> = (0..5).map(|_| r.next_u64()).collect();
+        assert_eq!(
+            got,
+            [
+                6457827717110365317,
+                3203168211198807973,
+                9817491932198370423,
+                4593380528125082431,
+                16408922859458223821
+            ]
+        );
+        assert_eq!(Rng::new(1234567 ^ 0x5DEE_CE66_D1CE_4E5B).next_u64(), 6457827717110365317);
     }
 }

@@ -18,7 +18,6 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
     x
 }
 
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn families(
     hull: &ConvexHull,
     fs: &Facets,

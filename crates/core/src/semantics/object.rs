@@ -75,7 +75,23 @@ pub struct ObjectModel {
 }
 
 impl ObjectModel {
-    /// Loads a mesh file.
+    /// Loads a mesh file (OBJ + MTL + texture, PLY, STL, Inventor `.iv`, GraspIt! object XML),
+    /// cleans it up and computes its physical properties.
+    ///
+    /// ```
+    /// use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units};
+    /// # let dir = std::env::temp_dir().join(format!("semgrasp-doc-load-{}", std::process::id()));
+    /// # std::fs::create_dir_all(&dir).unwrap();
+    /// let path = dir.join("tetra.obj");
+    /// // A tetrahedron with 10 cm legs along the axes.
+    /// std::fs::write(&path, "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").unwrap();
+    /// let model = ObjectModel::load(&path, &LoadOptions { units: Some(Units::M), ..Default::default() }).unwrap();
+    /// let p = &model.properties;
+    /// let volume = p.volume.expect("a closed mesh has a volume");
+    /// assert!((volume - 0.1f64.powi(3) / 6.0).abs() < 1e-12);
+    /// assert!(!p.stable_planes.is_empty());
+    /// # std::fs::remove_dir_all(&dir).unwrap();
+    /// ```
     pub fn load(path: &Path, opts: &LoadOptions) -> Result<ObjectModel, MeshError> {
         let t0 = Instant::now();
         let loaded = io::read(path)?;
@@ -107,7 +123,7 @@ impl ObjectModel {
     }
 
     /// Builds a model from a mesh in file units (the readers' output).
-    #[allow(clippy::too_many_arguments)]
+    #[expect(clippy::too_many_arguments, reason = "the loader's phases hand over every part of the model")]
     pub fn from_mesh(
         source: String,
         mut mesh: Mesh,

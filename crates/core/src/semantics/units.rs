@@ -75,10 +75,17 @@ pub enum UnitSource {
 #[cfg(test)]
 mod tests {
     use super::*;
+    /// The documented thresholds themselves: a diagonal of exactly 3 file units is metres and
+    /// one just above is centimetres; exactly 30 is centimetres and just above millimetres.
     #[test]
     fn detection_thresholds() {
+        let above = |x: f64| f64::from_bits(x.to_bits() + 1);
         assert_eq!(Units::detect(0.3), Units::M);
+        assert_eq!(Units::detect(3.0), Units::M);
+        assert_eq!(Units::detect(above(3.0)), Units::Cm);
         assert_eq!(Units::detect(25.0), Units::Cm);
+        assert_eq!(Units::detect(30.0), Units::Cm);
+        assert_eq!(Units::detect(above(30.0)), Units::Mm);
         assert_eq!(Units::detect(250.0), Units::Mm);
     }
 }

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 /// The assets folder ([`super::assets::dir`]).
 pub fn assets_dir() -> Result<PathBuf, HandError> {
-    super::assets::dir().map_err(|e| HandError::format(&e.path.clone(), e.to_string()))
+    Ok(super::assets::dir()?)
 }
 
 /// Built-in hands as `(name, sidecar path)`, sorted by name (whether or not their

@@ -41,6 +41,17 @@ pub enum HandError {
         /// The mesh error (it names the mesh file).
         source: Box<crate::semantics::MeshError>,
     },
+    /// A sidecar's description failed to load.
+    #[error("{}: with its description: {source}", file.display())]
+    Description {
+        /// The sidecar.
+        file: PathBuf,
+        /// Why the description did not load (it names the description file).
+        source: Box<HandError>,
+    },
+    /// The embedded assets could not be written out.
+    #[error(transparent)]
+    Assets(#[from] super::assets::AssetsError),
 }
 
 impl HandError {

@@ -163,7 +163,7 @@ pub fn load_in(path: &Path, opts: &UrdfOptions, search: &HandPath) -> Result<Han
     };
     let mut hand = match (&sc.urdf, &sc.graspit) {
         (Some(u), None) => super::urdf::load_with(&resolve(u, path, search)?, opts, &spec)
-            .map_err(|e| HandError::format(path, format!("with its description: {e}")))?,
+            .map_err(|e| HandError::Description { file: path.to_path_buf(), source: Box::new(e) })?,
         (None, Some(g)) => {
             if sc.dofs.is_some() || !sc.couplings.is_empty() || !sc.held.is_empty() {
                 return Err(HandError::format(

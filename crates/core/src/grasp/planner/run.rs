@@ -109,6 +109,24 @@ fn frictions(problem: &Problem) -> Result<Vec<f64>, PlanError> {
 }
 
 /// Plans grasps. The sink hears every change of the best set, after each chunk.
+///
+/// ```no_run
+/// use semgrasp_core::grasp::hand::builtin;
+/// use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+/// use semgrasp_core::grasp::superquadric::DecomposeOptions;
+/// use semgrasp_core::semantics::default_object::default_model;
+///
+/// let model = default_model(&Default::default())?;
+/// let object = PlanObject::new("mug", &model, &DecomposeOptions::default())?;
+/// let hands = [PlanHand::new(builtin::load("sah_right", &Default::default())?)?];
+/// let options = PlanOptions { candidates: 500, max_grasps: 20, ..Default::default() };
+/// let problem = Problem { object: &object, hands: &hands, annotations: &[], options };
+/// let result = plan(&problem, &CancelToken::new(), |_event| {})?;
+/// for g in &result.grasps {
+///     println!("epsilon {:.3}, {} contacts, theta_ref {:?}", g.epsilon, g.contacts.len(), g.theta_ref);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan(
     problem: &Problem,
     cancel: &CancelToken,

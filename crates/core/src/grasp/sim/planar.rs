@@ -147,7 +147,7 @@ impl Planar {
 /// Arguments beyond ±1e5 go to libm (a joint turns a few radians at most). The constants are
 /// fdlibm's, digits as published.
 #[inline]
-#[allow(clippy::excessive_precision)]
+#[expect(clippy::excessive_precision, reason = "the published minimax coefficients, as printed")]
 fn sin_cos(x: f64) -> (f64, f64) {
     const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
     const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;

@@ -146,7 +146,28 @@ fn check(hand: &Hand, start: &GraspStart) -> Result<Vector3<f64>, SimError> {
         .ok_or_else(|| SimError::Input("the approach direction has no length".into()))
 }
 
-/// Simulates one grasp candidate.
+/// Simulates one grasp candidate: back off if the start collides, approach to the first
+/// touch, close every finger by conservative advancement, collect the contacts.
+///
+/// ```no_run
+/// use nalgebra::{Isometry3, Vector3};
+/// use semgrasp_core::grasp::hand::builtin;
+/// use semgrasp_core::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
+/// use semgrasp_core::semantics::default_object::default_model;
+///
+/// let hand = builtin::load("sah_right", &Default::default())?;
+/// let body = HandBody::new(&hand)?;
+/// let scene = Scene::new(ObjectShape::new(&default_model(&Default::default())?.mesh)?);
+/// let start = GraspStart {
+///     palm_pose: Isometry3::translation(-0.2, 0.0, 0.05),
+///     dofs: hand.preshape("power").map(|p| p.dofs.clone()).unwrap_or_default(),
+///     approach: Some(Vector3::x()),
+///     spin: None,
+/// };
+/// let grasp = simulate(&hand, &body, &scene, &start, &SimOptions::default())?;
+/// println!("{} contacts, failure {:?}", grasp.contacts.len(), grasp.failure);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn simulate(
     hand: &Hand,
     body: &HandBody,
@@ -360,7 +381,7 @@ fn at_limit(hand: &Hand, q: &[f64], d: usize) -> bool {
     (dof.closing_velocity > 0.0 && q[d] >= dof.upper) || (dof.closing_velocity < 0.0 && q[d] <= dof.lower)
 }
 
-#[allow(clippy::too_many_arguments)]
+#[expect(clippy::too_many_arguments, reason = "one closing group's motion and everything it reads")]
 fn run(
     adv: &mut Advancer,
     hand: &Hand,
