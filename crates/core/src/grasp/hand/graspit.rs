@@ -10,13 +10,12 @@
 //! expression is plain in that DOF (multiplier 1), in degrees, without the constant offset.
 
 use super::HandError;
-use super::geometry::{MeshCache, convex_hull_points};
-use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Shape, Side};
+use super::geometry::MeshCache;
+use super::graspit_links::{LinkData, MM, add_link, link_geometry};
+use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Side};
 use super::urdf::UrdfOptions;
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
-
-const MM: f64 = 0.001;
 
 /// A parsed joint expression `sign · d[dof] · mult + offset` (offset in the XML's unit).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,115 +122,32 @@ fn transform(n: roxmltree::Node, file: &Path, el: &str) -> Result<Isometry3<f64>
     Ok(t)
 }
 
-/// A link file's geometry and inertial data.
-struct LinkData {
-    geoms: Vec<Geometry>,
-    mass: f64,
-    cog: nalgebra::Point3<f64>,
+/// A GraspIt! robot being read: the links and joints so far, and each DOF's limits (from a
+/// joint that follows it with multiplier 1) and whether any joint uses it.
+struct Builder<'a> {
+    path: &'a Path,
+    iv_dir: PathBuf,
+    opts: &'a UrdfOptions,
+    ndofs: usize,
+    cache: MeshCache,
+    links: Vec<Link>,
+    joints: Vec<Joint>,
+    limits: Vec<Option<(f64, f64)>>,
+    used: Vec<bool>,
 }
 
-fn link_geometry(
-    xml: &Path,
-    hand_file: &Path,
-    link: &str,
-    opts: &UrdfOptions,
-    cache: &mut MeshCache,
-) -> Result<LinkData, HandError> {
-    let body =
-        std::fs::read_to_string(xml).map_err(|source| HandError::Io { file: xml.to_path_buf(), source })?;
-    let doc = roxmltree::Document::parse(&body)
-        .map_err(|e| HandError::format(xml, format!("line {}: not well-formed XML: {e}", e.pos().row)))?;
-    let geom = doc
-        .descendants()
-        .find(|n| n.has_tag_name("geometryFile"))
-        .and_then(|n| n.text())
-        .map(str::trim)
-        .ok_or_else(|| HandError::element(xml, "root", "no <geometryFile>"))?;
-    let path = xml.parent().unwrap_or(Path::new(".")).join(geom);
-    if !path.is_file() {
-        return Err(HandError::element(
-            hand_file,
-            format!("link {link:?}"),
-            format!("geometry file {} does not exist", path.display()),
-        ));
-    }
-    let num = |tag: &str| {
-        doc.descendants().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::trim).unwrap_or("")
-    };
-    // GraspIt! link files give the mass in grams and the centre of gravity in mm.
-    let mass =
-        num("mass").parse::<f64>().ok().filter(|m| m.is_finite() && *m >= 0.0).map_or(0.0, |g| g / 1000.0);
-    let cog: Vec<f64> = num("cog").split_whitespace().filter_map(|x| x.parse().ok()).collect();
-    let cog = if cog.len() == 3 {
-        nalgebra::Point3::new(cog[0] * MM, cog[1] * MM, cog[2] * MM)
-    } else {
-        nalgebra::Point3::origin()
-    };
-    if !opts.meshes {
-        return Ok(LinkData { geoms: Vec::new(), mass, cog });
-    }
-    let mesh = cache.load(&path, Vector3::repeat(MM)).map_err(|e| HandError::Mesh {
-        file: hand_file.to_path_buf(),
-        link: link.to_string(),
-        source: Box::new(e),
-    })?;
-    Ok(LinkData {
-        geoms: vec![Geometry {
-            origin: Isometry3::identity(),
-            shape: Shape::Mesh { file: path, scale: Vector3::repeat(MM), mesh },
-        }],
-        mass,
-        cog,
-    })
-}
-
-fn add_link(
-    links: &mut Vec<Link>,
-    name: String,
-    parent_joint: Option<usize>,
-    data: LinkData,
-    file: &Path,
-) -> Result<usize, HandError> {
-    let geoms = data.geoms;
-    let convex = geoms.iter().map(|g| convex_hull_points(g, file, &name)).collect::<Result<Vec<_>, _>>()?;
-    links.push(Link {
-        name,
-        parent_joint,
-        visuals: geoms.clone(),
-        collisions: geoms,
-        convex,
-        mass: data.mass,
-        center_of_mass: data.cog,
-    });
-    Ok(links.len() - 1)
-}
-
-/// Reads a GraspIt! robot XML.
-pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
-    let body =
-        std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
-    let doc = roxmltree::Document::parse(&body)
-        .map_err(|e| HandError::format(path, format!("line {}: not well-formed XML: {e}", e.pos().row)))?;
-    let robot = doc.root_element();
-    if !robot.has_tag_name("robot") {
-        return Err(HandError::format(path, "the root element is not <robot>: not a GraspIt! robot"));
-    }
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let iv_dir: PathBuf = dir.join("iv");
-    let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
-    let ndofs = robot.children().filter(|c| c.has_tag_name("dof")).count();
-    let mut cache = MeshCache::default();
-    let mut links: Vec<Link> = Vec::new();
-    let mut joints: Vec<Joint> = Vec::new();
-    let palm_file = text(robot, "palm").ok_or_else(|| HandError::element(path, "robot", "no <palm>"))?;
-    let palm_geom = link_geometry(&iv_dir.join(palm_file), path, "palm", opts, &mut cache)?;
-    add_link(&mut links, "palm".into(), None, palm_geom, path)?;
-    let mut limits: Vec<Option<(f64, f64)>> = vec![None; ndofs];
-    let mut used = vec![false; ndofs];
-    for (ci, chain) in robot.children().filter(|c| c.has_tag_name("chain")).enumerate() {
-        let el = format!("chain {ci} (line {})", line(chain));
+impl Builder<'_> {
+    /// Adds chain `ci` (`el` names it in errors): its links, and its DH joints from the palm.
+    fn chain(
+        &mut self,
+        ci: usize,
+        chain: roxmltree::Node,
+        el: &str,
+        line: impl Fn(roxmltree::Node) -> u32,
+    ) -> Result<(), HandError> {
+        let el = el.to_string();
         let base = match chain.children().find(|c| c.has_tag_name("transform")) {
-            Some(t) => transform(t, path, &el)?,
+            Some(t) => transform(t, self.path, &el)?,
             None => Isometry3::identity(),
         };
         let mut link_files: Vec<(String, usize)> = Vec::new();
@@ -250,7 +166,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
         let spans: usize = link_files.iter().map(|l| l.1).sum();
         if spans != chain_joints.len() {
             return Err(HandError::element(
-                path,
+                self.path,
                 &el,
                 format!("its links span {spans} joints but it has {}", chain_joints.len()),
             ));
@@ -266,33 +182,34 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
             let revolute = jn.attribute("type").unwrap_or("Revolute") != "Prismatic";
             let var_tag = if revolute { "theta" } else { "d" };
             let expr_text = text(*jn, var_tag)
-                .ok_or_else(|| HandError::element(path, &jel, format!("missing <{var_tag}>")))?;
+                .ok_or_else(|| HandError::element(self.path, &jel, format!("missing <{var_tag}>")))?;
             let e = parse_expr(expr_text).ok_or_else(|| {
                 HandError::element(
-                    path,
+                    self.path,
                     &jel,
                     format!("<{var_tag}> {expr_text:?} is not an expression like d2*1.047619+90"),
                 )
             })?;
-            if e.dof >= ndofs {
+            if e.dof >= self.ndofs {
                 return Err(HandError::element(
-                    path,
+                    self.path,
                     &jel,
-                    format!("{expr_text:?} refers to DOF {} but the robot has {ndofs}", e.dof),
+                    format!("{expr_text:?} refers to DOF {} but the robot has {}", e.dof, self.ndofs),
                 ));
             }
-            used[e.dof] = true;
+            self.used[e.dof] = true;
             let (fixed_theta, fixed_d) = if revolute {
-                (0.0, number(*jn, "d", path, &jel)? * MM)
+                (0.0, number(*jn, "d", self.path, &jel)? * MM)
             } else {
-                (number(*jn, "theta", path, &jel)?.to_radians(), 0.0)
+                (number(*jn, "theta", self.path, &jel)?.to_radians(), 0.0)
             };
-            let a = number(*jn, "a", path, &jel)? * MM;
-            let alpha = number(*jn, "alpha", path, &jel)?.to_radians();
-            let (lo, hi) = (number(*jn, "minValue", path, &jel)?, number(*jn, "maxValue", path, &jel)?);
+            let a = number(*jn, "a", self.path, &jel)? * MM;
+            let alpha = number(*jn, "alpha", self.path, &jel)?.to_radians();
+            let (lo, hi) =
+                (number(*jn, "minValue", self.path, &jel)?, number(*jn, "maxValue", self.path, &jel)?);
             let unit = if revolute { std::f64::consts::PI / 180.0 } else { MM };
-            if e.mult == 1.0 && limits[e.dof].is_none() {
-                limits[e.dof] = Some((lo * unit, hi * unit));
+            if e.mult == 1.0 && self.limits[e.dof].is_none() {
+                self.limits[e.dof] = Some((lo * unit, hi * unit));
             }
             let jname = format!("chain{ci}_joint{k}");
             let lname = last_joint_of_link
@@ -312,11 +229,16 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
                 Translation3::new(a, 0.0, 0.0),
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
             );
-            let ji = joints.len();
+            let ji = self.joints.len();
             let data = match &lname {
                 Some(n) => {
-                    let d =
-                        link_geometry(&iv_dir.join(format!("{n}.xml")), path, &child_name, opts, &mut cache)?;
+                    let d = link_geometry(
+                        &self.iv_dir.join(format!("{n}.xml")),
+                        self.path,
+                        &child_name,
+                        self.opts,
+                        &mut self.cache,
+                    )?;
                     LinkData {
                         geoms: d
                             .geoms
@@ -329,8 +251,8 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
                 }
                 None => LinkData { geoms: Vec::new(), mass: 0.0, cog: nalgebra::Point3::origin() },
             };
-            let child = add_link(&mut links, child_name, Some(ji), data, path)?;
-            joints.push(Joint {
+            let child = add_link(&mut self.links, child_name, Some(ji), data, self.path)?;
+            self.joints.push(Joint {
                 name: jname,
                 kind: if revolute { JointKind::Revolute } else { JointKind::Prismatic },
                 parent,
@@ -344,23 +266,63 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
             parent = child;
             origin = rest;
         }
+        Ok(())
     }
-    let dofs = (0..ndofs)
-        .map(|k| {
-            let (lo, hi) = limits[k].ok_or_else(|| {
-                HandError::element(
-                    path,
-                    format!("dof {k}"),
-                    if used[k] {
-                        "no joint uses it with multiplier 1, so it has no limits"
-                    } else {
-                        "no joint uses it"
-                    },
-                )
-            })?;
-            Ok(Dof { name: format!("d{k}"), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 })
-        })
-        .collect::<Result<Vec<_>, HandError>>()?;
+
+    /// The DOFs with the limits the chains gave them.
+    fn dofs(&self) -> Result<Vec<Dof>, HandError> {
+        (0..self.ndofs)
+            .map(|k| {
+                let (lo, hi) = self.limits[k].ok_or_else(|| {
+                    HandError::element(
+                        self.path,
+                        format!("dof {k}"),
+                        if self.used[k] {
+                            "no joint uses it with multiplier 1, so it has no limits"
+                        } else {
+                            "no joint uses it"
+                        },
+                    )
+                })?;
+                Ok(Dof { name: format!("d{k}"), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 })
+            })
+            .collect()
+    }
+}
+
+/// Reads a GraspIt! robot XML: the palm, then each chain's links and DH joints, then the DOFs
+/// and the joint limits they imply.
+pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
+    let body =
+        std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
+    let doc = roxmltree::Document::parse(&body)
+        .map_err(|e| HandError::format(path, format!("line {}: not well-formed XML: {e}", e.pos().row)))?;
+    let robot = doc.root_element();
+    if !robot.has_tag_name("robot") {
+        return Err(HandError::format(path, "the root element is not <robot>: not a GraspIt! robot"));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
+    let ndofs = robot.children().filter(|c| c.has_tag_name("dof")).count();
+    let mut b = Builder {
+        path,
+        iv_dir: dir.join("iv"),
+        opts,
+        ndofs,
+        cache: MeshCache::default(),
+        links: Vec::new(),
+        joints: Vec::new(),
+        limits: vec![None; ndofs],
+        used: vec![false; ndofs],
+    };
+    let palm_file = text(robot, "palm").ok_or_else(|| HandError::element(path, "robot", "no <palm>"))?;
+    let palm_geom = link_geometry(&b.iv_dir.join(palm_file), path, "palm", opts, &mut b.cache)?;
+    add_link(&mut b.links, "palm".into(), None, palm_geom, path)?;
+    for (ci, chain) in robot.children().filter(|c| c.has_tag_name("chain")).enumerate() {
+        b.chain(ci, chain, &format!("chain {ci} (line {})", line(chain)), line)?;
+    }
+    let dofs = b.dofs()?;
+    let mut joints = b.joints;
     // Joint limits follow from the DOF limits through the coupling.
     for j in &mut joints {
         let (k, m) = j.coupling.terms[0];
@@ -373,7 +335,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
         name,
         side: Side::None,
         source: path.to_path_buf(),
-        links,
+        links: b.links,
         joints,
         root: 0,
         dofs,

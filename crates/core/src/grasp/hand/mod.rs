@@ -11,11 +11,13 @@ pub mod builtin;
 pub mod error;
 pub mod geometry;
 pub mod graspit;
+mod graspit_links;
 pub mod kinematics;
 pub mod model;
 pub mod search;
 pub mod sidecar;
 pub mod urdf;
+mod urdf_tree;
 
 pub use error::HandError;
 pub use model::{Coupling, Dof, Finger, Geometry, Hand, Joint, JointKind, Link, Preshape, Shape, Side};

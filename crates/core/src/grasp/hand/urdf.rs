@@ -10,6 +10,7 @@
 use super::HandError;
 use super::geometry::{MeshCache, convex_hull_points, urdf_shape as shape};
 use super::model::{Coupling, Dof, Geometry, Hand, Joint, JointKind, Link, Side};
+use super::urdf_tree::{Tree, tree};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -98,90 +99,29 @@ fn kind(j: &urdf_rs::Joint, path: &Path) -> Result<JointKind, HandError> {
     })
 }
 
-/// Builds a hand from a parsed URDF robot.
-pub fn from_robot(
+/// The joints the sidecar couples and holds: joint → (followed joint, multiplier, offset), and
+/// joint → held value.
+struct SpecJoints {
+    extra: HashMap<usize, (usize, f64, f64)>,
+    held: HashMap<usize, f64>,
+}
+
+/// The sidecar's couplings and held joints, checked against the URDF.
+fn spec_joints(
     robot: &urdf_rs::Robot,
     path: &Path,
-    opts: &UrdfOptions,
     spec: &KinematicSpec,
-) -> Result<Hand, HandError> {
-    let mut link_ix: HashMap<&str, usize> = HashMap::new();
-    for (i, l) in robot.links.iter().enumerate() {
-        if link_ix.insert(l.name.as_str(), i).is_some() {
-            return Err(HandError::element(path, format!("link {:?}", l.name), "defined twice"));
-        }
-    }
-    if robot.links.is_empty() {
-        return Err(HandError::format(path, "the robot has no links"));
-    }
-    let mut parent_of: Vec<Option<usize>> = vec![None; robot.links.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    let mut joint_names: HashMap<&str, usize> = HashMap::new();
-    for (ji, j) in robot.joints.iter().enumerate() {
-        let el = format!("joint {:?}", j.name);
-        if joint_names.insert(j.name.as_str(), ji).is_some() {
-            return Err(HandError::element(path, el, "defined twice"));
-        }
-        let p = *link_ix.get(j.parent.link.as_str()).ok_or_else(|| {
-            HandError::element(path, &el, format!("parent link {:?} does not exist", j.parent.link))
-        })?;
-        let c = *link_ix.get(j.child.link.as_str()).ok_or_else(|| {
-            HandError::element(path, &el, format!("child link {:?} does not exist", j.child.link))
-        })?;
-        if let Some(other) = parent_of[c] {
-            return Err(HandError::element(
-                path,
-                el,
-                format!("link {:?} already has parent joint {:?}", j.child.link, robot.joints[other].name),
-            ));
-        }
-        parent_of[c] = Some(ji);
-        children[p].push(ji);
-    }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_of[l].is_none()).collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
-        [] => return Err(HandError::format(path, "the joints form a loop: every link has a parent")),
-        many => {
-            let names: Vec<&str> = many.iter().map(|&l| robot.links[l].name.as_str()).collect();
-            return Err(HandError::format(
-                path,
-                format!("the links are not one tree: {} have no parent ({})", many.len(), names.join(", ")),
-            ));
-        }
-    };
-    // Joints in tree order, breadth first from the root.
-    let mut order: Vec<usize> = Vec::with_capacity(robot.joints.len());
-    let mut queue = vec![root];
-    while let Some(l) = queue.pop() {
-        for &ji in &children[l] {
-            order.push(ji);
-            queue.push(link_ix[robot.joints[ji].child.link.as_str()]);
-        }
-    }
-    if order.len() != robot.joints.len() {
-        let stray = robot
-            .joints
-            .iter()
-            .enumerate()
-            .find(|(i, _)| !order.contains(i))
-            .map(|(_, j)| j.name.clone())
-            .unwrap_or_default();
-        return Err(HandError::element(
-            path,
-            format!("joint {stray:?}"),
-            "is part of a loop, unreachable from the root link",
-        ));
-    }
-    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
-    // DOFs: the spec's, else movable joints without mimic, in file order.
+    tree: &Tree,
+) -> Result<SpecJoints, HandError> {
     let mut extra: HashMap<usize, (usize, f64, f64)> = HashMap::new();
     for (joint, follows, m, o) in &spec.couplings {
         let el = format!("sidecar coupling of joint {joint:?}");
-        let j = *joint_names
+        let j = *tree
+            .joint_names
             .get(joint.as_str())
             .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
-        let f = *joint_names
+        let f = *tree
+            .joint_names
             .get(follows.as_str())
             .ok_or_else(|| HandError::element(path, &el, format!("follows unknown joint {follows:?}")))?;
         if !(m.is_finite() && o.is_finite()) {
@@ -192,7 +132,8 @@ pub fn from_robot(
     let mut held: HashMap<usize, f64> = HashMap::new();
     for (joint, v) in &spec.held {
         let el = format!("sidecar held joint {joint:?}");
-        let j = *joint_names
+        let j = *tree
+            .joint_names
             .get(joint.as_str())
             .ok_or_else(|| HandError::element(path, &el, "no such joint in the URDF"))?;
         let lim = &robot.joints[j].limit;
@@ -208,13 +149,25 @@ pub fn from_robot(
         }
         held.insert(j, *v);
     }
+    Ok(SpecJoints { extra, held })
+}
+
+/// The actuated DOFs: the spec's, else movable joints without mimic, in file order; with
+/// joint → DOF index.
+fn actuated(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    spec: &KinematicSpec,
+    tree: &Tree,
+    sj: &SpecJoints,
+) -> Result<(Vec<Dof>, HashMap<usize, usize>), HandError> {
     let mut dofs: Vec<Dof> = Vec::new();
     let mut dof_of_joint: HashMap<usize, usize> = HashMap::new();
     let dof_joints: Vec<usize> = match &spec.dofs {
         Some(names) => names
             .iter()
             .map(|n| {
-                let j = *joint_names.get(n.as_str()).ok_or_else(|| {
+                let j = *tree.joint_names.get(n.as_str()).ok_or_else(|| {
                     HandError::element(path, format!("sidecar DOF {n:?}"), "no such joint in the URDF")
                 })?;
                 if kind(&robot.joints[j], path)? == JointKind::Fixed {
@@ -231,8 +184,8 @@ pub fn from_robot(
             .filter(|&j| {
                 robot.joints[j].joint_type != urdf_rs::JointType::Fixed
                     && robot.joints[j].mimic.is_none()
-                    && !extra.contains_key(&j)
-                    && !held.contains_key(&j)
+                    && !sj.extra.contains_key(&j)
+                    && !sj.held.contains_key(&j)
             })
             .collect(),
     };
@@ -254,47 +207,65 @@ pub fn from_robot(
         dof_of_joint.insert(ji, dofs.len());
         dofs.push(Dof { name: j.name.clone(), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 });
     }
-    // Couplings, composing mimic chains.
-    let coupling_of = |start: usize| -> Result<Coupling, HandError> {
-        let (mut mult, mut off, mut cur) = (1.0, 0.0, start);
-        for _ in 0..=robot.joints.len() {
-            if let Some(&d) = dof_of_joint.get(&cur) {
-                return Ok(Coupling { terms: vec![(d, mult)], offset: off });
-            }
-            let j = &robot.joints[cur];
-            if let Some(&v) = held.get(&cur) {
-                return Ok(Coupling { terms: Vec::new(), offset: off + mult * v });
-            }
-            let (target, a, b) = if let Some(&(f, m, o)) = extra.get(&cur) {
-                (f, m, o)
-            } else if let Some(m) = &j.mimic {
-                let target = *joint_names.get(m.joint.as_str()).ok_or_else(|| {
-                    HandError::element(
-                        path,
-                        format!("joint {:?}", j.name),
-                        format!("mimic refers to unknown joint {:?}", m.joint),
-                    )
-                })?;
-                (target, m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
-            } else if spec.dofs.is_some() && j.joint_type != urdf_rs::JointType::Fixed {
-                return Err(HandError::element(
+    Ok((dofs, dof_of_joint))
+}
+
+/// Joint `start`'s coupling to the DOFs, composing mimic and sidecar chains.
+fn coupling_of(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    spec: &KinematicSpec,
+    (tree, sj, dof_of_joint): (&Tree, &SpecJoints, &HashMap<usize, usize>),
+    start: usize,
+) -> Result<Coupling, HandError> {
+    let (mut mult, mut off, mut cur) = (1.0, 0.0, start);
+    for _ in 0..=robot.joints.len() {
+        if let Some(&d) = dof_of_joint.get(&cur) {
+            return Ok(Coupling { terms: vec![(d, mult)], offset: off });
+        }
+        let j = &robot.joints[cur];
+        if let Some(&v) = sj.held.get(&cur) {
+            return Ok(Coupling { terms: Vec::new(), offset: off + mult * v });
+        }
+        let (target, a, b) = if let Some(&(f, m, o)) = sj.extra.get(&cur) {
+            (f, m, o)
+        } else if let Some(m) = &j.mimic {
+            let target = *tree.joint_names.get(m.joint.as_str()).ok_or_else(|| {
+                HandError::element(
                     path,
                     format!("joint {:?}", j.name),
-                    "the sidecar disagrees with the URDF: this movable joint is neither a DOF nor coupled to one",
-                ));
-            } else {
-                return Ok(Coupling::default());
-            };
-            off += mult * b;
-            mult *= a;
-            cur = target;
-        }
-        Err(HandError::element(
-            path,
-            format!("joint {:?}", robot.joints[start].name),
-            "mimic joints form a cycle",
-        ))
-    };
+                    format!("mimic refers to unknown joint {:?}", m.joint),
+                )
+            })?;
+            (target, m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
+        } else if spec.dofs.is_some() && j.joint_type != urdf_rs::JointType::Fixed {
+            return Err(HandError::element(
+                path,
+                format!("joint {:?}", j.name),
+                "the sidecar disagrees with the URDF: this movable joint is neither a DOF nor coupled to one",
+            ));
+        } else {
+            return Ok(Coupling::default());
+        };
+        off += mult * b;
+        mult *= a;
+        cur = target;
+    }
+    Err(HandError::element(
+        path,
+        format!("joint {:?}", robot.joints[start].name),
+        "mimic joints form a cycle",
+    ))
+}
+
+/// The links with their geometry (meshes and hulls when `opts.meshes`) and inertia.
+fn links(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    opts: &UrdfOptions,
+    tree: &Tree,
+) -> Result<Vec<Link>, HandError> {
+    let new_index: HashMap<usize, usize> = tree.order.iter().enumerate().map(|(n, &o)| (o, n)).collect();
     let mut cache = MeshCache::default();
     let mut links: Vec<Link> = Vec::with_capacity(robot.links.len());
     for (li, l) in robot.links.iter().enumerate() {
@@ -318,7 +289,7 @@ pub fn from_robot(
         let (mass, center_of_mass) = inertial(&l.inertial, path, &l.name)?;
         links.push(Link {
             name: l.name.clone(),
-            parent_joint: parent_of[li].map(|j| new_index[&j]),
+            parent_joint: tree.parent_of[li].map(|j| new_index[&j]),
             visuals,
             collisions,
             convex,
@@ -326,8 +297,23 @@ pub fn from_robot(
             center_of_mass,
         });
     }
-    let mut joints = Vec::with_capacity(order.len());
-    for &ji in &order {
+    Ok(links)
+}
+
+/// Builds a hand from a parsed URDF robot, phase by phase: the tree, the sidecar's joints, the
+/// actuated DOFs, the links, then the joints in tree order with their couplings.
+pub fn from_robot(
+    robot: &urdf_rs::Robot,
+    path: &Path,
+    opts: &UrdfOptions,
+    spec: &KinematicSpec,
+) -> Result<Hand, HandError> {
+    let tree = tree(robot, path)?;
+    let sj = spec_joints(robot, path, spec, &tree)?;
+    let (dofs, dof_of_joint) = actuated(robot, path, spec, &tree, &sj)?;
+    let links = links(robot, path, opts, &tree)?;
+    let mut joints = Vec::with_capacity(tree.order.len());
+    for &ji in &tree.order {
         let j = &robot.joints[ji];
         let k = kind(j, path)?;
         let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
@@ -340,12 +326,16 @@ pub fn from_robot(
             JointKind::Fixed => (0.0, 0.0),
             _ => (j.limit.lower, j.limit.upper),
         };
-        let coupling = if k == JointKind::Fixed { Coupling::default() } else { coupling_of(ji)? };
+        let coupling = if k == JointKind::Fixed {
+            Coupling::default()
+        } else {
+            coupling_of(robot, path, spec, (&tree, &sj, &dof_of_joint), ji)?
+        };
         joints.push(Joint {
             name: j.name.clone(),
             kind: k,
-            parent: link_ix[j.parent.link.as_str()],
-            child: link_ix[j.child.link.as_str()],
+            parent: tree.link_ix[j.parent.link.as_str()],
+            child: tree.link_ix[j.child.link.as_str()],
             origin: pose(&j.origin),
             axis,
             lower,
@@ -360,11 +350,11 @@ pub fn from_robot(
         source: path.to_path_buf(),
         links,
         joints,
-        root,
+        root: tree.root,
         dofs,
         fingers: Vec::new(),
         palm: Isometry3::identity(),
-        palm_link: root,
+        palm_link: tree.root,
         approach: Vector3::z(),
         palm_center: [0.0; 3],
         preshapes: Vec::new(),

@@ -10,7 +10,7 @@
 
 use super::distance::{StaticShape, lowest_of};
 use super::gjk::Seed;
-use super::object::{ObjectShape, Sphere};
+use super::object::{Cluster, ObjectShape, Sphere};
 use super::pair::{Clearance, PieceEval};
 use super::proof::{Proof, ProofCache, TriangleProof};
 use super::toc::{Touch, Touched};
@@ -44,8 +44,17 @@ pub(super) struct PairState<'s> {
     pub(super) deferred: &'s mut Vec<(f64, u32)>,
 }
 
+/// What a cluster's covers decided.
+enum Cover {
+    /// The box or the hull allowed the whole step, or set it: the triangles need no look.
+    Cleared,
+    /// The triangles decide; the hull's gap (lower, upper, direction) where GJK found one.
+    Triangles(Option<(f64, f64, Vector3<f64>)>),
+}
+
 impl ClusterPass<'_> {
     /// Evaluates cluster `c` against the piece of `eval`; shrinks `max_step`, pushes touches.
+    /// Its covers first (box, then hull); where they do not clear it, its triangles.
     pub(super) fn cluster(
         &self,
         c: usize,
@@ -55,14 +64,27 @@ impl ClusterPass<'_> {
         touches: &mut Vec<Touch>,
     ) {
         let PairState { dir: slot, seeds, proven, tris, deferred } = state;
-        let tau = self.tau;
         let cl = &self.object.clusters[c];
+        if let Cover::Triangles(hull) = self.covers(cl, eval, (slot, seeds, proven), max_step) {
+            self.triangles(cl, hull, eval, (tris, deferred), max_step, touches);
+        }
+    }
+
+    /// The cluster's box and hull: [`Cover::Cleared`] when one of them allows the whole step
+    /// (or, for the hull beyond the switch distance, sets it), else the hull's gap, if any.
+    fn covers(
+        &self,
+        cl: &Cluster,
+        eval: &mut PieceEval,
+        (slot, seeds, proven): (&mut Option<Vector3<f64>>, &mut [Seed; 2], &mut Proof),
+        max_step: &mut f64,
+    ) -> Cover {
         if let (Some(n), Some(b)) = (*slot, &cl.obb)
             && let Some(clear) = eval.plane_clear(&n, &StaticShape::object(b), self.switch)
             && clear.step >= *max_step
         {
             self.proofs.record(proven, Some(clear));
-            return;
+            return Cover::Cleared;
         }
         // The box only clears the cluster (its bound is loose on curved patches);
         // a cluster that limits the step is measured on its hull.
@@ -74,7 +96,7 @@ impl ClusterPass<'_> {
             if step >= *max_step {
                 *slot = Some(g.normal);
                 self.proofs.record(proven, Some(Clearance { step, gap: g.lower }));
-                return;
+                return Cover::Cleared;
             }
         }
         // The last direction's plane against the hull itself: one support
@@ -85,7 +107,7 @@ impl ClusterPass<'_> {
             && clear.step >= *max_step
         {
             self.proofs.record(proven, Some(clear));
-            return;
+            return Cover::Cleared;
         }
         let hull = match &cl.hull {
             None => None,
@@ -101,11 +123,26 @@ impl ClusterPass<'_> {
                     }
                     *max_step = max_step.min(step);
                     self.proofs.record(proven, Some(Clearance { step, gap: lo }));
-                    return;
+                    return Cover::Cleared;
                 }
                 g => g,
             },
         };
+        Cover::Triangles(hull)
+    }
+
+    /// The cluster's triangles: those a plane clears for the step are skipped, those behind the
+    /// hull's plane gathered into one bound (the nearest few measured), the rest measured.
+    fn triangles(
+        &self,
+        cl: &Cluster,
+        hull: Option<(f64, f64, Vector3<f64>)>,
+        eval: &mut PieceEval,
+        (tris, deferred): (&mut Vec<TriangleProof>, &mut Vec<(f64, u32)>),
+        max_step: &mut f64,
+        touches: &mut Vec<Touch>,
+    ) {
+        let tau = self.tau;
         // Directions whose gap bounds every triangle of the cluster at 3 dot
         // products each: the hull's separation direction, and a planar motion's axis.
         let mut dirs: [(Vector3<f64>, f64, f64); 3] = [(Vector3::zeros(), 0.0, 0.0); 3];

@@ -1,0 +1,270 @@
+//! The phases of one grasp candidate, in order: back off if the start collides, approach to
+//! the first touch, close each finger group (`docs/conventions.md`, "Closing").
+//!
+//! In: the hand, its body, the scene, the options and the start (palm, DOFs, approach). Out:
+//! the state after each phase ([`Candidate`]): palm root, DOFs, stopped DOFs, obstacle and
+//! finger contacts, counts, or the [`Failure`] that ended the candidate.
+
+use super::advance::Advancer;
+use super::body::HandBody;
+use super::grasp::{Failure, ObstacleContact, SimStats};
+use super::motion::{Motion, Spin};
+use super::scene::Scene;
+use super::toc::{Toc, Touched};
+use super::{SimOptions, TocEngine, cast, convert};
+use crate::grasp::hand::Hand;
+use nalgebra::{Isometry3, Translation3, Vector3};
+use parry3d_f64::shape::Triangle;
+
+/// One candidate between its phases.
+pub(super) struct Candidate<'a> {
+    pub(super) hand: &'a Hand,
+    pub(super) body: &'a HandBody,
+    pub(super) scene: &'a Scene,
+    pub(super) opts: &'a SimOptions,
+    pub(super) adv: Advancer<'a>,
+    /// The links with collision geometry.
+    all: Vec<usize>,
+    /// The unit approach direction (object frame).
+    u: Vector3<f64>,
+    /// DOF values now.
+    pub(super) q: Vec<f64>,
+    /// The hand's root pose now.
+    pub(super) root: Isometry3<f64>,
+    pub(super) stats: SimStats,
+    /// DOFs a contact has stopped.
+    stopped: Vec<bool>,
+    pub(super) obstacle_contacts: Vec<ObstacleContact>,
+    pub(super) finger_contacts: Vec<(usize, usize)>,
+}
+
+impl<'a> Candidate<'a> {
+    /// A candidate at its start: DOFs clamped into their limits, the root from the palm pose.
+    pub(super) fn new(
+        (hand, body, scene, opts): (&'a Hand, &'a HandBody, &'a Scene, &'a SimOptions),
+        palm_pose: &Isometry3<f64>,
+        dofs: &[f64],
+        u: Vector3<f64>,
+    ) -> Candidate<'a> {
+        let mut q = dofs.to_vec();
+        hand.clamp(&mut q);
+        Candidate {
+            hand,
+            body,
+            scene,
+            opts,
+            adv: Advancer::new(hand, body, scene, opts),
+            all: (0..hand.links.len()).filter(|&l| !body.link_geoms[l].is_empty()).collect(),
+            u,
+            q,
+            root: palm_pose * hand.palm.inverse(),
+            stats: SimStats::default(),
+            stopped: vec![false; hand.dofs.len()],
+            obstacle_contacts: Vec::new(),
+            finger_contacts: Vec::new(),
+        }
+    }
+
+    /// Whether the hand at `root` (DOFs now) collides.
+    fn collides(&mut self, root: Isometry3<f64>) -> bool {
+        let (hand, body, scene) = (self.hand, self.body, self.scene);
+        let probe = Motion::rigid(hand, root, self.q.clone(), self.u, None, 0.0);
+        // Deep starts first: parry's BVH intersection test stops at the first crossing
+        // triangle, where the certified gaps below would measure every nearby triangle.
+        // Then a piece wholly inside (one point each); only then the certified gaps, which
+        // also see obstacles and other fingers.
+        if crosses_object(hand, body, scene, &probe, &mut self.stats) || inside(hand, body, scene, &probe) {
+            return true;
+        }
+        let toc = self.adv.time_of_contact(&probe, &self.all, &[]);
+        self.stats.distance_queries += toc.distance_queries;
+        toc.touches.iter().any(|t| t.distance <= 0.0)
+    }
+
+    /// Phase 1: if the start collides, back off along the approach. The farthest allowed
+    /// back-off must be free; from there the approach moves forward to the first touch, which
+    /// is the back-off found with no step size. Returns how far it backed off.
+    pub(super) fn back_off(&mut self) -> Result<f64, Failure> {
+        if !self.collides(self.root) {
+            return Ok(0.0);
+        }
+        let far = Translation3::from(-self.u * self.opts.max_backoff) * self.root;
+        if self.collides(far) {
+            return Err(Failure::StartsInCollision { backoff: self.opts.max_backoff });
+        }
+        self.root = far;
+        Ok(self.opts.max_backoff)
+    }
+
+    /// Phase 2: the approach, `extra` (the back-off) plus the approach distance, to the first
+    /// touch; the DOFs of links touching the object stop.
+    pub(super) fn approach(&mut self, extra: f64, spin: Option<Spin>) -> Result<(), Failure> {
+        let (hand, scene, opts) = (self.hand, self.scene, self.opts);
+        let palm = self.root * hand.palm;
+        let obj = scene.object.sphere;
+        let length = extra
+            + opts.approach_distance.unwrap_or_else(|| {
+                (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm()
+                    + obj.radius
+            });
+        if length > 0.0 { self.approach_by(extra, spin, length) } else { Ok(()) }
+    }
+
+    fn approach_by(&mut self, extra: f64, spin: Option<Spin>, length: f64) -> Result<(), Failure> {
+        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let motion = Motion::rigid(hand, self.root, self.q.clone(), self.u, spin, length);
+        let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &self.all, &[]);
+        count(&mut self.stats, &toc);
+        self.root = motion.root_at(toc.time);
+        self.stats.backoff = (extra - toc.time).max(0.0);
+        if toc.stalled {
+            return Err(Failure::Stalled);
+        }
+        if toc.touches.is_empty() {
+            return Err(Failure::MissedObject);
+        }
+        if let Some(t) = toc.touches.iter().find(|t| matches!(t.what, Touched::Obstacle(_))) {
+            if let Touched::Obstacle(i) = t.what {
+                return Err(Failure::ObstacleFirst {
+                    obstacle: scene.obstacles[i].name.clone(),
+                    link: hand.links[t.link].name.clone(),
+                });
+            }
+            return Ok(());
+        }
+        for t in &toc.touches {
+            for &d in &body.link_dofs[t.link] {
+                self.stopped[d] = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// Phase 3: close each group until its DOFs stop (a contact, a limit) or nothing more moves.
+    pub(super) fn close(&mut self) -> Result<(), Failure> {
+        for group in &self.body.groups {
+            self.close_group(&group.dofs)?;
+        }
+        Ok(())
+    }
+
+    fn close_group(&mut self, dofs: &[usize]) -> Result<(), Failure> {
+        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let mut active: Vec<usize> = dofs.iter().copied().filter(|&d| !self.stopped[d]).collect();
+        while !active.is_empty() {
+            let mut qdot = vec![0.0; self.q.len()];
+            for &d in &active {
+                qdot[d] = hand.dofs[d].closing_velocity;
+            }
+            let motion = Motion::closing(hand, self.root, self.q.clone(), qdot);
+            let moving: Vec<usize> = self
+                .all
+                .iter()
+                .copied()
+                .filter(|&l| body.link_dofs[l].iter().any(|d| active.contains(d)))
+                .collect();
+            // Other fingers' links are checked (finger-finger contacts); the palm is not:
+            // a finger closes onto its own palm only at its joint limits.
+            let fixed: Vec<usize> = self
+                .all
+                .iter()
+                .copied()
+                .filter(|l| body.link_finger[*l].is_some() && !moving.contains(l))
+                .collect();
+            let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &moving, &fixed);
+            count(&mut self.stats, &toc);
+            let mut qn = Vec::new();
+            motion.dofs_at(toc.time, &mut qn);
+            self.q = qn;
+            if toc.stalled {
+                return Err(Failure::Stalled);
+            }
+            if toc.touches.is_empty() {
+                break;
+            }
+            let before = active.len();
+            for t in &toc.touches {
+                match t.what {
+                    Touched::Object(_) => {}
+                    Touched::Obstacle(i) => self.obstacle_contacts.push(ObstacleContact {
+                        link: t.link,
+                        obstacle: i,
+                        distance: t.distance,
+                    }),
+                    Touched::Link(o) => self.finger_contacts.push((t.link, o)),
+                }
+                for &d in &body.link_dofs[t.link] {
+                    self.stopped[d] = true;
+                }
+            }
+            active.retain(|&d| !self.stopped[d] && !at_limit(hand, &self.q, d));
+            if active.len() == before {
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether some link piece crosses the object's surface: [`ObjectShape::overlaps`] culls
+/// with certified separating planes, and parry's exact intersection test decides each
+/// triangle that is left.
+///
+/// [`ObjectShape::overlaps`]: super::object::ObjectShape::overlaps
+fn crosses_object(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion, stats: &mut SimStats) -> bool {
+    let (mut q, mut poses) = (Vec::new(), Vec::new());
+    m.poses_at(hand, 0.0, &mut q, &mut poses);
+    let mut world = Vec::new();
+    body.geoms.iter().any(|g| {
+        let pose = &poses[g.link];
+        world.clear();
+        world.extend(g.placed(pose));
+        let sphere = g.sphere_at(pose);
+        let ppose = convert::pose(pose);
+        let mut exact = |tri: &Triangle| {
+            stats.distance_queries += 1;
+            parry3d_f64::query::intersection_test(&ppose, &g.shape, &parry3d_f64::math::Pose::IDENTITY, tri)
+                .is_ok_and(|i| i.intersecting)
+        };
+        let mut queries = 0;
+        let hit = scene.object.overlaps(&world, &sphere, &mut exact, &mut queries);
+        stats.distance_queries += queries;
+        hit
+    })
+}
+
+/// Whether some link piece lies inside the object (one hull vertex suffices: a piece that
+/// crosses the surface overlaps a triangle, one that does not is wholly inside or outside).
+fn inside(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion) -> bool {
+    let (mut q, mut poses) = (Vec::new(), Vec::new());
+    m.poses_at(hand, 0.0, &mut q, &mut poses);
+    body.geoms.iter().any(|g| g.points.first().is_some_and(|p| scene.object.contains(&(poses[g.link] * p))))
+}
+
+fn at_limit(hand: &Hand, q: &[f64], d: usize) -> bool {
+    let dof = &hand.dofs[d];
+    (dof.closing_velocity > 0.0 && q[d] >= dof.upper) || (dof.closing_velocity < 0.0 && q[d] <= dof.lower)
+}
+
+#[expect(clippy::too_many_arguments, reason = "one closing group's motion and everything it reads")]
+fn run(
+    adv: &mut Advancer,
+    hand: &Hand,
+    body: &HandBody,
+    scene: &Scene,
+    opts: &SimOptions,
+    m: &Motion,
+    moving: &[usize],
+    fixed: &[usize],
+) -> Toc {
+    match opts.engine {
+        TocEngine::Advancement => adv.time_of_contact(m, moving, fixed),
+        TocEngine::ParryCast => cast::time_of_contact(hand, body, scene, m, moving, fixed),
+    }
+}
+
+fn count(stats: &mut SimStats, toc: &Toc) {
+    stats.toc_queries += 1;
+    stats.iterations += toc.iterations;
+    stats.distance_queries += toc.distance_queries;
+}
