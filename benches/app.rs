@@ -55,7 +55,7 @@ fn bench(c: &mut Criterion) {
     let adapter = gpu.describe();
     let mut h = Headless { ctx: egui::Context::default(), ui: AppUi::new(app, Some(gpu)) };
     let wait_done = |h: &mut Headless| {
-        while h.ui.app.run.state != RunState::Done {
+        while h.ui.app.run().state != RunState::Done {
             h.frame();
             std::thread::sleep(Duration::from_millis(2));
         }
@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
         let t = Instant::now();
         h.ui.app.push(action);
         h.frame();
-        while h.ui.app.run.grasps.is_empty() {
+        while h.ui.app.run().grasps.is_empty() {
             h.frame();
         }
         latency.push(t.elapsed().as_secs_f64());
@@ -89,21 +89,21 @@ fn bench(c: &mut Criterion) {
         h.frame();
         idle.push(t.elapsed().as_secs_f64());
     }
-    let mut settings = h.ui.app.doc.settings.clone();
+    let mut settings = h.ui.app.doc().settings.clone();
     settings.candidates = 4000;
     h.ui.app.push(Action::SetSettings(settings));
     let mut planning = Vec::new();
     while planning.len() < 30 {
         let t = Instant::now();
         h.frame();
-        if h.ui.app.run.state == RunState::Running {
+        if h.ui.app.run().state == RunState::Running {
             planning.push(t.elapsed().as_secs_f64());
         }
         assert!(
-            h.ui.app.run.state != RunState::Done || planning.len() >= 10,
+            h.ui.app.run().state != RunState::Done || planning.len() >= 10,
             "the run ended before 10 frames"
         );
-        if h.ui.app.run.state == RunState::Done {
+        if h.ui.app.run().state == RunState::Done {
             break;
         }
     }

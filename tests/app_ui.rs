@@ -71,31 +71,33 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
     let app = App::new(object, Arc::new(|| {})).unwrap();
     let mut h = harness(app);
     // A smaller search than the default keeps the test short.
-    let mut settings = h.state().app.doc.settings.clone();
+    let mut settings = h.state().app.doc().settings.clone();
     settings.candidates = 240;
     settings.max_grasps = 60;
     h.state_mut().app.push(Action::SetSettings(settings));
-    step_until(&mut h, "the first run", |a| a.run.state == RunState::Done && a.run.generation >= 2);
-    let before = h.state().app.run.grasps.clone();
-    let before_doc = h.state().app.doc.clone();
+    step_until(&mut h, "the first run", |a| a.run().state == RunState::Done && a.run().generation >= 2);
+    let before = h.state().app.run().grasps.clone();
+    let before_doc = h.state().app.doc().clone();
     assert!(!before.is_empty());
 
     // The obstacle arrives while a run is in progress: start one, wait for its first grasps.
     let mut slower = before_doc.settings.clone();
     slower.candidates = 2000;
     h.state_mut().app.push(Action::SetSettings(slower));
-    step_until(&mut h, "a run in progress", |a| a.run.state == RunState::Running && !a.run.grasps.is_empty());
-    let running = h.state().app.run.generation;
+    step_until(&mut h, "a run in progress", |a| {
+        a.run().state == RunState::Running && !a.run().grasps.is_empty()
+    });
+    let running = h.state().app.run().generation;
     let (obstacle, centre, radius, half) = opening(&model);
     h.state_mut().app.push(Action::AddPrimitive(obstacle.clone()));
     h.step();
-    assert!(h.state().app.run.generation > running, "the edit started a new generation");
-    step_until(&mut h, "the replan", |a| a.run.state == RunState::Done);
+    assert!(h.state().app.run().generation > running, "the edit started a new generation");
+    step_until(&mut h, "the replan", |a| a.run().state == RunState::Done);
     let app = &h.state().app;
-    assert!(app.run.cancelled_generations.contains(&running), "run {running} was not cancelled");
-    assert!(!app.run.grasps.is_empty(), "no grasps avoid the opening");
-    for g in &app.run.grasps {
-        let hand = &app.hands.hands[g.hand].hand;
+    assert!(app.run().cancelled_generations.contains(&running), "run {running} was not cancelled");
+    assert!(!app.run().grasps.is_empty(), "no grasps avoid the opening");
+    for g in &app.run().grasps {
+        let hand = &app.hands().hands[g.hand].hand;
         for p in hand_vertices(hand, &g.palm_pose, &g.dofs) {
             let inside =
                 (p.xy() - centre.xy()).norm() < radius - 1e-4 && (p.z - centre.z).abs() < half - 1e-4;
@@ -103,7 +105,7 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
         }
     }
     // The primitive is in the document and listed in the panel.
-    assert_eq!(app.doc.annotations, vec![obstacle]);
+    assert_eq!(app.doc().annotations, vec![obstacle]);
     h.get_by_label("opening (obstacle, opening)");
 
     // Undo with the toolbar button: the primitive goes; then Ctrl+Z undoes the slower settings.
@@ -111,20 +113,20 @@ fn an_obstacle_over_the_mug_opening_replans_without_touching_it_and_undo_restore
     h.get_by_label("Undo").click();
     h.step();
     h.step();
-    assert!(h.state().app.doc.annotations.is_empty());
+    assert!(h.state().app.doc().annotations.is_empty());
     h.key_combination_modifiers(egui::Modifiers::COMMAND, &[egui::Key::Z]);
     h.step();
     h.step();
-    assert_eq!(h.state().app.doc, before_doc, "two undos restore the document");
-    step_until(&mut h, "the replan after undo", |a| a.run.state == RunState::Done);
-    let after = h.state().app.run.grasps.clone();
+    assert_eq!(*h.state().app.doc(), before_doc, "two undos restore the document");
+    step_until(&mut h, "the replan after undo", |a| a.run().state == RunState::Done);
+    let after = h.state().app.run().grasps.clone();
     assert_eq!(ids(&after), ids(&before), "undo restores the grasp set");
 
     // And that set is what the planner gives for this document directly.
     let app = &h.state().app;
     let problem = Problem {
-        object: &app.object.plan,
-        hands: &app.hands.hands,
+        object: &app.object().plan,
+        hands: &app.hands().hands,
         annotations: &[],
         options: before_doc.settings.options(),
     };
@@ -152,7 +154,7 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     assert!((plane.normal + nalgebra::Vector3::x()).norm() < 1e-9, "outward: −x");
     let hull_min = props.hull.vertices.iter().map(|v| v.x).fold(f64::INFINITY, f64::min);
     assert!((plane.point.x - hull_min).abs() < 1e-12, "the plane supports the hull");
-    let mut settings = h.state().app.doc.settings.clone();
+    let mut settings = h.state().app.doc().settings.clone();
     settings.candidates = 240;
     settings.stable_planes = true;
     h.state_mut().app.push(Action::SetSettings(settings));
@@ -160,14 +162,14 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     h.step();
     assert_eq!(h.state().app.stable_planes().len(), computed + 1);
     h.get_by_label(&format!("plane {computed}: by hand"));
-    step_until(&mut h, "the run with the manual plane", |a| a.run.state == RunState::Done);
+    step_until(&mut h, "the run with the manual plane", |a| a.run().state == RunState::Done);
     let app = &h.state().app;
     let on_it: Vec<&Arc<PlannedGrasp>> =
-        app.run.grasps.iter().filter(|g| g.stable_planes.contains(&computed)).collect();
+        app.run().grasps.iter().filter(|g| g.stable_planes.contains(&computed)).collect();
     assert!(!on_it.is_empty(), "no grasp is feasible on the manual plane");
-    assert!(on_it.len() < app.run.grasps.len(), "the manual plane rules some grasps out");
+    assert!(on_it.len() < app.run().grasps.len(), "the manual plane rules some grasps out");
     for g in on_it {
-        let hand = &app.hands.hands[g.hand].hand;
+        let hand = &app.hands().hands[g.hand].hand;
         for p in hand_vertices(hand, &g.palm_pose, &g.dofs).into_iter().chain(hand_vertices(
             hand,
             &g.start_pose,
@@ -185,7 +187,7 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     h.get_by_label("delete").click();
     h.step();
     h.step();
-    assert!(h.state().app.doc.planes.is_empty());
+    assert!(h.state().app.doc().planes.is_empty());
     assert_eq!(h.state().app.stable_planes().len(), computed);
 }
 
@@ -203,24 +205,24 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     let model = object.model.clone();
     let app = App::new(object, Arc::new(|| {})).unwrap();
     let mut h = harness(app);
-    let mut settings = h.state().app.doc.settings.clone();
+    let mut settings = h.state().app.doc().settings.clone();
     settings.candidates = 160;
     h.state_mut().app.push(Action::SetSettings(settings));
-    step_until(&mut h, "the first run", |a| a.run.state == RunState::Done && a.run.generation >= 2);
+    step_until(&mut h, "the first run", |a| a.run().state == RunState::Done && a.run().generation >= 2);
     h.state_mut().app.push(Action::SaveToStore(db.clone()));
     h.step();
-    assert!(h.state().app.status.starts_with("saved"), "{}", h.state().app.status);
+    assert!(h.state().app.status().starts_with("saved"), "{}", h.state().app.status());
     // An edit: in the database at once, before any run finishes or the app exits.
     let (lid, ..) = opening(&model);
     h.state_mut().app.push(Action::AddPrimitive(lid.clone()));
     h.step();
     let reader = Store::open_read_only(&db).unwrap();
     assert_eq!(reader.annotations(&name).unwrap(), vec![lid.clone()]);
-    step_until(&mut h, "the run with the lid", |a| a.run.state == RunState::Done);
+    step_until(&mut h, "the run with the lid", |a| a.run().state == RunState::Done);
     let shown: Vec<(u64, u64)> = h
         .state()
         .app
-        .run
+        .run()
         .grasps
         .iter()
         .map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits()))
@@ -236,10 +238,10 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     let annotations = store.annotations(&name).unwrap();
     let mut app = App::new(object, Arc::new(|| {})).unwrap();
     app.attach(StoreLink { path: db.clone(), store }, annotations);
-    assert_eq!(app.doc.annotations, vec![lid]);
-    assert_eq!(app.run.state, RunState::Done);
+    assert_eq!(app.doc().annotations, vec![lid]);
+    assert_eq!(app.run().state, RunState::Done);
     let restored: Vec<(u64, u64)> =
-        app.run.grasps.iter().map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits())).collect();
+        app.run().grasps.iter().map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits())).collect();
     assert_eq!(restored, shown);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -258,9 +260,9 @@ fn dragging_the_gizmo_moves_the_selected_primitive_with_the_cursor_in_one_undo_s
     };
     h.state_mut().app.push(Action::AddPrimitive(block.clone()));
     h.run_steps(3);
-    assert_eq!(h.state().app.selected_primitive, Some(0));
+    assert_eq!(h.state().app.selected_primitive(), Some(0));
     let rect = h.state().viewport_rect.unwrap();
-    let camera = h.state().app.camera.camera(None);
+    let camera = h.state().app.camera().camera(None);
     let (w, hh) = (rect.width() as u32, rect.height() as u32);
     let at = |p: nalgebra::Vector3<f64>| {
         let (px, _) = camera.project(&Point3::from(p.cast::<f32>()), w, hh).unwrap();
@@ -279,14 +281,14 @@ fn dragging_the_gizmo_moves_the_selected_primitive_with_the_cursor_in_one_undo_s
     }
     h.drop_at(target);
     h.run_steps(3);
-    let moved = h.state().app.doc.annotations[0].clone();
+    let moved = h.state().app.doc().annotations[0].clone();
     let now = at(moved.pose.translation.vector);
     assert!((now - target).length() < 3.0, "the primitive is at {now:?}, the cursor at {target:?}");
     assert_eq!(moved.shape, block.shape);
     // The camera did not orbit while the gizmo had the pointer.
-    assert_eq!(h.state().app.camera.camera(None), camera);
+    assert_eq!(h.state().app.camera().camera(None), camera);
     // One undo step for the whole drag.
     h.state_mut().app.push(Action::Undo);
     h.run_steps(2);
-    assert_eq!(h.state().app.doc.annotations, vec![block]);
+    assert_eq!(h.state().app.doc().annotations, vec![block]);
 }

@@ -13,7 +13,6 @@ pub mod document;
 pub mod gizmo;
 pub mod loaded;
 pub mod panels;
-mod persist;
 pub mod shell;
 pub mod state;
 pub mod ui;

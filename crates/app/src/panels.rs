@@ -21,10 +21,10 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
                 s.app.push(Action::Open(p));
             }
             ui.menu_button("Recent", |ui| {
-                if s.app.recent.is_empty() {
+                if s.app.recent().is_empty() {
                     ui.label("nothing yet");
                 }
-                for p in s.app.recent.clone() {
+                for p in s.app.recent().to_vec() {
                     if ui.button(p.display().to_string()).clicked() {
                         s.app.push(Action::Open(p));
                     }
@@ -34,7 +34,7 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
                 && let Some(p) =
                     rfd::FileDialog::new().add_filter("semgrasp database", &["db", "sqlite"]).pick_file()
             {
-                let name = s.app.object.name.clone();
+                let name = s.app.object().name.clone();
                 s.app.push(Action::OpenFromStore(p, name));
             }
             if ui.button("Save to database…").clicked()
@@ -43,17 +43,17 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
                 s.app.push(Action::SaveToStore(p));
             }
             ui.separator();
-            if ui.add_enabled(s.app.history.can_undo(), egui::Button::new("Undo")).clicked() {
+            if ui.add_enabled(s.app.history().can_undo(), egui::Button::new("Undo")).clicked() {
                 s.app.push(Action::Undo);
             }
-            if ui.add_enabled(s.app.history.can_redo(), egui::Button::new("Redo")).clicked() {
+            if ui.add_enabled(s.app.history().can_redo(), egui::Button::new("Redo")).clicked() {
                 s.app.push(Action::Redo);
             }
             if ui.button("Frame").clicked() {
                 s.app.push(Action::Frame);
             }
             ui.separator();
-            let mut show = s.app.show;
+            let mut show = s.app.show();
             ui.checkbox(&mut show.stable_planes, "stable planes");
             ui.checkbox(&mut show.middle_planes, "middle planes");
             ui.checkbox(&mut show.superquadrics, "superquadrics");
@@ -61,16 +61,16 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
             ui.checkbox(&mut show.contacts, "contacts");
             ui.checkbox(&mut show.cones, "cones");
             ui.checkbox(&mut show.grid, "grid");
-            if show != s.app.show {
+            if show != s.app.show() {
                 s.app.push(Action::SetShow(show));
             }
-            if let Some(link) = &s.app.store {
+            if let Some(link) = &s.app.store() {
                 ui.separator();
                 ui.label(format!("database: {}", link.path.display()));
             }
         });
-        if !s.app.status.is_empty() {
-            ui.label(egui::RichText::new(&s.app.status).small());
+        if !s.app.status().is_empty() {
+            ui.label(egui::RichText::new(s.app.status()).small());
         }
     });
 }
@@ -79,7 +79,7 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
 pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
     egui::Panel::left("left").default_size(280.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
-            let o = &s.app.object;
+            let o = &s.app.object();
             ui.heading(&o.name);
             let p = &o.model.properties;
             ui.label(format!(
@@ -90,14 +90,14 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
             ));
             ui.separator();
             ui.strong("Stable planes");
-            let mut stand = s.app.stable_plane;
+            let mut stand = s.app.stable_plane();
             ui.radio_value(&mut stand, None, "object frame");
             let computed = p.stable_planes.len();
             for (k, plane) in p.stable_planes.iter().enumerate() {
                 ui.radio_value(&mut stand, Some(k), format!("plane {k}: p = {:.3}", plane.probability));
             }
             let mut delete = None;
-            for j in 0..s.app.doc.planes.len() {
+            for j in 0..s.app.doc().planes.len() {
                 ui.horizontal(|ui| {
                     ui.radio_value(
                         &mut stand,
@@ -111,7 +111,7 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
             }
             if let Some(j) = delete {
                 s.app.push(Action::DeletePlane(j));
-            } else if stand != s.app.stable_plane {
+            } else if stand != s.app.stable_plane() {
                 s.app.push(Action::ShowStablePlane(stand));
             }
             let picking = s.plane_points.is_some();
@@ -131,18 +131,18 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
             });
             let rows: Vec<String> = s
                 .app
-                .doc
+                .doc()
                 .annotations
                 .iter()
                 .map(|a| format!("{} ({}, {})", a.name, role_name(a.role), a.tag))
                 .collect();
             for (i, text) in rows.into_iter().enumerate() {
-                if ui.selectable_label(s.app.selected_primitive == Some(i), text).clicked() {
+                if ui.selectable_label(s.app.selected_primitive() == Some(i), text).clicked() {
                     s.app.push(Action::SelectPrimitive(Some(i)));
                 }
             }
-            if let Some(i) = s.app.selected_primitive
-                && let Some(a) = s.app.doc.annotations.get(i)
+            if let Some(i) = s.app.selected_primitive()
+                && let Some(a) = s.app.doc().annotations.get(i)
             {
                 ui.separator();
                 ui.horizontal(|ui| {
@@ -245,7 +245,7 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
     egui::Panel::right("right").default_size(320.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.strong("Plan");
-            let mut st = s.app.doc.settings.clone();
+            let mut st = s.app.doc().settings.clone();
             ui.horizontal(|ui| {
                 egui::ComboBox::from_label("hand").selected_text(&st.hand).show_ui(ui, |ui| {
                     for (name, _) in semgrasp_core::grasp::hand::builtin::builtin().unwrap_or_default() {
@@ -263,7 +263,7 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
                 ui.radio_value(&mut st.side, SideChoice::Left, "left");
                 ui.radio_value(&mut st.side, SideChoice::Both, "both");
             });
-            if let Some(h) = s.app.hands.hands.first() {
+            if let Some(h) = s.app.hands().hands.first() {
                 ui.horizontal_wrapped(|ui| {
                     ui.label("preshapes");
                     for p in &h.hand.preshapes {
@@ -300,7 +300,7 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
                 let l = ui.label("keep");
                 ui.add(egui::DragValue::new(&mut st.max_grasps).range(1..=1000)).labelled_by(l.id);
             });
-            if st != s.app.doc.settings {
+            if st != s.app.doc().settings {
                 s.app.push(Action::SetSettings(st));
             }
             ui.separator();
@@ -312,7 +312,7 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
 }
 
 fn run_status(s: &mut AppUi, ui: &mut egui::Ui) {
-    let r = &s.app.run;
+    let r = &s.app.run();
     let (done, total, fc) = r.progress;
     let state = match &r.state {
         RunState::Queued => "queued".to_string(),
@@ -330,7 +330,7 @@ fn run_status(s: &mut AppUi, ui: &mut egui::Ui) {
 }
 
 fn grasps(s: &mut AppUi, ui: &mut egui::Ui) {
-    let list = s.app.run.grasps.clone();
+    let list = s.app.run().grasps.clone();
     ui.strong(format!("Grasps ({})", list.len()));
     if !list.is_empty() {
         let max = list.iter().map(|g| g.epsilon).fold(0.0, f64::max).max(1e-9);
@@ -355,14 +355,14 @@ fn grasps(s: &mut AppUi, ui: &mut egui::Ui) {
     }
     egui::ScrollArea::vertical().id_salt("grasp list").max_height(220.0).show(ui, |ui| {
         for (i, g) in list.iter().enumerate() {
-            let hand = s.app.hands.hands.get(g.hand).map_or("?", |h| h.hand.name.as_str());
+            let hand = s.app.hands().hands.get(g.hand).map_or("?", |h| h.hand.name.as_str());
             let text = format!("#{i} ε {:.4}  {hand} {}", g.epsilon, g.preshape);
-            if ui.selectable_label(s.app.selected_grasp == Some(i), text).clicked() {
+            if ui.selectable_label(s.app.selected_grasp() == Some(i), text).clicked() {
                 s.app.push(Action::SelectGrasp(Some(i)));
             }
         }
     });
-    if let Some(i) = s.app.selected_grasp
+    if let Some(i) = s.app.selected_grasp()
         && let Some(g) = list.get(i)
     {
         ui.separator();
@@ -371,7 +371,7 @@ fn grasps(s: &mut AppUi, ui: &mut egui::Ui) {
         for (k, f) in g.forces.iter().enumerate() {
             ui.label(format!("f{k} = ({:.2}, {:.2}, {:.2}) N", f[0], f[1], f[2]));
         }
-        if let Some(h) = s.app.hands.hands.get(g.hand) {
+        if let Some(h) = s.app.hands().hands.get(g.hand) {
             egui::Grid::new("dofs").striped(true).show(ui, |ui| {
                 ui.label("DOF");
                 ui.label("θ");

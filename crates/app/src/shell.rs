@@ -6,7 +6,7 @@
 //! test under Xvfb waits for; on exit it prints the frame-time figures.
 
 use super::loaded::LoadedObject;
-use super::state::App;
+use super::state::{Action, App};
 use super::ui::AppUi;
 use super::viewport::ViewportGpu;
 use std::num::NonZeroU32;
@@ -147,7 +147,7 @@ impl Shell {
             app.attach(link, annotations);
         }
         if let Some(g) = &gpu {
-            app.status = format!("rendering on {}", g.describe());
+            app.push(Action::Report(format!("rendering on {}", g.describe())));
         }
         Ok(Running { window, painter, state, ui: AppUi::new(app, gpu) })
     }
@@ -168,12 +168,12 @@ impl Shell {
             Vec::new(),
             &r.window,
         );
-        if !self.reported && !r.ui.app.run.grasps.is_empty() {
+        if !self.reported && !r.ui.app.run().grasps.is_empty() {
             self.reported = true;
             println!(
                 "first grasps drawn: {} grasps, {:.0} ms after the edit, {:.1} s after start",
-                r.ui.app.run.grasps.len(),
-                r.ui.app.run.first_grasp.unwrap_or(f64::NAN) * 1e3,
+                r.ui.app.run().grasps.len(),
+                r.ui.app.run().first_grasp.unwrap_or(f64::NAN) * 1e3,
                 self.started.elapsed().as_secs_f64()
             );
         }

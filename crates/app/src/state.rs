@@ -6,17 +6,22 @@
 //! generation, the view, status text, and writes to the attached object database (annotations
 //! as they change, grasps when a run finishes).
 
+mod access;
+mod persist;
+mod run;
+
+pub use run::{RunState, RunView};
+
 use super::camera::OrbitCamera;
 use super::document::{Document, History, PlanSettings};
 use super::loaded::{AppError, HandSet, LoadedObject};
 use super::worker::{DEBOUNCE, PlanRequest, PlannerWorker, Wake, WorkerEvent};
-use semgrasp_core::grasp::planner::{PlanEvent, PlanResult, PlannedGrasp};
+use semgrasp_core::grasp::planner::PlanEvent;
 use semgrasp_core::semantics::annotation::Annotation;
 use semgrasp_store::Store;
 use semgrasp_view::{Assets, Show};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Instant;
 
 /// What the teacher did.
 #[derive(Debug, Clone)]
@@ -53,59 +58,15 @@ pub enum Action {
     SaveToStore(PathBuf),
     /// Frame the object.
     Frame,
-}
-
-/// Where the current run stands.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RunState {
-    /// Waiting for the debounce or the worker.
-    Queued,
-    /// Searching.
-    Running,
-    /// Finished.
-    Done,
-    /// Failed with a message.
-    Failed(String),
-}
-
-/// The newest generation's grasps as they stream in.
-#[derive(Debug, Clone)]
-pub struct RunView {
-    /// Generation shown.
-    pub generation: u64,
-    /// State.
-    pub state: RunState,
-    /// Grasps so far (final set once done), best first.
-    pub grasps: Vec<Arc<PlannedGrasp>>,
-    /// (done, total, force closure).
-    pub progress: (usize, usize, usize),
-    /// The finished result.
-    pub result: Option<Arc<PlanResult>>,
-    /// When the edit that asked for it was made.
-    pub asked: Instant,
-    /// Seconds from the edit to the first grasp.
-    pub first_grasp: Option<f64>,
-    /// Runs cancelled by newer edits so far.
-    pub cancelled: usize,
-    /// Generations the worker reported cancelled.
-    pub cancelled_generations: Vec<u64>,
-}
-
-impl RunView {
-    /// A generation just asked for, carrying the cancellation counts so far.
-    fn queued(generation: u64, cancelled: usize, cancelled_generations: Vec<u64>) -> RunView {
-        RunView {
-            generation,
-            state: RunState::Queued,
-            grasps: Vec::new(),
-            progress: (0, 0, 0),
-            result: None,
-            asked: Instant::now(),
-            first_grasp: None,
-            cancelled,
-            cancelled_generations,
-        }
-    }
+    /// Orbit the camera by a pointer drag (points).
+    Orbit(f32, f32),
+    /// Pan the camera by a pointer drag (points) in a viewport this many points high.
+    Pan(f32, f32, f32),
+    /// Zoom the camera by wheel steps.
+    Zoom(f32),
+    /// Tell the teacher something in the status line (a viewport's GPU failure, a picking
+    /// error, a plane that cannot be made).
+    Report(String),
 }
 
 /// An attached object database.
@@ -117,39 +78,40 @@ pub struct StoreLink {
     pub store: Store,
 }
 
-/// The whole app state.
+/// The whole app state. Its fields are read through accessors ([`access`]) and change only
+/// through [`Action`]s applied at [`App::sync`] (and the worker's events there).
 #[derive(Debug)]
 pub struct App {
     /// The object.
-    pub object: LoadedObject,
+    object: LoadedObject,
     /// The teacher's document.
-    pub doc: Document,
+    doc: Document,
     /// Its undo history.
-    pub history: History,
+    history: History,
     /// Hands of the current settings.
-    pub hands: HandSet,
+    hands: HandSet,
     /// Shared unit meshes.
-    pub assets: Assets,
+    assets: Assets,
     /// The planner worker.
-    pub worker: PlannerWorker,
+    worker: PlannerWorker,
     /// The run shown.
-    pub run: RunView,
+    run: RunView,
     /// Camera.
-    pub camera: OrbitCamera,
+    camera: OrbitCamera,
     /// Overlays.
-    pub show: Show,
+    show: Show,
     /// Selected primitive.
-    pub selected_primitive: Option<usize>,
+    selected_primitive: Option<usize>,
     /// Selected grasp.
-    pub selected_grasp: Option<usize>,
+    selected_grasp: Option<usize>,
     /// The stable plane the object stands on in the view.
-    pub stable_plane: Option<usize>,
+    stable_plane: Option<usize>,
     /// The attached database.
-    pub store: Option<StoreLink>,
+    store: Option<StoreLink>,
     /// Status line (last error or notice).
-    pub status: String,
+    status: String,
     /// Recently opened files, newest first.
-    pub recent: Vec<PathBuf>,
+    recent: Vec<PathBuf>,
     pending: Vec<Action>,
 }
 
@@ -324,6 +286,10 @@ impl App {
             Action::ShowStablePlane(k) => self.stable_plane = k.filter(|&k| k < self.stable_planes().len()),
             Action::SetShow(s) => self.show = s,
             Action::Frame => self.camera = OrbitCamera::framing(&self.object.model),
+            Action::Orbit(dx, dy) => self.camera.orbit(dx, dy),
+            Action::Pan(dx, dy, height) => self.camera.pan(dx, dy, height),
+            Action::Zoom(steps) => self.camera.zoom(steps),
+            Action::Report(message) => self.status = message,
             Action::Open(path) => match LoadedObject::open(Some(&path)) {
                 Ok(o) => self.replace_object(o, Vec::new(), Some(path)),
                 Err(e) => self.status = e.to_string(),

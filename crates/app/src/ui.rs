@@ -155,7 +155,7 @@ impl AppUi {
         let now = Instant::now();
         if let Some(t) = self.last_frame.replace(now) {
             let dt = now.duration_since(t).as_secs_f64();
-            let running = matches!(self.app.run.state, super::state::RunState::Running);
+            let running = matches!(self.app.run().state, super::state::RunState::Running);
             let v = if running { &mut self.frames.planning } else { &mut self.frames.idle };
             v.push(dt);
             if v.len() > 600 {
@@ -191,13 +191,13 @@ impl AppUi {
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         self.viewport_rect = Some(rect);
         let app = &mut self.app;
-        let stand = app.stable_plane.and_then(|k| app.stable_planes().get(k).map(|p| p.normal));
-        let camera = app.camera.camera(stand);
+        let stand = app.stable_plane().and_then(|k| app.stable_planes().get(k).map(|p| p.normal));
+        let camera = app.camera().camera(stand);
         let ppp = ui.ctx().pixels_per_point();
         // The gizmo first: a drag on its handles moves the primitive, not the camera.
         let mut gizmo_has_pointer = false;
-        if let Some(i) = app.selected_primitive
-            && let Some(a) = app.doc.annotations.get(i)
+        if let Some(i) = app.selected_primitive()
+            && let Some(a) = app.doc().annotations.get(i)
         {
             let pointer = ui.input(|inp| Pointer {
                 pos: inp.pointer.latest_pos().map_or([0.0, 0.0], |p| [p.x, p.y]),
@@ -216,18 +216,18 @@ impl AppUi {
         }
         if !gizmo_has_pointer && response.dragged_by(egui::PointerButton::Primary) {
             let d = response.drag_delta();
-            app.camera.orbit(d.x, d.y);
+            app.push(Action::Orbit(d.x, d.y));
         }
         if response.dragged_by(egui::PointerButton::Secondary)
             || response.dragged_by(egui::PointerButton::Middle)
         {
             let d = response.drag_delta();
-            app.camera.pan(d.x, d.y, rect.height());
+            app.push(Action::Pan(d.x, d.y, rect.height()));
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                app.camera.zoom(scroll);
+                app.push(Action::Zoom(scroll));
             }
         }
         let scene = build_scene(app, self.gizmo.preview());
@@ -259,12 +259,12 @@ impl AppUi {
                     egui::FontId::default(),
                     egui::Color32::DARK_RED,
                 );
-                if app.status != message {
-                    app.status = message;
+                if app.status() != message {
+                    app.push(Action::Report(message));
                 }
             }
         }
-        if app.selected_primitive.is_some() {
+        if app.selected_primitive().is_some() {
             ui.painter().with_clip_rect(rect).add(self.gizmo.shape());
         }
         if response.clicked()
@@ -275,14 +275,14 @@ impl AppUi {
             let picked = match gpu.pick(&scene, &camera, px) {
                 Ok(p) => p,
                 Err(e) => {
-                    app.status = format!("picking: {e}");
+                    app.push(Action::Report(format!("picking: {e}")));
                     None
                 }
             };
             if let (Some((PickTarget::Object, p)), Some(points)) = (&picked, self.plane_points.as_mut()) {
                 points.push(nalgebra::Point3::from(p.point.map(f64::from)));
                 if points.len() == 3 {
-                    let props = &app.object.model.properties;
+                    let props = &app.object().model.properties;
                     let pts = [points[0], points[1], points[2]];
                     match super::document::ManualPlane::from_points(
                         pts,
@@ -290,7 +290,7 @@ impl AppUi {
                         &props.center_of_mass,
                     ) {
                         Some(plane) => app.push(Action::AddPlane(plane)),
-                        None => app.status = "the three points are on one line: no plane".into(),
+                        None => app.push(Action::Report("the three points are on one line: no plane".into())),
                     }
                     self.plane_points = None;
                 }
@@ -298,12 +298,12 @@ impl AppUi {
             }
             match (picked, self.placing) {
                 (Some((PickTarget::Object, p)), Some(kind)) => {
-                    let size = app.object.model.mesh.diagonal();
+                    let size = app.object().model.mesh.diagonal();
                     let a = kind.make(
                         p.point.map(f64::from),
                         p.normal.map(f64::from),
                         size,
-                        app.doc.annotations.len(),
+                        app.doc().annotations.len(),
                     );
                     app.push(Action::AddPrimitive(a));
                     self.placing = None;

@@ -18,8 +18,8 @@ pub fn build_scene(
     app: &App,
     preview: Option<(usize, &semgrasp_core::semantics::annotation::Annotation)>,
 ) -> RenderScene {
-    let o = &app.object;
-    let mut annotations = std::borrow::Cow::Borrowed(&app.doc.annotations);
+    let o = &app.object();
+    let mut annotations = std::borrow::Cow::Borrowed(&app.doc().annotations);
     if let Some((i, a)) = preview
         && i < annotations.len()
     {
@@ -32,18 +32,18 @@ pub fn build_scene(
         annotations: &annotations,
         superquadrics: &o.superquadrics,
         grasps: Vec::new(),
-        friction: app.run.result.as_ref().and_then(|r| r.friction.first().copied()).unwrap_or(0.5),
-        stable_plane: app.stable_plane,
-        selected_primitive: app.selected_primitive,
-        show: app.show,
+        friction: app.run().result.as_ref().and_then(|r| r.friction.first().copied()).unwrap_or(0.5),
+        stable_plane: app.stable_plane(),
+        selected_primitive: app.selected_primitive(),
+        show: app.show(),
     };
-    if app.stable_plane.is_some() {
+    if app.stable_plane().is_some() {
         view.show.stable_planes = true;
     }
-    let shown = app.selected_grasp.or(if app.run.grasps.is_empty() { None } else { Some(0) });
+    let shown = app.selected_grasp().or(if app.run().grasps.is_empty() { None } else { Some(0) });
     if let Some(i) = shown
-        && let Some(g) = app.run.grasps.get(i)
-        && let (Some(h), Some(m)) = (app.hands.hands.get(g.hand), app.hands.meshes.get(g.hand))
+        && let Some(g) = app.run().grasps.get(i)
+        && let (Some(h), Some(m)) = (app.hands().hands.get(g.hand), app.hands().meshes.get(g.hand))
     {
         view.grasps.push(GraspView {
             hand: &h.hand,
@@ -52,21 +52,21 @@ pub fn build_scene(
             dofs: &g.dofs,
             contacts: g.contacts.iter().map(|c| (c.point.coords.into(), c.normal.into())).collect(),
             index: i,
-            selected: app.selected_grasp == Some(i),
+            selected: app.selected_grasp() == Some(i),
         });
     }
-    let mut scene = compose(&view, &app.assets);
+    let mut scene = compose(&view, app.assets());
     // The teacher's own stable planes, after the computed ones (pick IDs continue their indices).
     let computed = o.model.properties.stable_planes.len();
     let half = (o.model.mesh.diagonal() * 0.5) as f32;
-    for (j, p) in app.doc.planes.iter().enumerate() {
+    for (j, p) in app.doc().planes.iter().enumerate() {
         let k = computed + j;
-        if view.show.stable_planes && app.stable_plane.is_none_or(|s| s == k) {
+        if view.show.stable_planes && app.stable_plane().is_none_or(|s| s == k) {
             let point = [p.point.x as f32, p.point.y as f32, p.point.z as f32];
             let colour = srgb(60, 170, 210, 0.3);
             semgrasp_view::add_plane_quad(
                 &mut scene,
-                &app.assets,
+                app.assets(),
                 point,
                 p.normal.cast(),
                 half,
@@ -77,7 +77,7 @@ pub fn build_scene(
     }
     let len = (o.model.mesh.diagonal() * 0.15) as f32;
     let colour = srgb(60, 110, 200, 1.0);
-    for g in &app.run.grasps {
+    for g in &app.run().grasps {
         let p = g.palm_pose.translation.vector.cast::<f32>();
         let a = g.approach.cast::<f32>();
         scene.lines.push(Line { a: (p - a * len).into(), b: p.into(), colour });

@@ -4,8 +4,8 @@
 //! In: a database file and an object name. Out: the attached [`StoreLink`], status messages
 //! naming the file when the database refuses.
 
-use super::loaded::{AppError, LoadedObject};
-use super::state::{App, RunState, RunView, StoreLink};
+use super::{App, RunState, RunView, StoreLink};
+use crate::loaded::{AppError, LoadedObject};
 use semgrasp_core::grasp::planner::PlannedGrasp;
 use semgrasp_store::Store;
 use std::path::PathBuf;
