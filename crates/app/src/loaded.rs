@@ -36,6 +36,16 @@ pub enum AppError {
         /// Why.
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// A stored texture that does not decode.
+    #[error("object {name}: texture {file}: {source}")]
+    Texture {
+        /// The object.
+        name: String,
+        /// The texture's file name.
+        file: String,
+        /// The decoder's error.
+        source: image::ImageError,
+    },
     /// The object database refused.
     #[error("object database {}: {source}", path.display())]
     Store {
@@ -117,8 +127,11 @@ impl LoadedObject {
     /// Opens object `name` from a database: its stored mesh (in metres) and texture.
     pub fn from_store(store: &Store, path: &Path, name: &str) -> Result<Self, AppError> {
         let t0 = Instant::now();
-        let err = |message: String| AppError::Store { path: path.to_path_buf(), source: message.into() };
-        let record = store.object(name).map_err(|e| err(e.to_string()))?;
+        let err = |source: Box<dyn std::error::Error + Send + Sync>| AppError::Store {
+            path: path.to_path_buf(),
+            source,
+        };
+        let record = store.object(name).map_err(|e| err(e.into()))?;
         let opts = LoadOptions {
             units: Some(Units::M),
             mass: Some(record.mass),
@@ -136,10 +149,13 @@ impl LoadedObject {
             Vec::new(),
             t0,
         )
-        .map_err(|e| err(format!("object {name}: {e}")))?;
+        .map_err(|e| err(e.into()))?;
         if let Some((file, bytes)) = &record.texture {
-            let image = image::load_from_memory(bytes)
-                .map_err(|e| err(format!("object {name}: texture {file}: {e}")))?;
+            let image = image::load_from_memory(bytes).map_err(|e| AppError::Texture {
+                name: name.to_string(),
+                file: file.clone(),
+                source: e,
+            })?;
             model.texture = Some(Texture { path: None, image: image.to_rgba8() });
         }
         Self::from_model(name, model, None, t0)

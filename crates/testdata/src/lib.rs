@@ -59,9 +59,3 @@ pub fn require(relative: &str) -> PathBuf {
         Err(e) => panic!("{e}"),
     }
 }
-
-/// The shared data's hand descriptions (`hands/`), the folder to put on the hand search path
-/// (`SEMGRASP_HANDS`) for the built-in sidecars that name them.
-pub fn hands_dir() -> PathBuf {
-    require("hands")
-}

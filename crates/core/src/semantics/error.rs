@@ -50,6 +50,14 @@ pub enum MeshError {
         /// What is wrong.
         msg: String,
     },
+    /// The mesh has no convex hull to compute its properties on.
+    #[error("{}: {source}", file.display())]
+    Hull {
+        /// The file.
+        file: PathBuf,
+        /// Why the hull failed.
+        source: super::hull::HullError,
+    },
 }
 
 impl MeshError {

@@ -9,7 +9,6 @@
 pub mod annotation;
 pub mod cleanup;
 pub mod default_object;
-pub mod distance;
 pub mod error;
 mod families;
 pub mod hull;

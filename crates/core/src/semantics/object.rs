@@ -167,7 +167,8 @@ impl ObjectModel {
         }
         let popts =
             PropertyOptions { mass: opts.mass.or(file_mass), density: opts.density, ..Default::default() };
-        let properties = compute(&mesh, &popts).map_err(|e| MeshError::invalid(file, e.to_string()))?;
+        let properties =
+            compute(&mesh, &popts).map_err(|source| MeshError::Hull { file: file.to_path_buf(), source })?;
         Ok(ObjectModel {
             source,
             units,

@@ -144,10 +144,3 @@ pub fn icosphere(r: f64, levels: usize) -> Mesh {
         ..Default::default()
     }
 }
-
-/// Appends `other` to `mesh` (positions and triangles; attributes are dropped).
-pub fn append(mesh: &mut Mesh, other: &Mesh) {
-    let base = mesh.positions.len() as u32;
-    mesh.positions.extend_from_slice(&other.positions);
-    mesh.triangles.extend(other.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
-}

@@ -63,11 +63,6 @@ pub fn available(search: &HandPath) -> Result<Vec<Availability>, HandError> {
         .collect())
 }
 
-/// Names of the built-in hands that load on `search` (the planner's "all hands").
-pub fn loadable(search: &HandPath) -> Result<Vec<String>, HandError> {
-    Ok(available(search)?.into_iter().filter(|a| a.hand.is_ok()).map(|a| a.name).collect())
-}
-
 /// Loads a hand by built-in name or path, `search:` descriptions on `$SEMGRASP_HANDS`.
 pub fn load(name_or_path: &str, opts: &UrdfOptions) -> Result<Hand, HandError> {
     load_in(name_or_path, opts, &HandPath::from_env())
