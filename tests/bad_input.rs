@@ -168,3 +168,54 @@ fn bad_mass_and_density_arguments() {
         assert!(err.contains(name), "{err}");
     }
 }
+
+/// Runs `semgrasp ARGS`.
+fn semgrasp(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_semgrasp")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Issue 23, row 3: the documented comma forms of vector options are accepted, and a wrong
+/// count or a non-finite number is an error naming the option.
+#[test]
+fn comma_forms_of_gravity_and_approach() {
+    let (code, _, err) = semgrasp(&["plan", "--gravity", "0,0,-9.81", "--candidates", "16", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = semgrasp(&["simulate", "--approach", "1,0,0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\"contacts\""), "{out}");
+    let (code, _, err) = semgrasp(&["simulate", "--approach", "-1,0,0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = semgrasp(&["plan", "--gravity", "0,0", "--candidates", "16"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--gravity needs 3 numbers"), "{err}");
+    let (code, _, err) = semgrasp(&["simulate", "--approach", "nan,0,0"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--approach needs finite numbers"), "{err}");
+}
+
+/// Issue 23, row 2: `--threads` and `--jobs` have a documented bound (4 per core) and are
+/// refused above it before any thread starts.
+#[test]
+fn threads_beyond_four_per_core_are_refused() {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    for option in ["--threads", "--jobs"] {
+        let too_many = (4 * cores + 1).to_string();
+        let t0 = std::time::Instant::now();
+        let (code, _, err) = semgrasp(&["plan", "--candidates", "16", option, &too_many]);
+        assert_eq!(code, 1, "{option} {too_many}: {err}");
+        assert!(err.contains(&format!("{option} {too_many} is more than 4 per core")), "{err}");
+        assert!(t0.elapsed().as_secs_f64() < 5.0, "refused only after starting");
+        let (code, _, err) = semgrasp(&["plan", "--candidates", "16", option, "100000"]);
+        assert_eq!(code, 1, "{err}");
+        let (code, _, err) = semgrasp(&["plan", "--candidates", "16", option, "0"]);
+        assert_eq!(code, 1);
+        assert!(err.contains("at least 1"), "{err}");
+    }
+    let (code, _, err) = semgrasp(&["plan", "--candidates", "16", "--threads", &(4 * cores).to_string()]);
+    assert_eq!(code, 0, "the bound itself is allowed: {err}");
+}

@@ -61,7 +61,14 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     assert!(err.contains("--pose"), "{err}");
     let (code, _, err) = q(&["--pose", "stable:99@0,0,0"]);
     assert_eq!(code, 1);
-    assert!(err.contains("stable planes"), "{err}");
+    assert!(err.contains("no stable plane 99") && err.contains("stable planes are 0 to"), "{err}");
+    // Issue 23, rows 3 and 13: the documented `--regrasp K,L` form is accepted, and a plane
+    // the object does not have is an error, not an empty answer.
+    let (code, _, err) = q(&["--pose", "stable:0@0,0,0", "--regrasp", "0,1"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = q(&["--pose", "stable:0@0,0,0", "--regrasp", "0,999"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--regrasp 0,999") && err.contains("no stable plane 999"), "{err}");
     let (code, _, err) = q(&["--pose", "stable:0@0,0,0", "--task", "juggle"]);
     assert_eq!(code, 1);
     assert!(err.contains("juggle") && err.contains("pour"), "{err}");

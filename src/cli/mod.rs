@@ -124,3 +124,12 @@ fn chain(e: &anyhow::Error) -> String {
     }
     out
 }
+
+/// An `X,Y,Z` option (also given as three words) as a vector: exactly three finite numbers.
+pub(crate) fn vec3(values: &[f64], option: &str) -> anyhow::Result<nalgebra::Vector3<f64>> {
+    match values {
+        [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok(nalgebra::Vector3::new(*x, *y, *z)),
+        [_, _, _] => anyhow::bail!("{option} needs finite numbers, not {values:?}"),
+        _ => anyhow::bail!("{option} needs 3 numbers X,Y,Z, not {}", values.len()),
+    }
+}

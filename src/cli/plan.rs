@@ -9,7 +9,6 @@
 use super::hand::matrix;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use nalgebra::Vector3;
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
     CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan,
@@ -77,8 +76,8 @@ pub struct PlanArgs {
     /// Object mass (kg; default: the object model's).
     #[arg(long)]
     pub mass: Option<f64>,
-    /// Gravity (m/s², object frame).
-    #[arg(long, value_delimiter = ',', num_args = 3, allow_hyphen_values = true)]
+    /// Gravity (m/s², object frame), `X,Y,Z`.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
     pub gravity: Option<Vec<f64>>,
     /// Seed of the candidate sampling.
     #[arg(long, default_value_t = PlanOptions::default().seed)]
@@ -250,10 +249,29 @@ fn report(
     }
 }
 
-pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    if args.threads == Some(0) || args.jobs == Some(0) {
-        bail!("--threads and --jobs must be at least 1");
+/// Worker threads per core at most: more only add switching (and each costs a stack).
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// Checks `--threads` / `--jobs`: at least 1, at most [`MAX_THREADS_PER_CORE`] × the cores.
+fn check_threads(args: &PlanArgs) -> anyhow::Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let max = MAX_THREADS_PER_CORE * cores;
+    for (option, value) in [("--threads", args.threads), ("--jobs", args.jobs)] {
+        match value {
+            Some(0) => bail!("{option} must be at least 1"),
+            Some(t) if t > max => {
+                bail!(
+                    "{option} {t} is more than {MAX_THREADS_PER_CORE} per core ({max} on this machine's {cores} cores)"
+                )
+            }
+            _ => {}
+        }
     }
+    Ok(())
+}
+
+pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
+    check_threads(args)?;
     if let Some(db) = &args.db {
         if args.object.is_some() {
             bail!("with --db, name the object with --object NAME (or --all), not a mesh file");
@@ -261,7 +279,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         let side = if args.bimanual { SideArg::Both } else { args.side };
         let mut a = PlanArgs { threads: args.threads.or(args.jobs), ..args.clone() };
         a.side = side;
-        return super::plan_db::run(db, &a, hands(&args.hand, side)?, options(&a));
+        return super::plan_db::run(db, &a, hands(&args.hand, side)?, options(&a)?);
     }
     let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
     let (model, object) = super::load_object(args.object.as_deref(), &load)?;
@@ -272,7 +290,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let side = if args.bimanual { SideArg::Both } else { args.side };
     let hands: Vec<PlanHand> =
         hands(&args.hand, side)?.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
-    let opts = options(args);
+    let opts = options(args)?;
     let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
     if let Some(t) = args.threads.or(args.jobs) {
         pool = pool.num_threads(t);
@@ -281,12 +299,12 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
 }
 
 /// The planner options of the command line.
-fn options(args: &PlanArgs) -> PlanOptions {
+fn options(args: &PlanArgs) -> anyhow::Result<PlanOptions> {
     let gravity = match &args.gravity {
-        Some(g) => Vector3::new(g[0], g[1], g[2]),
-        None => Vector3::new(0.0, 0.0, -9.81),
+        Some(g) => super::vec3(g, "--gravity")?,
+        None => PlanOptions::default().gravity,
     };
-    PlanOptions {
+    Ok(PlanOptions {
         candidates: args.candidates,
         preshapes: args.preshapes.clone(),
         rolls: args.rolls,
@@ -300,7 +318,7 @@ fn options(args: &PlanArgs) -> PlanOptions {
         stable_planes: args.stable_planes,
         bimanual: args.bimanual.then_some(args.middle_plane),
         ..Default::default()
-    }
+    })
 }
 
 fn run_single(

@@ -50,8 +50,8 @@ pub struct QueryArgs {
     /// Also free when the object is put down here (same forms as `--pose`).
     #[arg(long)]
     pub place: Option<String>,
-    /// Only grasps valid on both stable planes K and L.
-    #[arg(long, value_delimiter = ',', num_args = 2)]
+    /// Only grasps valid on both stable planes K and L, `K,L`.
+    #[arg(long, value_delimiter = ',', num_args = 1)]
     pub regrasp: Option<Vec<usize>>,
     /// Print JSON.
     #[arg(long)]
@@ -94,9 +94,7 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Isometry3<f64>
             bail!("a stable pose is stable:K[:YAW]@X,Y,Z with finite numbers");
         }
         let planes = &o.properties.stable_planes;
-        let p = planes.get(k).with_context(|| {
-            format!("object {} has {} stable planes, not {}", o.name, planes.len(), k + 1)
-        })?;
+        let p = planes.get(k).with_context(|| no_plane(&o.name, k, planes.len()))?;
         let n = Vector3::from(p.normal);
         let down = -Vector3::z();
         let r1 = UnitQuaternion::rotation_between(&n, &down)
@@ -175,12 +173,25 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         Some((h, _)) => friction(&h.material, o.material.as_deref().unwrap_or("plastic")).unwrap_or(0.5),
         None => 0.5,
     };
+    let regrasp = match args.regrasp.as_deref() {
+        None => None,
+        Some(&[k, l]) => {
+            let n = o.properties.stable_planes.len();
+            for p in [k, l] {
+                if p >= n {
+                    bail!("--regrasp {k},{l}: {}", no_plane(&o.name, p, n));
+                }
+            }
+            Some([k, l])
+        }
+        Some(other) => bail!("--regrasp needs two stable planes K,L, not {}", other.len()),
+    };
     let q = Query {
         pose,
         obstacles: &obstacles,
         avoid,
         place,
-        regrasp: args.regrasp.as_ref().map(|v| [v[0], v[1]]),
+        regrasp,
         hand: args.hand.clone(),
         side: args.side,
         limit: args.limit,
@@ -218,4 +229,12 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The error for a stable plane index the object does not have.
+fn no_plane(object: &str, k: usize, n: usize) -> String {
+    match n {
+        0 => format!("object {object} has no stable planes, so there is no stable plane {k}"),
+        _ => format!("object {object} has no stable plane {k}: its stable planes are 0 to {}", n - 1),
+    }
 }

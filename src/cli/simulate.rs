@@ -33,8 +33,9 @@ pub struct SimulateArgs {
     /// The palm pose in the object frame, JSON `{"translation": [x,y,z], "rotation": [w,x,y,z]}`.
     #[arg(long)]
     pub palm: Option<String>,
-    /// Approach direction in the object frame (default: the hand's, through the palm pose).
-    #[arg(long, value_delimiter = ',', num_args = 3)]
+    /// Approach direction in the object frame, `X,Y,Z` (default: the hand's, through the palm
+    /// pose).
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
     pub approach: Option<Vec<f64>>,
     /// Contact threshold in metres.
     #[arg(long, default_value_t = SimOptions::default().threshold)]
@@ -135,7 +136,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let palm = palm_pose(args, &hand, &shape)?;
     let body = HandBody::new(&hand)?;
     let scene = Scene::new(shape);
-    let approach = args.approach.as_ref().map(|v| Vector3::new(v[0], v[1], v[2]));
+    let approach = args.approach.as_ref().map(|v| super::vec3(v, "--approach")).transpose()?;
     let start = GraspStart { palm_pose: palm, dofs, approach, spin: None };
     let sim = SimOptions { threshold: args.threshold, ..Default::default() };
     let g = simulate(&hand, &body, &scene, &start, &sim)?;
