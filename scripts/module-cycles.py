@@ -31,7 +31,8 @@ def modules():
                 me = "::".join([crate] + parts)
                 text = open(path, encoding="utf-8").read().split("#[cfg(test)]")[0]
                 text = "\n".join(l for l in text.split("\n") if not l.strip().startswith("//"))
-                base = parts[:-1] if rel[-1] not in ("mod", "lib") else parts[:-1]
+                # `super::` names the parent of the module, for `x.rs` and `x/mod.rs` alike.
+                base = parts[:-1]
                 deps = set()
                 for m in re.finditer(r"\b(super|crate)::([a-z_]+(?:::[a-z_]+)*)", text):
                     kind, p = m.groups()

@@ -12,6 +12,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/cli.rs"]
+mod cli;
+use cli::run as semgrasp;
+
 fn dir() -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input");
     std::fs::create_dir_all(&d).unwrap();
@@ -167,16 +171,6 @@ fn bad_mass_and_density_arguments() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(name), "{err}");
     }
-}
-
-/// Runs `semgrasp ARGS`.
-fn semgrasp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_semgrasp")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 /// Issue 23, row 3: the documented comma forms of vector options are accepted, and a wrong

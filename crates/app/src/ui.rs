@@ -233,14 +233,7 @@ impl AppUi {
         let scene = build_scene(app, self.gizmo.preview());
         let size = [(rect.width() * ppp).round() as u32, (rect.height() * ppp).round() as u32];
         let Some(gpu) = self.gpu.as_mut() else {
-            ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(235));
-            ui.painter().text(
-                rect.center(),
-                egui::Align2::CENTER_CENTER,
-                "no GPU device",
-                egui::FontId::default(),
-                egui::Color32::GRAY,
-            );
+            placeholder(ui, rect, "no GPU device", egui::Color32::GRAY);
             return;
         };
         match gpu.paint(&scene, &camera, size) {
@@ -251,14 +244,7 @@ impl AppUi {
             Err(e) => {
                 // A GPU failure is told, not hidden behind a blank view.
                 let message = format!("viewport: {e}");
-                ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(235));
-                ui.painter().text(
-                    rect.center(),
-                    egui::Align2::CENTER_CENTER,
-                    &message,
-                    egui::FontId::default(),
-                    egui::Color32::DARK_RED,
-                );
+                placeholder(ui, rect, &message, egui::Color32::DARK_RED);
                 if app.status() != message {
                     app.push(Action::Report(message));
                 }
@@ -334,4 +320,10 @@ impl AppUi {
             );
         }
     }
+}
+
+/// A viewport with nothing rendered in it: a grey field and why.
+fn placeholder(ui: &egui::Ui, rect: egui::Rect, text: &str, colour: egui::Color32) {
+    ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(235));
+    ui.painter().text(rect.center(), egui::Align2::CENTER_CENTER, text, egui::FontId::default(), colour);
 }

@@ -6,7 +6,7 @@
 //! bit-exact ([`StoredRun`], [`StoredGrasp`]).
 
 use super::codec::{f64s, hash, to_f64s};
-use super::{Store, StoreError, now};
+use super::{Store, StoreError, corrupt, now};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rusqlite::{OptionalExtension, params};
 use semgrasp_core::grasp::hand::{Hand, Shape, Side};
@@ -58,11 +58,6 @@ pub struct NewRun {
     pub force_closure: usize,
     /// Counts (JSON).
     pub stats: serde_json::Value,
-}
-
-/// A stored value that is not one of the column's words.
-fn corrupt_value(column: &str, value: &str) -> StoreError {
-    StoreError::Corrupt(format!("column {column}: unknown value {value:?}"))
 }
 
 /// Translation then quaternion `[w, x, y, z]`: decodes to the same isometry, bit for bit.
@@ -295,7 +290,7 @@ impl Store {
             .optional()?;
         let Some(r) = run else { return Ok(None) };
         fn js<T: serde::de::DeserializeOwned>(s: &str, c: &str) -> Result<T, StoreError> {
-            serde_json::from_str(s).map_err(|e| StoreError::Corrupt(format!("column {c}: {e}")))
+            serde_json::from_str(s).map_err(|e| corrupt(c, e))
         }
         let run = StoredRun {
             id: r.0,
@@ -352,11 +347,15 @@ impl Store {
                 hand_hash: row.get(3)?,
                 side: {
                     let s: String = row.get(4)?;
-                    Side::from_name(&s).ok_or_else(|| corrupt_value("grasps.side", &s))?
+                    Side::from_name(&s)
+                        .ok_or_else(|| corrupt("grasps.side", format!("unknown value {s:?}")))?
                 },
                 half: match row.get::<_, Option<String>>(5)? {
                     None => None,
-                    Some(h) => Some(Half::from_name(&h).ok_or_else(|| corrupt_value("grasps.half", &h))?),
+                    Some(h) => Some(
+                        Half::from_name(&h)
+                            .ok_or_else(|| corrupt("grasps.half", format!("unknown value {h:?}")))?,
+                    ),
                 },
                 preshape: row.get(6)?,
                 palm_pose: to_pose(&blob(7)?, "grasps.palm_pose")?,

@@ -154,6 +154,11 @@ impl Store {
     }
 }
 
+/// A stored value of `column` that does not decode, and why.
+pub(crate) fn corrupt(column: &str, e: impl std::fmt::Display) -> StoreError {
+    StoreError::Corrupt(format!("column {column}: {e}"))
+}
+
 /// A readable SQLite file (not a random file or a damaged header).
 fn check_readable(conn: &Connection) -> Result<(), StoreError> {
     conn.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get::<_, i64>(0))

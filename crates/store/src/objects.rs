@@ -6,7 +6,7 @@
 
 use super::codec::{f32s, f64s, hash, to_f32s, to_f64s, to_u32s, u32s};
 use super::record::{DecompositionRecord, Properties, properties};
-use super::{Store, StoreError, now};
+use super::{Store, StoreError, corrupt, now};
 use nalgebra::Point3;
 use rusqlite::{OptionalExtension, params};
 use semgrasp_core::grasp::superquadric::Decomposition;
@@ -64,10 +64,6 @@ pub struct ObjectRecord {
     pub created: f64,
     /// Last change.
     pub updated: f64,
-}
-
-fn corrupt(column: &str, e: impl std::fmt::Display) -> StoreError {
-    StoreError::Corrupt(format!("column {column}: {e}"))
 }
 
 impl Store {

@@ -55,7 +55,8 @@ fn cache_roots() -> Vec<PathBuf> {
 
 /// Writes the files under `root/assets-HASH` (through a temporary sibling renamed into place).
 fn write_under(root: &Path) -> Result<PathBuf, AssetsError> {
-    let dir = root.join(format!("assets-{:016x}", content_hash()));
+    let hash = content_hash();
+    let dir = root.join(format!("assets-{hash:016x}"));
     if dir.is_dir() {
         return Ok(dir);
     }
@@ -63,7 +64,7 @@ fn write_under(root: &Path) -> Result<PathBuf, AssetsError> {
         let path = path.to_path_buf();
         move |source| AssetsError { path, source }
     };
-    let tmp = root.join(format!(".assets-{:016x}.{}", content_hash(), std::process::id()));
+    let tmp = root.join(format!(".assets-{hash:016x}.{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(err(&tmp))?;
     for (rel, bytes) in FILES {
         let out = tmp.join(rel);

@@ -137,15 +137,15 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    /// Adds chain `ci` (`el` names it in errors): its links, and its DH joints from the palm.
+    /// Adds chain `ci`: its links, and its DH joints from the palm; `line` gives an element's
+    /// line for errors.
     fn chain(
         &mut self,
         ci: usize,
         chain: roxmltree::Node,
-        el: &str,
         line: impl Fn(roxmltree::Node) -> u32,
     ) -> Result<(), HandError> {
-        let el = el.to_string();
+        let el = format!("chain {ci} (line {})", line(chain));
         let base = match chain.children().find(|c| c.has_tag_name("transform")) {
             Some(t) => transform(t, self.path, &el)?,
             None => Isometry3::identity(),
@@ -319,7 +319,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
     let palm_geom = link_geometry(&b.iv_dir.join(palm_file), path, "palm", opts, &mut b.cache)?;
     add_link(&mut b.links, "palm".into(), None, palm_geom, path)?;
     for (ci, chain) in robot.children().filter(|c| c.has_tag_name("chain")).enumerate() {
-        b.chain(ci, chain, &format!("chain {ci} (line {})", line(chain)), line)?;
+        b.chain(ci, chain, line)?;
     }
     let dofs = b.dofs()?;
     let mut joints = b.joints;

@@ -18,10 +18,10 @@ use parry3d_f64::shape::Triangle;
 
 /// One candidate between its phases.
 pub(super) struct Candidate<'a> {
-    pub(super) hand: &'a Hand,
-    pub(super) body: &'a HandBody,
-    pub(super) scene: &'a Scene,
-    pub(super) opts: &'a SimOptions,
+    hand: &'a Hand,
+    body: &'a HandBody,
+    scene: &'a Scene,
+    opts: &'a SimOptions,
     pub(super) adv: Advancer<'a>,
     /// The links with collision geometry.
     all: Vec<usize>,
@@ -110,6 +110,7 @@ impl<'a> Candidate<'a> {
         if length > 0.0 { self.approach_by(extra, spin, length) } else { Ok(()) }
     }
 
+    /// The approach motion itself, `length` along the approach.
     fn approach_by(&mut self, extra: f64, spin: Option<Spin>, length: f64) -> Result<(), Failure> {
         let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
         let motion = Motion::rigid(hand, self.root, self.q.clone(), self.u, spin, length);
