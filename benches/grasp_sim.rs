@@ -33,7 +33,13 @@ fn candidates(hand: &Hand, object: &ObjectShape) -> Vec<GraspStart> {
             let rot = UnitQuaternion::from_basis_unchecked(&[x, y, fingers]);
             let palm_at = c + out_dir * (object.sphere.radius + 0.05) - rot * Vector3::new(0.0, 0.0, 0.2);
             let palm = Isometry3::from_parts(Translation3::from(palm_at.coords), rot);
-            out.push(GraspStart { palm_pose: palm, dofs: pre.clone(), approach: None, spin: None });
+            out.push(GraspStart {
+                palm_pose: palm,
+                dofs: pre.clone(),
+                approach: None,
+                spin: None,
+                depth: None,
+            });
         }
     }
     out

@@ -12,7 +12,7 @@ mod common;
 use common::hand_vertices;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::{Hand, builtin};
-use semgrasp_core::grasp::planner::candidates::{generate, hand_runs};
+use semgrasp_core::grasp::planner::candidates::{Origin, generate, hand_runs};
 use semgrasp_core::grasp::planner::{
     CancelToken, Half, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, PlannedGrasp, Problem, plan,
 };
@@ -59,12 +59,13 @@ fn every_start_point_lies_on_a_superquadric_offset_as_configured() {
         let options = PlanOptions { candidates: 400, standoff: 0.037, ..Default::default() };
         let problem = Problem { object: &o, hands: &hands, annotations: &[], options };
         let hand = &hands[0].hand;
-        let cands = generate(&problem, hand_runs(&problem)[0], 0).unwrap();
+        let cands = generate(&problem, hand_runs(&problem)[0], 0, 1.0).unwrap();
         assert_eq!(cands.len(), 400);
         let mut parts = HashSet::new();
         for c in &cands {
-            let sq = &o.decomposition.parts[c.part].sq;
-            parts.insert(c.part);
+            let Origin::Part(part) = c.origin else { panic!("the SAH has no gripper pair") };
+            let sq = &o.decomposition.parts[part].sq;
+            parts.insert(part);
             // On the surface: F = 1.
             assert!((sq.inside_outside(&c.surface_point) - 1.0).abs() < 1e-9);
             // The normal is the gradient direction: stepping along it leaves the superquadric.

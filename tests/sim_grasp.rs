@@ -59,7 +59,8 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
             *p = cube_pose * *p;
         }
         let scene = Scene::new(ObjectShape::new(&mesh).unwrap());
-        let start = GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None };
+        let start =
+            GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None, depth: None };
         let g = simulate(&hand, &body, &scene, &start, &close_in_place()).unwrap();
         assert_eq!(g.failure, None);
         let expected = 0.025 - (inner - 0.04);
@@ -101,6 +102,7 @@ fn sah_start(
         dofs: hand.preshape(preshape).unwrap().dofs.clone(),
         approach: None,
         spin: None,
+        depth: None,
     }
 }
 
@@ -160,7 +162,7 @@ fn fingers_never_pass_through_a_1mm_plate_or_the_scissors() {
             &hand,
             &body,
             &scene,
-            &GraspStart { palm_pose: palm, dofs: pre.clone(), approach: None, spin: None },
+            &GraspStart { palm_pose: palm, dofs: pre.clone(), approach: None, spin: None, depth: None },
             &close_in_place(),
         )
         .unwrap();
@@ -258,6 +260,7 @@ fn dlr_hand_closes_onto_the_flask_from_the_graspit_example_world() {
         dofs: q.clone(),
         approach: None,
         spin: None,
+        depth: None,
     };
     let g = simulate(&hand, &body, &scene, &start, &close_in_place()).unwrap();
     assert_eq!(g.failure, None);
@@ -283,7 +286,8 @@ fn obstacles_reject_the_approach_or_stop_the_finger_that_touches_them() {
     let plate = PrimitiveShape::Box { half_extents: [0.1, 0.1, 0.002] };
     let scene = Scene::new(ObjectShape::new(&cube).unwrap())
         .with(Obstacle::primitive("shelf", &plate, &Isometry3::translation(0.0, 0.0, 0.15)).unwrap());
-    let start = GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None };
+    let start =
+        GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None, depth: None };
     let g = simulate(&hand, &body, &scene, &start, &SimOptions::default()).unwrap();
     match &g.failure {
         Some(Failure::ObstacleFirst { obstacle, .. }) => assert_eq!(obstacle, "shelf"),

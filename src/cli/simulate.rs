@@ -69,6 +69,7 @@ struct Report {
     iterations_per_query: f64,
     distance_queries: u32,
     backoff: f64,
+    began_behind: f64,
     seconds: f64,
 }
 
@@ -109,6 +110,7 @@ fn report(hand: &Hand, object: &str, g: &SimulatedGrasp) -> Report {
         iterations_per_query: g.stats.iterations_per_query(),
         distance_queries: g.stats.distance_queries,
         backoff: g.stats.backoff,
+        began_behind: g.stats.began_behind,
         seconds: g.stats.elapsed.as_secs_f64(),
     }
 }
@@ -137,7 +139,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let body = HandBody::new(&hand)?;
     let scene = Scene::new(shape);
     let approach = args.approach.as_ref().map(|v| super::vec3(v, "--approach")).transpose()?;
-    let start = GraspStart { palm_pose: palm, dofs, approach, spin: None };
+    let start = GraspStart { palm_pose: palm, dofs, approach, spin: None, depth: None };
     let sim = SimOptions { threshold: args.threshold, ..Default::default() };
     let g = simulate(&hand, &body, &scene, &start, &sim)?;
     let r = report(&hand, &object, &g);

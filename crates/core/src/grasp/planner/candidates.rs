@@ -1,12 +1,17 @@
-//! Grasp candidates: approach starts sampled evenly on the superquadric parts.
+//! Grasp candidates: approach starts sampled evenly on the superquadric parts, and for a hand
+//! with a finger pair on one DOF (a gripper) on antipodal pairs as well ([`super::antipodal`]).
 //!
-//! In: a [`Problem`] and one hand run (a hand, and in bimanual mode the half of the middle
-//! plane it grasps). Out: [`Candidate`]s in a deterministic order: surface points spread by
-//! farthest-point sampling on every part (parts interleaved, so any prefix covers the whole
-//! object), × roll angles about the approach, × preshapes. The approach is the superquadric's
-//! inward normal; the palm centre starts `standoff` off the surface along the outward normal,
-//! and only where that start lies outside the other parts and the object.
+//! In: a [`Problem`], one hand run (a hand, and in bimanual mode the half of the middle plane
+//! it grasps) and its friction. Out: [`Candidate`]s in a deterministic order. Superquadric
+//! ones: surface points spread by farthest-point sampling on every part (parts interleaved, so
+//! any prefix covers the whole object), × roll angles about the approach, × preshapes; the
+//! approach is the superquadric's inward normal; the palm centre starts `standoff` off the
+//! surface along the outward normal, and only where that start lies outside the other parts and
+//! the object. A gripper's candidates are three quarters antipodal (pairs × approaches about
+//! the pair, each with the narrowest preshape that opens wide enough), interleaved with the
+//! superquadric ones so that any prefix holds both.
 
+use super::antipodal::{self, Gripper};
 use super::{Half, PlanError, Problem};
 use crate::grasp::rng::Rng;
 use crate::grasp::sim::GraspStart;
@@ -35,12 +40,21 @@ pub struct Candidate {
     pub preshape: usize,
     /// Where the approach starts.
     pub start: GraspStart,
-    /// The superquadric surface point it aims at.
+    /// The surface point it aims at (on a superquadric, or a pair's first point).
     pub surface_point: Point3<f64>,
     /// Its outward normal.
     pub surface_normal: Unit<Vector3<f64>>,
-    /// The part it was sampled on.
-    pub part: usize,
+    /// Where it was sampled.
+    pub origin: Origin,
+}
+
+/// Where a candidate was sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Origin {
+    /// On this superquadric part.
+    Part(usize),
+    /// On an antipodal pair; its second point.
+    Pair(Point3<f64>),
 }
 
 /// The hand runs of a problem: each hand once, or in bimanual mode left hands on the
@@ -111,18 +125,123 @@ fn palm_rotation(approach: &Vector3<f64>, u: &Vector3<f64>, f: &Vector3<f64>) ->
     UnitQuaternion::from_rotation_matrix(&(to * from.inverse()))
 }
 
-/// The candidates of one hand run, ids from `first_id`.
-pub fn generate(problem: &Problem, run: HandRun, first_id: u64) -> Result<Vec<Candidate>, PlanError> {
+/// The candidates of one hand run, ids from `first_id`; `mu` is its friction.
+pub fn generate(
+    problem: &Problem,
+    run: HandRun,
+    first_id: u64,
+    mu: f64,
+) -> Result<Vec<Candidate>, PlanError> {
+    let shapes = preshapes(problem, run.hand)?;
+    let h = &problem.hands[run.hand];
+    let grippers = antipodal::grippers(&h.hand, &h.body, &shapes);
+    let n = problem.options.candidates;
+    let n_pairs = if grippers.is_empty() { 0 } else { n * 3 / 4 };
+    let on_parts = superquadric(problem, run, &shapes, n - n_pairs)?;
+    let on_pairs = pair_candidates(problem, run, &grippers, mu, n_pairs);
+    // Interleaved by rank fraction, superquadric first on ties.
+    let (np, nq) = (on_pairs.len().max(1) as f64, on_parts.len().max(1) as f64);
+    let mut all: Vec<(f64, u8, Candidate)> = on_parts
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| (i as f64 / nq, 0, c))
+        .chain(on_pairs.into_iter().enumerate().map(|(i, c)| (i as f64 / np, 1, c)))
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    Ok(all
+        .into_iter()
+        .enumerate()
+        .map(|(i, (_, _, mut c))| {
+            c.id = first_id + i as u64;
+            c
+        })
+        .collect())
+}
+
+/// Antipodal candidates: `n` at most, `rolls` approaches per pair.
+fn pair_candidates(
+    problem: &Problem,
+    run: HandRun,
+    grippers: &[Gripper],
+    mu: f64,
+    n: usize,
+) -> Vec<Candidate> {
+    let opts = &problem.options;
+    let Some(widest) = grippers.first() else { return Vec::new() };
+    let hand = &problem.hands[run.hand].hand;
+    let rolls = opts.rolls.max(1);
+    let mut wanted = n.div_ceil(rolls);
+    if run.half.is_some() {
+        wanted *= 2;
+    }
+    let seed = opts.seed ^ (run.hand as u64) << 32 ^ u64::from(run.half == Some(Half::Negative));
+    let found = antipodal::pairs(
+        &problem.object.shape,
+        mu,
+        widest.opening - 2.0 * antipodal::PAD_CLEARANCE,
+        wanted,
+        seed,
+    );
+    let mut rng = Rng::new(seed ^ 0x0A71);
+    let mut out = Vec::new();
+    for pair in found {
+        let mid = nalgebra::center(&pair.a, &pair.b);
+        let Some(g) =
+            grippers.iter().rev().find(|g| g.opening >= pair.width() + 2.0 * antipodal::PAD_CLEARANCE)
+        else {
+            continue;
+        };
+        if !on_half(problem, run.half, &mid) {
+            continue;
+        }
+        let phase = rng.uniform() * std::f64::consts::TAU / rolls as f64;
+        for a in antipodal::approaches(&pair.axis, rolls, phase) {
+            if out.len() >= n {
+                return out;
+            }
+            let palm_pose = antipodal::palm_start(hand, g, &pair, &a, opts.standoff);
+            if !on_half(problem, run.half, &(palm_pose * Point3::from(hand.palm_center))) {
+                continue;
+            }
+            out.push(Candidate {
+                id: 0,
+                run,
+                preshape: g.preshape,
+                start: GraspStart {
+                    palm_pose,
+                    dofs: hand.preshapes[g.preshape].dofs.clone(),
+                    approach: Some(a),
+                    spin: None,
+                    depth: Some(opts.standoff),
+                },
+                surface_point: pair.a,
+                surface_normal: Unit::new_normalize(-pair.axis),
+                origin: Origin::Pair(pair.b),
+            });
+        }
+    }
+    out
+}
+
+/// Superquadric candidates: `n` at most.
+fn superquadric(
+    problem: &Problem,
+    run: HandRun,
+    shapes: &[usize],
+    count: usize,
+) -> Result<Vec<Candidate>, PlanError> {
     let opts = &problem.options;
     let hand = &problem.hands[run.hand].hand;
-    let shapes = preshapes(problem, run.hand)?;
+    if count == 0 {
+        return Ok(Vec::new());
+    }
     let rolls = opts.rolls.max(1);
     let parts: Vec<&Superquadric> = problem.object.decomposition.parts.iter().map(|p| &p.sq).collect();
     if parts.is_empty() {
         return Err(PlanError::Input("the object has no superquadric parts".into()));
     }
     let per_point = rolls * shapes.len();
-    let mut points_wanted = opts.candidates.div_ceil(per_point).max(1);
+    let mut points_wanted = count.div_ceil(per_point).max(1);
     if run.half.is_some() {
         points_wanted *= 2;
     }
@@ -163,12 +282,12 @@ pub fn generate(problem: &Problem, run: HandRun, first_id: u64) -> Result<Vec<Ca
             let rot = palm_rotation(&hand.approach, &u, &f);
             let at = p + n.into_inner() * opts.standoff - rot * Vector3::from(hand.palm_center);
             let palm_pose = Isometry3::from_parts(Translation3::from(at.coords), rot);
-            for &s in &shapes {
-                if out.len() >= opts.candidates {
+            for &s in shapes {
+                if out.len() >= count {
                     break 'points;
                 }
                 out.push(Candidate {
-                    id: first_id + out.len() as u64,
+                    id: 0,
                     run,
                     preshape: s,
                     start: GraspStart {
@@ -176,10 +295,11 @@ pub fn generate(problem: &Problem, run: HandRun, first_id: u64) -> Result<Vec<Ca
                         dofs: hand.preshapes[s].dofs.clone(),
                         approach: Some(u),
                         spin: None,
+                        depth: None,
                     },
                     surface_point: p,
                     surface_normal: n,
-                    part: k,
+                    origin: Origin::Part(k),
                 });
             }
         }

@@ -100,7 +100,7 @@ pub fn finish(
         .flat_map(|(i, &a)| stable_planes[i + 1..].iter().map(move |&b| [a, b]))
         .collect();
     let approach = cand.start.approach.unwrap_or(cand.start.palm_pose.rotation * hand.approach).normalize();
-    let behind = if acc.sim.stats.backoff > 0.0 { opts.sim.max_backoff } else { 0.0 };
+    let behind = acc.sim.stats.began_behind;
     PlannedGrasp {
         id: cand.id,
         hand: cand.run.hand,

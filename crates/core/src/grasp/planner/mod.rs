@@ -11,6 +11,7 @@
 //! [`tables`] (stable-plane feasibility), [`finish`] (forces, torques, θ_ref of kept grasps),
 //! [`prepared`] (the shared object and hand data). Choices: `docs/conventions.md`.
 
+pub mod antipodal;
 pub mod candidates;
 pub mod evaluate;
 pub mod finish;

@@ -143,7 +143,7 @@ pub fn plan(
     let mut per_run = Vec::new();
     let mut next = 0u64;
     for &run in &runs {
-        let c = generate(problem, run, next)?;
+        let c = generate(problem, run, next, mu[run.hand])?;
         next += c.len() as u64;
         per_run.push(c);
     }

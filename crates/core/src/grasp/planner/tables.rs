@@ -49,9 +49,9 @@ pub fn feasible(
     opts: &SimOptions,
 ) -> bool {
     let u = start.approach.unwrap_or(start.palm_pose.rotation * hand.approach);
-    // The approach began at the start, or `max_backoff` behind it when the start collided
+    // The approach began at the start, or `began_behind` behind it when the start collided
     // (the palm then touched `backoff` behind the start).
-    let behind = if grasp.stats.backoff > 0.0 { opts.max_backoff } else { 0.0 };
+    let behind = grasp.stats.began_behind;
     let began = Translation3::from(-u.normalize() * behind) * start.palm_pose;
     let tau = opts.threshold;
     let clear = |pose: &Isometry3<f64>, q: &[f64]| clearance(hand, body, pose, q, plane) > tau;

@@ -4,7 +4,8 @@
 //! Out: [`SimContact`]s: every point on the object surface within τ of a link, with the
 //! normal pointing into the object (`docs/conventions.md`). Per touching triangle: the closest
 //! point of the pair; the link's hull vertices lying over the triangle within τ of its plane;
-//! the triangle's corners within τ of the link. Near-duplicates (normals within 1e-3 rad,
+//! the corners of a link face's overlap with the triangle where the face lies flat on it; the
+//! triangle's corners within τ of the link. Near-duplicates (normals within 1e-3 rad,
 //! points within 0.3 mm) merge, keeping the smallest gap; where many points share a normal (a
 //! link resting flat on a face) only the corners of their outline in the tangent plane stay.
 
@@ -191,6 +192,7 @@ pub fn object_contacts(
                             found.push((v - n_out * h, -n_out, h.max(0.0)));
                         }
                     }
+                    flat_patch(&geom.shape, &pose, &corners, &n_out, tau, &mut found);
                     // A corner beyond τ of the piece's supporting plane along the pair's
                     // direction is beyond τ of the piece.
                     let sep = (gap > 0.0).then(|| {
@@ -235,6 +237,72 @@ pub fn object_contacts(
         }
     }
     out
+}
+
+/// Where a face of the piece lies flat on the triangle (antiparallel normals within
+/// [`SAME_NORMAL`], every face vertex within τ of the triangle's plane): the corners of their
+/// overlap, the face clipped by the triangle's edges in the triangle's plane. A pad on a
+/// larger face gives its own corners, a pad over a face's edge the corners where the edges
+/// cross: the patch.
+fn flat_patch(
+    shape: &ConvexPolyhedron,
+    pose: &Isometry3<f64>,
+    corners: &[Point3<f64>; 3],
+    n_out: &Vector3<f64>,
+    tau: f64,
+    found: &mut Vec<(Point3<f64>, Vector3<f64>, f64)>,
+) {
+    let adj = shape.vertices_adj_to_face();
+    let cos_same = SAME_NORMAL.cos();
+    for f in shape.faces() {
+        if (pose.rotation * convert::to_vec(f.normal)).dot(n_out) > -cos_same {
+            continue;
+        }
+        let first = f.first_vertex_or_edge as usize;
+        let ids = &adj[first..first + f.num_vertices_or_edges as usize];
+        let mut poly: Vec<Point3<f64>> = Vec::with_capacity(ids.len() + 3);
+        let mut height = 0.0;
+        for &i in ids {
+            let v = pose * convert::to_point(shape.points()[i as usize]);
+            let h = (v - corners[0]).dot(n_out);
+            if h.abs() >= tau {
+                poly.clear();
+                break;
+            }
+            height += h / ids.len() as f64;
+            poly.push(v - n_out * h);
+        }
+        if poly.len() < 3 {
+            continue;
+        }
+        // The face's vertices in order about their centre (in the triangle's plane).
+        let c = Point3::from(poly.iter().map(|p| p.coords).sum::<Vector3<f64>>() / poly.len() as f64);
+        let t1 = (poly[0] - c).normalize();
+        let t2 = n_out.cross(&t1);
+        poly.sort_by(|a, b| {
+            (a - c).dot(&t2).atan2((a - c).dot(&t1)).total_cmp(&(b - c).dot(&t2).atan2((b - c).dot(&t1)))
+        });
+        for k in 0..3 {
+            let (a, b) = (corners[k], corners[(k + 1) % 3]);
+            let side = |p: &Point3<f64>| (b - a).cross(&(p - a)).dot(n_out);
+            let mut next = Vec::with_capacity(poly.len() + 1);
+            for i in 0..poly.len() {
+                let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+                let (sp, sq) = (side(&p), side(&q));
+                if sp >= 0.0 {
+                    next.push(p);
+                }
+                if (sp >= 0.0) != (sq >= 0.0) {
+                    next.push(p + (q - p) * (sp / (sp - sq)));
+                }
+            }
+            poly = next;
+            if poly.is_empty() {
+                return;
+            }
+        }
+        found.extend(poly.into_iter().map(|p| (p, -n_out, height.max(0.0))));
+    }
 }
 
 /// Whether `p`, projected along `n`, lies inside the triangle at least `margin` from its edges.

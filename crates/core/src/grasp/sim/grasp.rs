@@ -17,6 +17,10 @@ pub struct GraspStart {
     pub approach: Option<Vector3<f64>>,
     /// Optional rotation while approaching (radians per metre travelled).
     pub spin: Option<Spin>,
+    /// How far (m) past the start the approach travels at most; reaching it without a touch
+    /// is not a miss: the fingers close there (a gripper placed around an antipodal pair).
+    /// `None`: until the first touch, past the whole object.
+    pub depth: Option<f64>,
 }
 
 /// Why a candidate was rejected.
@@ -79,8 +83,10 @@ pub struct SimStats {
     pub iterations: u32,
     /// Distance queries (including contact collection).
     pub distance_queries: u32,
-    /// How far the hand backed off at the start (m).
+    /// How far the hand backed off at the start (m): how far behind the start it touched.
     pub backoff: f64,
+    /// How far behind the start (m) the approach began (0 when the start was free).
+    pub began_behind: f64,
     /// Wall time.
     pub elapsed: Duration,
 }

@@ -67,8 +67,9 @@ pub struct SimOptions {
     pub threshold: f64,
     /// Object clusters nearer than this (m; 2τ at least) are replaced by their triangles.
     pub switch_distance: f64,
-    /// How far (m) the hand may back off along the approach when it starts in collision.
-    pub max_backoff: f64,
+    /// How far (m) the hand may back off along the approach when it starts in collision;
+    /// `None`: as far as it takes to clear the object's bounding sphere.
+    pub max_backoff: Option<f64>,
     /// Iterations per query at most.
     pub max_iterations: u32,
     /// How far (m) the palm may travel; `None`: until it has passed the whole object.
@@ -82,7 +83,7 @@ impl Default for SimOptions {
         SimOptions {
             threshold: 1e-4,
             switch_distance: 2e-4,
-            max_backoff: 0.1,
+            max_backoff: None,
             max_iterations: 400,
             approach_distance: None,
             engine: TocEngine::Advancement,

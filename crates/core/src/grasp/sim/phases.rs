@@ -5,6 +5,8 @@
 //! the state after each phase ([`Candidate`]): palm root, DOFs, stopped DOFs, obstacle and
 //! finger contacts, counts, or the [`Failure`] that ended the candidate.
 
+mod centring;
+
 use super::advance::Advancer;
 use super::body::HandBody;
 use super::grasp::{Failure, ObstacleContact, SimStats};
@@ -15,6 +17,9 @@ use super::{SimOptions, TocEngine, cast, convert};
 use crate::grasp::hand::Hand;
 use nalgebra::{Isometry3, Translation3, Vector3};
 use parry3d_f64::shape::Triangle;
+
+/// How far (m) a placed approach stops short of its first touch.
+const PLACED_CLEARANCE: f64 = 1e-3;
 
 /// One candidate between its phases.
 pub(super) struct Candidate<'a> {
@@ -34,6 +39,8 @@ pub(super) struct Candidate<'a> {
     pub(super) stats: SimStats,
     /// DOFs a contact has stopped.
     stopped: Vec<bool>,
+    /// Links touching the object.
+    touching: Vec<bool>,
     pub(super) obstacle_contacts: Vec<ObstacleContact>,
     pub(super) finger_contacts: Vec<(usize, usize)>,
 }
@@ -60,6 +67,7 @@ impl<'a> Candidate<'a> {
             root: palm_pose * hand.palm.inverse(),
             stats: SimStats::default(),
             stopped: vec![false; hand.dofs.len()],
+            touching: vec![false; hand.links.len()],
             obstacle_contacts: Vec::new(),
             finger_contacts: Vec::new(),
         }
@@ -81,37 +89,76 @@ impl<'a> Candidate<'a> {
         toc.touches.iter().any(|t| t.distance <= 0.0)
     }
 
-    /// Phase 1: if the start collides, back off along the approach. The farthest allowed
-    /// back-off must be free; from there the approach moves forward to the first touch, which
-    /// is the back-off found with no step size. Returns how far it backed off.
+    /// Phase 1: if the start collides, back off along the approach to a free start: first as far
+    /// as it takes to clear the object's bounding sphere (or `max_backoff`), then, where an
+    /// obstacle collides there, half as far, down to an eighth. From the free start the approach
+    /// moves forward to the first touch, which is the back-off found with no step size. Returns
+    /// how far it backed off.
     pub(super) fn back_off(&mut self) -> Result<f64, Failure> {
         if !self.collides(self.root) {
             return Ok(0.0);
         }
-        let far = Translation3::from(-self.u * self.opts.max_backoff) * self.root;
-        if self.collides(far) {
-            return Err(Failure::StartsInCollision { backoff: self.opts.max_backoff });
+        let clear = self.clearing_distance();
+        let limit = self.opts.max_backoff.map_or(clear, |m| m.min(clear));
+        for k in 0..4 {
+            let d = limit / f64::from(1u32 << k);
+            let far = Translation3::from(-self.u * d) * self.root;
+            if !self.collides(far) {
+                self.root = far;
+                self.stats.began_behind = d;
+                return Ok(d);
+            }
         }
-        self.root = far;
-        Ok(self.opts.max_backoff)
+        Err(Failure::StartsInCollision { backoff: limit })
     }
 
-    /// Phase 2: the approach, `extra` (the back-off) plus the approach distance, to the first
-    /// touch; the DOFs of links touching the object stop.
-    pub(super) fn approach(&mut self, extra: f64, spin: Option<Spin>) -> Result<(), Failure> {
+    /// How far back along the approach the hand's bounding sphere (DOFs now) leaves the
+    /// object's, with the contact threshold to spare.
+    fn clearing_distance(&self) -> f64 {
+        let poses = crate::grasp::hand::kinematics::link_poses(self.hand, &self.q);
+        let centre = self.root * self.hand.palm * nalgebra::Point3::origin();
+        let radius = self
+            .body
+            .geoms
+            .iter()
+            .map(|g| ((self.root * poses[g.link]) * g.sphere.center - centre).norm() + g.sphere.radius)
+            .fold(0.0, f64::max);
+        let obj = &self.scene.object.sphere;
+        let r = radius + obj.radius + 2.0 * self.opts.threshold;
+        let d = centre - obj.center;
+        let du = d.dot(&self.u);
+        // |d − t·u| = r, the larger root (t ≥ 0: behind the start).
+        (du + (du * du - d.norm_squared() + r * r).max(0.0).sqrt()).max(0.0)
+    }
+
+    /// Phase 2: the approach, `extra` (the back-off) plus the approach distance (the start's
+    /// `depth`, else the option's, else past the whole object), to the first touch; the DOFs of
+    /// links touching the object stop. With a depth, running its length is not a miss.
+    pub(super) fn approach(
+        &mut self,
+        extra: f64,
+        spin: Option<Spin>,
+        depth: Option<f64>,
+    ) -> Result<(), Failure> {
         let (hand, scene, opts) = (self.hand, self.scene, self.opts);
         let palm = self.root * hand.palm;
         let obj = scene.object.sphere;
         let length = extra
-            + opts.approach_distance.unwrap_or_else(|| {
+            + depth.or(opts.approach_distance).unwrap_or_else(|| {
                 (obj.center - Translation3::from(palm.translation.vector) * nalgebra::Point3::origin()).norm()
                     + obj.radius
             });
-        if length > 0.0 { self.approach_by(extra, spin, length) } else { Ok(()) }
+        if length > 0.0 { self.approach_by(extra, spin, length, depth.is_some()) } else { Ok(()) }
     }
 
     /// The approach motion itself, `length` along the approach.
-    fn approach_by(&mut self, extra: f64, spin: Option<Spin>, length: f64) -> Result<(), Failure> {
+    fn approach_by(
+        &mut self,
+        extra: f64,
+        spin: Option<Spin>,
+        length: f64,
+        placed: bool,
+    ) -> Result<(), Failure> {
         let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
         let motion = Motion::rigid(hand, self.root, self.q.clone(), self.u, spin, length);
         let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &self.all, &[]);
@@ -122,7 +169,15 @@ impl<'a> Candidate<'a> {
             return Err(Failure::Stalled);
         }
         if toc.touches.is_empty() {
-            return Err(Failure::MissedObject);
+            return if placed { Ok(()) } else { Err(Failure::MissedObject) };
+        }
+        // A placed start (a gripper around a pair) stops short of what it touched, so that
+        // the fingers close from free: the path back is the path it came.
+        if placed && toc.touches.iter().all(|t| matches!(t.what, Touched::Object(_))) {
+            let back = (toc.time - PLACED_CLEARANCE).max(0.0);
+            self.root = motion.root_at(back);
+            self.stats.backoff = (extra - back).max(0.0);
+            return Ok(());
         }
         if let Some(t) = toc.touches.iter().find(|t| matches!(t.what, Touched::Obstacle(_))) {
             if let Touched::Obstacle(i) = t.what {
@@ -134,8 +189,14 @@ impl<'a> Candidate<'a> {
             return Ok(());
         }
         for t in &toc.touches {
+            self.touching[t.link] = true;
+        }
+        // A finger pair on one DOF closes on (centring::Pair); any other DOF stops.
+        for t in &toc.touches {
             for &d in &body.link_dofs[t.link] {
-                self.stopped[d] = true;
+                if self.pair(d).is_none() {
+                    self.stopped[d] = true;
+                }
             }
         }
         Ok(())
@@ -152,6 +213,13 @@ impl<'a> Candidate<'a> {
     fn close_group(&mut self, dofs: &[usize]) -> Result<(), Failure> {
         let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
         let mut active: Vec<usize> = dofs.iter().copied().filter(|&d| !self.stopped[d]).collect();
+        // A pair whose first finger touched during the approach centres now.
+        for &d in &active {
+            if body.dof_links[d].iter().any(|&l| self.touching[l]) {
+                self.settle(d)?;
+            }
+        }
+        active.retain(|&d| !self.stopped[d]);
         while !active.is_empty() {
             let mut qdot = vec![0.0; self.q.len()];
             for &d in &active {
@@ -186,7 +254,7 @@ impl<'a> Candidate<'a> {
             let before = active.len();
             for t in &toc.touches {
                 match t.what {
-                    Touched::Object(_) => {}
+                    Touched::Object(_) => self.touching[t.link] = true,
                     Touched::Obstacle(i) => self.obstacle_contacts.push(ObstacleContact {
                         link: t.link,
                         obstacle: i,
@@ -194,7 +262,15 @@ impl<'a> Candidate<'a> {
                     }),
                     Touched::Link(o) => self.finger_contacts.push((t.link, o)),
                 }
+            }
+            for t in &toc.touches {
                 for &d in &body.link_dofs[t.link] {
+                    if self.stopped[d] {
+                        continue;
+                    }
+                    if matches!(t.what, Touched::Object(_)) && active.contains(&d) {
+                        self.settle(d)?;
+                    }
                     self.stopped[d] = true;
                 }
             }

@@ -54,6 +54,7 @@ fn check(hand: &Hand, start: &GraspStart) -> Result<Vector3<f64>, SimError> {
 ///     dofs: hand.preshape("power").map(|p| p.dofs.clone()).unwrap_or_default(),
 ///     approach: Some(Vector3::x()),
 ///     spin: None,
+///     depth: None,
 /// };
 /// let grasp = simulate(&hand, &body, &scene, &start, &SimOptions::default())?;
 /// println!("{} contacts, failure {:?}", grasp.contacts.len(), grasp.failure);
@@ -69,7 +70,11 @@ pub fn simulate(
     let t0 = Instant::now();
     let u = check(hand, start)?;
     let mut c = Candidate::new((hand, body, scene, opts), &start.palm_pose, &start.dofs, u);
-    let failure = c.back_off().and_then(|extra| c.approach(extra, start.spin)).and_then(|()| c.close()).err();
+    let failure = c
+        .back_off()
+        .and_then(|extra| c.approach(extra, start.spin, start.depth))
+        .and_then(|()| c.close())
+        .err();
     let Candidate { adv, q, root, mut stats, obstacle_contacts, finger_contacts, .. } = c;
 
     let link_poses: Vec<Isometry3<f64>> = link_poses(hand, &q).into_iter().map(|p| root * p).collect();

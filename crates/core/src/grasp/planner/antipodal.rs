@@ -1,0 +1,210 @@
+//! Antipodal candidates for grippers: surface point pairs whose normals lie in each other's
+//! friction cones, the gripper's closing axis along the pair, approaches around it.
+//!
+//! In: the object's collision mesh, a [`Gripper`] (a finger pair one DOF closes, measured once
+//! per preshape), the friction coefficient, a count and a seed. Out: [`Pair`]s (two surface
+//! points, the closing axis) and the palm starts that put the pads' centre on a pair's midpoint
+//! `standoff` behind it along the approach, the narrowest preshape that opens wide enough.
+//! The approach then travels at most `standoff` (it stops earlier at a touch) and the pair
+//! closes with compliant centring (`docs/conventions.md`, "Closing" and "Planner").
+
+use crate::grasp::hand::Hand;
+use crate::grasp::hand::kinematics::link_poses;
+use crate::grasp::rng::Rng;
+use crate::grasp::sim::{HandBody, ObjectShape, convert};
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use parry3d_f64::query::{Ray, RayCullingMode};
+
+/// Pairs are accepted inside this fraction of the friction cone's half-angle, so that the pads'
+/// forces keep a margin from sliding.
+pub const CONE_FRACTION: f64 = 0.7;
+
+/// Clearance (m) each pad keeps from the object at the start.
+pub const PAD_CLEARANCE: f64 = 2e-3;
+
+/// Pairs narrower than this (m) are a scan's thin rims and lips, not something to squeeze.
+pub const MIN_WIDTH: f64 = 2e-3;
+
+/// A finger pair closed by one DOF, in one preshape.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gripper {
+    /// The DOF that closes the pair.
+    pub dof: usize,
+    /// The preshape's index.
+    pub preshape: usize,
+    /// The pads' centre in the palm frame.
+    pub centre: Point3<f64>,
+    /// The closing axis in the palm frame (unit, from the first pad to the second, normal to
+    /// the approach).
+    pub axis: Vector3<f64>,
+    /// The gap between the pads (m).
+    pub opening: f64,
+}
+
+/// The finger pair of `hand` in each of `preshapes` (indices), widest first: a DOF with a
+/// closing velocity that moves links of two fingers; the pads are the last links of those
+/// fingers with collision geometry. Empty for a hand without one.
+pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Gripper> {
+    let Some((dof, pads)) = pair_of(hand, body) else { return Vec::new() };
+    let palm_inv = hand.palm.inverse();
+    let approach = hand.approach.normalize();
+    let mut out: Vec<Gripper> = preshapes
+        .iter()
+        .filter_map(|&s| {
+            let poses = link_poses(hand, &hand.preshapes[s].dofs);
+            let centre_of = |l: usize| {
+                let g = &body.link_geoms[l];
+                let sum: Vector3<f64> =
+                    g.iter().map(|&i| (poses[l] * body.geoms[i].sphere.center).coords).sum();
+                palm_inv * Point3::from(sum / g.len() as f64)
+            };
+            let (a, b) = (centre_of(pads[0]), centre_of(pads[1]));
+            let axis = ((b - a) - approach * (b - a).dot(&approach)).try_normalize(1e-9)?;
+            let opening = pad_gap(body, &poses, pads);
+            (opening > 0.0).then(|| Gripper {
+                dof,
+                preshape: s,
+                centre: nalgebra::center(&a, &b),
+                axis,
+                opening,
+            })
+        })
+        .collect();
+    out.sort_by(|x, y| y.opening.total_cmp(&x.opening));
+    out
+}
+
+/// The closing DOF and the two pad links of the hand's first finger pair on one DOF.
+fn pair_of(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
+    (0..hand.dofs.len()).filter(|&d| hand.dofs[d].closing_velocity != 0.0).find_map(|d| {
+        let mut fingers: Vec<usize> = body.dof_links[d].iter().filter_map(|&l| body.link_finger[l]).collect();
+        fingers.sort_unstable();
+        fingers.dedup();
+        let pad =
+            |f: usize| hand.fingers[f].links.iter().rev().copied().find(|&l| !body.link_geoms[l].is_empty());
+        match fingers[..] {
+            [a, b, ..] => Some((d, [pad(a)?, pad(b)?])),
+            _ => None,
+        }
+    })
+}
+
+/// The distance between the two pads' collision pieces.
+fn pad_gap(body: &HandBody, poses: &[Isometry3<f64>], pads: [usize; 2]) -> f64 {
+    let mut gap = f64::INFINITY;
+    for &i in &body.link_geoms[pads[0]] {
+        for &j in &body.link_geoms[pads[1]] {
+            let (gi, gj) = (&body.geoms[i], &body.geoms[j]);
+            let d = parry3d_f64::query::distance(
+                &convert::pose(&poses[pads[0]]),
+                &gi.shape,
+                &convert::pose(&poses[pads[1]]),
+                &gj.shape,
+            )
+            .map_or(0.0, |d| d.distance);
+            gap = gap.min(d);
+        }
+    }
+    gap
+}
+
+/// Two surface points a gripper can squeeze.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// The first point (object frame).
+    pub a: Point3<f64>,
+    /// The second point.
+    pub b: Point3<f64>,
+    /// The closing axis, unit, from `a` to `b`.
+    pub axis: Vector3<f64>,
+}
+
+impl Pair {
+    /// The distance between the points.
+    pub fn width(&self) -> f64 {
+        (self.b - self.a).norm()
+    }
+}
+
+/// Up to `n` antipodal pairs at most `max_width` wide: from `8n` area-weighted surface points a
+/// ray along the inward normal to the opposite side (a flat pad put there is tangent to the
+/// first point's triangle); kept where the exit normal lies within [`CONE_FRACTION`] of the
+/// friction cone of the axis.
+pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) -> Vec<Pair> {
+    let tris = &shape.triangles;
+    if tris.is_empty() || n == 0 || max_width.is_nan() || max_width <= 0.0 {
+        return Vec::new();
+    }
+    let mut cumulative = Vec::with_capacity(tris.len());
+    let mut total = 0.0;
+    for t in tris {
+        let (a, b, c) = (convert::to_point(t.a), convert::to_point(t.b), convert::to_point(t.c));
+        total += (b - a).cross(&(c - a)).norm() * 0.5;
+        cumulative.push(total);
+    }
+    let cos_cone = (mu.atan() * CONE_FRACTION).cos();
+    let mut rng = Rng::new(seed ^ 0xA471_0DA1);
+    let mut out = Vec::new();
+    for _ in 0..8 * n {
+        if out.len() >= n {
+            break;
+        }
+        let k = cumulative.partition_point(|&c| c < rng.uniform() * total).min(tris.len() - 1);
+        let t = &tris[k];
+        let (mut u, mut v) = (rng.uniform(), rng.uniform());
+        if u + v > 1.0 {
+            (u, v) = (1.0 - u, 1.0 - v);
+        }
+        let (pa, pb, pc) = (convert::to_point(t.a), convert::to_point(t.b), convert::to_point(t.c));
+        let a = pa + (pb - pa) * u + (pc - pa) * v;
+        let n_a = shape.normals[k];
+        let dir = -n_a;
+        // The exit: the first triangle facing along the ray (outward normals, culled fronts).
+        let ray = Ray::new(convert::point(&(a + dir * 1e-7)), convert::vec(&dir));
+        let Some(hit) =
+            shape.trimesh.cast_local_ray_with_culling(&ray, max_width, RayCullingMode::IgnoreFrontfaces)
+        else {
+            continue;
+        };
+        let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
+        let b = a + dir * (hit.time_of_impact + 1e-7);
+        if hit.time_of_impact < MIN_WIDTH || -n_a.dot(&dir) < cos_cone || n_b.dot(&dir) < cos_cone {
+            continue;
+        }
+        out.push(Pair { a, b, axis: dir });
+    }
+    out
+}
+
+/// The palm start that puts `gripper`'s pads' centre on the pair's midpoint, `standoff` back
+/// along the approach `a` (unit, normal to the pair's axis), the closing axis along the pair.
+pub fn palm_start(
+    hand: &Hand,
+    gripper: &Gripper,
+    pair: &Pair,
+    a: &Vector3<f64>,
+    standoff: f64,
+) -> Isometry3<f64> {
+    let ha = hand.approach.normalize();
+    let from = Rotation3::from_basis_unchecked(&[ha, gripper.axis, ha.cross(&gripper.axis)]);
+    let to = Rotation3::from_basis_unchecked(&[*a, pair.axis, a.cross(&pair.axis)]);
+    let rot = UnitQuaternion::from_rotation_matrix(&(to * from.inverse()));
+    let mid = nalgebra::center(&pair.a, &pair.b);
+    let at = mid - a * standoff - rot * gripper.centre.coords;
+    Isometry3::from_parts(Translation3::from(at.coords), rot)
+}
+
+/// Approach directions normal to `axis`: `count` evenly spaced from the angle `phase`.
+pub fn approaches(axis: &Vector3<f64>, count: usize, phase: f64) -> Vec<Vector3<f64>> {
+    let e1 = axis
+        .cross(&Vector3::z())
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| axis.cross(&Vector3::x()).normalize());
+    let e2 = axis.cross(&e1);
+    (0..count)
+        .map(|j| {
+            let phi = phase + std::f64::consts::TAU * j as f64 / count as f64;
+            e1 * phi.cos() + e2 * phi.sin()
+        })
+        .collect()
+}

@@ -1,0 +1,161 @@
+//! Parallel grippers and starts that collide, against independent facts: a box off-centre
+//! between the Franka's pads (compliant centring: both pads touch, the hand shifts by the
+//! offset, the contact outline is the pads' overlap with the box face), antipodal pairs on a
+//! box (they cross opposite faces at the box's widths), force-closure grasps of the Franka on
+//! the soup can with both pads on it and no penetration, and a start deep inside a large box
+//! that backs off farther than any fixed distance would.
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
+
+mod common;
+
+use common::sim::{box_mesh, link_clearance, penetration, ycb};
+use nalgebra::{Isometry3, Point3, Translation3, Vector3};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::planner::antipodal::pairs;
+use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp_core::grasp::sim::{Failure, GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+
+const TAU: f64 = 1e-4;
+
+#[test]
+fn an_off_centre_box_is_centred_and_held_by_both_pads() {
+    let hand = builtin::load("franka_hand", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let right = hand.link_index("panda_rightfinger").unwrap();
+    let left = hand.link_index("panda_leftfinger").unwrap();
+    // The right pad's innermost collision box at q = 0.04 (root frame): its inner face.
+    let poses = link_poses(&hand, &[0.04]);
+    let pad = body.link_geoms[right]
+        .iter()
+        .map(|&g| &body.geoms[g])
+        .max_by(|a, b| {
+            let ymax = |g: &semgrasp_core::grasp::sim::body::LinkGeom| {
+                g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
+            };
+            ymax(a).total_cmp(&ymax(b))
+        })
+        .unwrap();
+    let pts: Vec<Point3<f64>> = pad.points.iter().map(|p| poses[right] * p).collect();
+    let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
+    let face: Vec<&Point3<f64>> = pts.iter().filter(|p| (-p.y - inner).abs() < 1e-9).collect();
+    let (fx0, fx1) = extent(face.iter().map(|p| p.x));
+    let (fz0, fz1) = extent(face.iter().map(|p| p.z));
+    // A box 4 cm wide between the pads, 8 mm off-centre towards one, smaller than the pad
+    // along x and longer along z: the overlap is [box x] × [pad z].
+    let (zmid, dy) = (0.5 * (fz0 + fz1), 0.008);
+    let half = Vector3::new(0.4 * (fx1 - fx0), 0.02, fz1 - fz0);
+    let centre = Point3::new(0.5 * (fx0 + fx1), dy, zmid);
+    let scene = Scene::new(ObjectShape::new(&box_mesh(centre, half)).unwrap());
+    let start =
+        GraspStart { palm_pose: hand.palm, dofs: vec![0.04], approach: None, spin: None, depth: None };
+    let opts = SimOptions { approach_distance: Some(0.0), ..Default::default() };
+    let g = simulate(&hand, &body, &scene, &start, &opts).unwrap();
+    assert_eq!(g.failure, None);
+    // Closed form: the pads' opening is the box's width, the hand shifted by the offset.
+    let expected = 0.02 - (inner - 0.04);
+    assert!(g.dofs[0] >= expected - 1e-9 && g.dofs[0] < expected + TAU, "q {} vs {expected}", g.dofs[0]);
+    let shift = g.palm_pose.translation.vector - hand.palm.translation.vector;
+    assert!((shift.y - dy).abs() < TAU && shift.x.abs() < 1e-9 && shift.z.abs() < 1e-9, "shift {shift}");
+    for (l, side) in [(left, 1.0), (right, -1.0)] {
+        let gap = link_clearance(&body, &scene.object, &g.link_poses, &[l]);
+        assert!(gap > 0.0 && gap < TAU, "{}: gap {gap}", hand.links[l].name);
+        let on: Vec<_> = g.contacts.iter().filter(|c| c.link == l).collect();
+        assert!(on.len() >= 3, "{}: the patch's outline, got {} points", hand.links[l].name, on.len());
+        for c in &on {
+            assert!((c.point.y - (dy + side * 0.02)).abs() < 1e-9, "off the face: {}", c.point);
+            assert!((c.normal.into_inner() - Vector3::new(0.0, -side, 0.0)).norm() < 1e-6);
+        }
+        // The outline spans the overlap rectangle of pad face and box face.
+        let (x0, x1) = extent(on.iter().map(|c| c.point.x));
+        let (z0, z1) = extent(on.iter().map(|c| c.point.z));
+        let (bx0, bx1) = (centre.x - half.x, centre.x + half.x);
+        assert!((x0 - bx0).abs() < 1e-6 && (x1 - bx1).abs() < 1e-6, "x [{x0}, {x1}] vs [{bx0}, {bx1}]");
+        assert!((z0 - fz0).abs() < 1e-6 && (z1 - fz1).abs() < 1e-6, "z [{z0}, {z1}] vs [{fz0}, {fz1}]");
+    }
+}
+
+fn extent(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+}
+
+#[test]
+fn antipodal_pairs_on_a_box_cross_opposite_faces_at_its_widths() {
+    let half = Vector3::new(0.03, 0.02, 0.01);
+    let shape = ObjectShape::new(&box_mesh(Point3::new(0.1, -0.2, 0.3), half)).unwrap();
+    let found = pairs(&shape, 0.5, 0.1, 300, 7);
+    assert!(found.len() >= 250, "{} pairs", found.len());
+    let mut per_axis = [0; 3];
+    for p in &found {
+        let k = p.axis.iamax();
+        assert!(p.axis[k].abs() > 1.0 - 1e-9, "axis {} is not a box axis", p.axis);
+        assert!((p.width() - 2.0 * half[k]).abs() < 1e-6, "width {} along {k}", p.width());
+        assert!((p.a[k] - 0.1 * [1.0, -2.0, 3.0][k]).abs() - half[k] < 1e-9);
+        per_axis[k] += 1;
+    }
+    assert!(per_axis.iter().all(|&n| n > 0), "{per_axis:?}");
+    // Narrower than the box's length: no pair along it.
+    assert!(pairs(&shape, 0.5, 0.05, 300, 7).iter().all(|p| p.axis.x.abs() < 0.5));
+}
+
+#[test]
+fn the_franka_grasps_the_soup_can_with_both_pads_and_no_penetration() {
+    let path = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let model =
+        ObjectModel::load(&path, &LoadOptions { decode_texture: false, ..Default::default() }).unwrap();
+    let object = PlanObject::new("can", &model, &DecomposeOptions::default()).unwrap();
+    let hand = PlanHand::new(builtin::load("franka_hand", &Default::default()).unwrap()).unwrap();
+    let hands = [hand];
+    let options = PlanOptions { candidates: 300, max_grasps: 100, seed: 3, ..Default::default() };
+    let problem = Problem { object: &object, hands: &hands, annotations: &[], options };
+    let result = plan(&problem, &CancelToken::new(), |_| {}).unwrap();
+    assert!(result.grasps.len() >= 40, "{} grasps: {:?}", result.grasps.len(), result.stats.rejections);
+    let h = &hands[0];
+    let fingers = ["panda_leftfinger", "panda_rightfinger"].map(|f| h.hand.link_index(f).unwrap());
+    let mesh_shape = ObjectShape::new(&ycb("ycb_005_tomato_soup_can")).unwrap();
+    for g in &result.grasps {
+        assert!(g.epsilon > 0.0);
+        assert!(
+            fingers.iter().all(|f| g.contacts.iter().any(|c| c.link == *f)),
+            "grasp {} misses a pad",
+            g.id
+        );
+        let root = g.palm_pose * h.hand.palm.inverse();
+        let poses: Vec<Isometry3<f64>> = link_poses(&h.hand, &g.dofs).into_iter().map(|p| root * p).collect();
+        let deep = penetration(&h.body, &mesh_shape, &poses);
+        assert!(deep < TAU, "grasp {} penetrates {deep}", g.id);
+    }
+}
+
+#[test]
+fn a_start_deep_in_a_large_box_backs_off_until_it_is_free() {
+    let hand = builtin::load("sah_right", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    // A 30 cm cube; the palm starts at its centre, approaching along +x: 10 cm back (the old
+    // fixed back-off) is still inside.
+    let scene = Scene::new(ObjectShape::new(&box_mesh(Point3::origin(), Vector3::repeat(0.15))).unwrap());
+    let dofs = hand.preshape("power").map(|p| p.dofs.clone()).unwrap();
+    let u = Vector3::x();
+    let rot = nalgebra::UnitQuaternion::rotation_between(&hand.approach, &u).unwrap();
+    let palm_pose = Isometry3::from_parts(Translation3::identity(), rot);
+    let start = GraspStart { palm_pose, dofs: dofs.clone(), approach: Some(u), spin: None, depth: None };
+    let g = simulate(&hand, &body, &scene, &start, &SimOptions::default()).unwrap();
+    assert!(!matches!(g.failure, Some(Failure::StartsInCollision { .. })), "{:?}", g.failure);
+    assert!(g.stats.began_behind > 0.1, "began {} behind", g.stats.began_behind);
+    // Where it began is free; where it ended does not penetrate.
+    let began = Translation3::from(-u * g.stats.began_behind) * palm_pose * hand.palm.inverse();
+    let poses: Vec<Isometry3<f64>> = link_poses(&hand, &dofs).into_iter().map(|p| began * p).collect();
+    let all: Vec<usize> = (0..hand.links.len()).collect();
+    assert!(link_clearance(&body, &scene.object, &poses, &all) > 0.0);
+    assert!(penetration(&body, &scene.object, &g.link_poses) < TAU);
+    // With the back-off capped at 10 cm it cannot start.
+    let capped = SimOptions { max_backoff: Some(0.1), ..Default::default() };
+    let g = simulate(&hand, &body, &scene, &start, &capped).unwrap();
+    assert!(matches!(g.failure, Some(Failure::StartsInCollision { .. })), "{:?}", g.failure);
+}
