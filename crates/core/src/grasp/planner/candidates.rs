@@ -13,6 +13,7 @@
 
 use super::antipodal::{self, Gripper};
 use super::{Half, PlanError, Problem};
+use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::rng::Rng;
 use crate::grasp::sim::GraspStart;
 use crate::grasp::superquadric::Superquadric;
@@ -86,6 +87,21 @@ pub fn on_half(problem: &Problem, half: Option<Half>, p: &Point3<f64>) -> bool {
         Half::Positive => s > 0.0,
         Half::Negative => s < 0.0,
     }
+}
+
+/// Whether the whole hand (every collision hull vertex) at the palm pose and DOFs lies on the
+/// run's half: a bimanual start that crosses the middle plane starts in collision with it.
+pub fn hand_on_half(problem: &Problem, run: HandRun, palm_pose: &Isometry3<f64>, dofs: &[f64]) -> bool {
+    if run.half.is_none() {
+        return true;
+    }
+    let h = &problem.hands[run.hand];
+    let root = palm_pose * h.hand.palm.inverse();
+    let poses = link_poses(&h.hand, dofs);
+    h.body.geoms.iter().all(|g| {
+        let pose = root * poses[g.link];
+        g.points.iter().all(|p| on_half(problem, run.half, &(pose * p)))
+    })
 }
 
 /// The preshapes (indices) a hand plans with.
@@ -172,7 +188,7 @@ fn pair_candidates(
     let rolls = opts.rolls.max(1);
     let mut wanted = n.div_ceil(rolls);
     if run.half.is_some() {
-        wanted *= 2;
+        wanted *= 4;
     }
     let seed = opts.seed ^ (run.hand as u64) << 32 ^ u64::from(run.half == Some(Half::Negative));
     let found = antipodal::pairs(
@@ -200,7 +216,7 @@ fn pair_candidates(
                 return out;
             }
             let palm_pose = antipodal::palm_start(hand, g, &pair, &a, opts.standoff);
-            if !on_half(problem, run.half, &(palm_pose * Point3::from(hand.palm_center))) {
+            if !hand_on_half(problem, run, &palm_pose, &hand.preshapes[g.preshape].dofs) {
                 continue;
             }
             out.push(Candidate {
@@ -243,7 +259,8 @@ fn superquadric(
     let per_point = rolls * shapes.len();
     let mut points_wanted = count.div_ceil(per_point).max(1);
     if run.half.is_some() {
-        points_wanted *= 2;
+        // Half the surface, and of its starts those with the whole hand on the half.
+        points_wanted *= 4;
     }
     let areas: Vec<f64> = parts.iter().map(|s| area(s, 32)).collect();
     let total: f64 = areas.iter().sum();
@@ -285,6 +302,9 @@ fn superquadric(
             for &s in shapes {
                 if out.len() >= count {
                     break 'points;
+                }
+                if !hand_on_half(problem, run, &palm_pose, &hand.preshapes[s].dofs) {
+                    continue;
                 }
                 out.push(Candidate {
                     id: 0,
