@@ -24,7 +24,18 @@ fn plan_json_has_the_documented_fields_and_the_same_grasps_for_any_thread_count(
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["hands"], serde_json::json!(["sah_left", "sah_right"]));
-    assert_eq!(v["candidates"], 192);
+    // Per resting pose (both hands): the budget spread by probability, each at least a quarter
+    // of an even share, so at least 96 per hand in all; the poses' counts add up.
+    let per_plane = v["stats"]["per_plane"].as_array().unwrap();
+    let total = v["candidates"].as_u64().unwrap();
+    assert!(total >= 192, "{total} candidates");
+    let sum = |k: &str| per_plane.iter().map(|p| p[k].as_u64().unwrap()).sum::<u64>();
+    assert_eq!(sum("candidates"), total);
+    assert_eq!(sum("force_closure"), v["force_closure"].as_u64().unwrap());
+    assert_eq!(sum("kept"), v["grasps"].as_array().unwrap().len() as u64);
+    for p in per_plane {
+        assert!(p["plane"].is_u64() && p["roll_deg"].is_number() && p["rejections"].is_object());
+    }
     for k in ["force_closure", "seconds", "torque_radius"] {
         assert!(v[k].is_number(), "{k}");
     }
@@ -33,7 +44,7 @@ fn plan_json_has_the_documented_fields_and_the_same_grasps_for_any_thread_count(
     }
     let rejected: u64 =
         v["stats"]["rejections"].as_object().unwrap().values().map(|x| x.as_u64().unwrap()).sum();
-    assert_eq!(rejected + v["force_closure"].as_u64().unwrap(), 192);
+    assert_eq!(rejected + v["force_closure"].as_u64().unwrap(), total);
     let grasps = v["grasps"].as_array().unwrap();
     assert!(!grasps.is_empty());
     for g in grasps {
@@ -54,9 +65,12 @@ fn plan_json_has_the_documented_fields_and_the_same_grasps_for_any_thread_count(
             "stable_planes",
             "regrasp_pairs",
             "bimanual_pairs",
+            "rest",
         ] {
             assert!(!g[k].is_null(), "grasp field {k}");
         }
+        let plane = g["rest"]["plane"].as_u64().unwrap();
+        assert!(g["stable_planes"].as_array().unwrap().contains(&serde_json::json!(plane)));
         assert_eq!(g["palm_pose"][3], serde_json::json!([0.0, 0.0, 0.0, 1.0]));
         assert!(g["epsilon"].as_f64().unwrap() > 1e-3);
         let n = g["dofs"].as_array().unwrap().len();

@@ -110,7 +110,7 @@ fn objects_and_grasps_round_trip_bit_exact_and_a_new_set_replaces_the_old() {
     };
     store.replace_grasps("can", &run, &[&hands[0].hand], &r.grasps).unwrap();
     let (stored_run, got) = store.grasps("can").unwrap().unwrap();
-    assert_eq!(stored_run.candidates, 96);
+    assert_eq!(stored_run.candidates, r.candidates);
     assert_eq!(got.len(), r.grasps.len());
     for (g, s) in r.grasps.iter().zip(&got) {
         assert_eq!(s.palm_pose, g.palm_pose);

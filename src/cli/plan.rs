@@ -122,6 +122,25 @@ struct GraspJson {
     stable_planes: Vec<usize>,
     regrasp_pairs: Vec<[usize; 2]>,
     bimanual_pairs: Vec<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rest: Option<RestJson>,
+}
+
+/// A resting pose: the stable plane and the roll (degrees) about a rolling family's axis.
+#[derive(Serialize)]
+struct RestJson {
+    plane: usize,
+    roll_deg: f64,
+}
+
+#[derive(Serialize)]
+struct RestStatsJson {
+    plane: usize,
+    roll_deg: f64,
+    candidates: usize,
+    force_closure: usize,
+    kept: usize,
+    rejections: BTreeMap<String, usize>,
 }
 
 #[derive(Serialize)]
@@ -134,6 +153,8 @@ struct StatsJson {
     grasp_300_seconds: Option<f64>,
     superquadrics: usize,
     decomposition_seconds: f64,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    per_plane: Vec<RestStatsJson>,
 }
 
 #[derive(Serialize)]
@@ -219,6 +240,7 @@ fn report(
                 stable_planes: g.stable_planes.clone(),
                 regrasp_pairs: g.regrasp_pairs.clone(),
                 bimanual_pairs: g.bimanual_pairs.clone(),
+                rest: g.rest.map(|(plane, roll)| RestJson { plane, roll_deg: roll.to_degrees() }),
             }
         })
         .collect();
@@ -244,6 +266,19 @@ fn report(
             grasp_300_seconds: r.stats.grasp_300_seconds,
             superquadrics: r.stats.superquadrics,
             decomposition_seconds,
+            per_plane: r
+                .stats
+                .per_rest
+                .iter()
+                .map(|p| RestStatsJson {
+                    plane: p.plane,
+                    roll_deg: p.roll.to_degrees(),
+                    candidates: p.candidates,
+                    force_closure: p.force_closure,
+                    kept: p.kept,
+                    rejections: p.rejections.clone(),
+                })
+                .collect(),
         },
         grasps,
     }
@@ -380,6 +415,12 @@ fn run_single(
     );
     for (why, n) in &r.stats.rejections {
         println!("  rejected {n}: {why}");
+    }
+    for p in &r.stats.per_plane {
+        println!(
+            "  stable plane {} at roll {:.0}°: {} candidates, {} force closure, {} kept",
+            p.plane, p.roll_deg, p.candidates, p.force_closure, p.kept
+        );
     }
     for g in r.grasps.iter().take(5) {
         println!(

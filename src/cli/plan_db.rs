@@ -11,6 +11,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::{Point3, Vector3};
 use semgrasp_core::grasp::hand::Hand;
+use semgrasp_core::grasp::planner::rests::rests;
 use semgrasp_core::grasp::planner::{
     CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, Problem, plan,
 };
@@ -56,7 +57,7 @@ fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
     let middle_planes: [Plane; 3] = middle
         .try_into()
         .map_err(|_| anyhow::anyhow!("object {}: the database holds no 3 middle planes", o.name))?;
-    Ok(PlanObject {
+    let mut object = PlanObject {
         name: o.name.clone(),
         shape: Arc::new(ObjectShape::new(&o.mesh).with_context(|| format!("object {}", o.name))?),
         decomposition: decompose_mesh(&o.mesh, &DecomposeOptions::default())
@@ -67,7 +68,10 @@ fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
         material: o.material.clone(),
         stable_planes,
         middle_planes,
-    })
+        rests: Vec::new(),
+    };
+    object.rests = rests(&object);
+    Ok(object)
 }
 
 fn params_json(opts: &PlanOptions) -> serde_json::Value {
@@ -159,6 +163,10 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
                 "per_candidate_ms": r.stats.per_candidate_ms, "toc_queries": r.stats.toc_queries,
                 "ca_iterations_mean": r.stats.ca_iterations_mean, "rejections": r.stats.rejections,
                 "kept": r.grasps.len(),
+                "per_plane": r.stats.per_rest.iter().map(|p| serde_json::json!({
+                    "plane": p.plane, "roll_deg": p.roll.to_degrees(), "candidates": p.candidates,
+                    "force_closure": p.force_closure, "kept": p.kept, "rejections": p.rejections,
+                })).collect::<Vec<_>>(),
             }),
         };
         let refs: Vec<&Hand> = plan_hands.iter().map(|h| h.hand.as_ref()).collect();

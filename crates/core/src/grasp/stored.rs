@@ -67,7 +67,8 @@ pub struct StoredGrasp {
 impl StoredGrasp {
     /// The planner's grasp this row was written from, for `hand` (at index `hand_index` of the
     /// caller's hand list; it must be the hand the row names). None when a contact names a link
-    /// the hand does not have. Bimanual partners are not stored: they come back empty.
+    /// the hand does not have. Bimanual partners and the resting pose a grasp was planned for are not
+    /// stored: they come back empty (its feasible stable planes are).
     pub fn to_planned(&self, hand_index: usize, hand: &Hand) -> Option<PlannedGrasp> {
         let contacts = self
             .contacts
@@ -81,6 +82,7 @@ impl StoredGrasp {
             hand: hand_index,
             side: hand.side,
             half: self.half,
+            rest: None,
             preshape: self.preshape.clone(),
             palm_pose: self.palm_pose,
             start_pose: self.start_pose,

@@ -13,7 +13,6 @@
 
 use super::antipodal::{self, Gripper};
 use super::{Half, PlanError, Problem};
-use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::rng::Rng;
 use crate::grasp::sim::GraspStart;
 use crate::grasp::superquadric::Superquadric;
@@ -21,14 +20,7 @@ use crate::grasp::superquadric::distance::area;
 use crate::grasp::superquadric::sample::even_surface;
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
-/// One hand (and half) planned as a unit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct HandRun {
-    /// Index into [`Problem::hands`].
-    pub hand: usize,
-    /// Bimanual: the half it grasps.
-    pub half: Option<Half>,
-}
+pub use super::runs::{HandRun, budget, hand_clear, hand_runs, on_half};
 
 /// One candidate.
 #[derive(Debug, Clone)]
@@ -58,50 +50,17 @@ pub enum Origin {
     Pair(Point3<f64>),
 }
 
-/// The hand runs of a problem: each hand once, or in bimanual mode left hands on the
-/// positive half, right hands on the negative one, and side-less grippers on both.
-pub fn hand_runs(problem: &Problem) -> Vec<HandRun> {
-    let mut out = Vec::new();
-    for (i, h) in problem.hands.iter().enumerate() {
-        match problem.options.bimanual {
-            None => out.push(HandRun { hand: i, half: None }),
-            Some(_) => match h.hand.side {
-                crate::grasp::hand::Side::Left => out.push(HandRun { hand: i, half: Some(Half::Positive) }),
-                crate::grasp::hand::Side::Right => out.push(HandRun { hand: i, half: Some(Half::Negative) }),
-                crate::grasp::hand::Side::None => {
-                    out.push(HandRun { hand: i, half: Some(Half::Positive) });
-                    out.push(HandRun { hand: i, half: Some(Half::Negative) });
-                }
-            },
-        }
-    }
-    out
+/// How many more points a run samples than it needs: a half has half the surface, and of its
+/// starts only those with the whole hand on its side; a table hides part of the object.
+fn oversampling(run: HandRun) -> usize {
+    (if run.half.is_some() { 4 } else { 1 }) * (if run.rest.is_some() { 2 } else { 1 })
 }
 
-/// Whether a point lies on the half (strictly).
-pub fn on_half(problem: &Problem, half: Option<Half>, p: &Point3<f64>) -> bool {
-    let (Some(h), Some(i)) = (half, problem.options.bimanual) else { return true };
-    let plane = &problem.object.middle_planes[i.min(2)];
-    let s = (p - plane.point).dot(&plane.normal);
-    match h {
-        Half::Positive => s > 0.0,
-        Half::Negative => s < 0.0,
-    }
-}
-
-/// Whether the whole hand (every collision hull vertex) at the palm pose and DOFs lies on the
-/// run's half: a bimanual start that crosses the middle plane starts in collision with it.
-pub fn hand_on_half(problem: &Problem, run: HandRun, palm_pose: &Isometry3<f64>, dofs: &[f64]) -> bool {
-    if run.half.is_none() {
-        return true;
-    }
-    let h = &problem.hands[run.hand];
-    let root = palm_pose * h.hand.palm.inverse();
-    let poses = link_poses(&h.hand, dofs);
-    h.body.geoms.iter().all(|g| {
-        let pose = root * poses[g.link];
-        g.points.iter().all(|p| on_half(problem, run.half, &(pose * p)))
-    })
+/// The sampling seed of a run: the plan's seed, the hand, the half and the rest.
+fn run_seed(seed: u64, run: HandRun) -> u64 {
+    seed ^ (run.hand as u64) << 32
+        ^ u64::from(run.half == Some(Half::Negative))
+        ^ run.rest.map_or(0, |r| (r as u64 + 1) << 40)
 }
 
 /// The preshapes (indices) a hand plans with.
@@ -151,10 +110,24 @@ pub fn generate(
     let shapes = preshapes(problem, run.hand)?;
     let h = &problem.hands[run.hand];
     let grippers = antipodal::grippers(&h.hand, &h.body, &shapes);
-    let n = problem.options.candidates;
+    let n = budget(problem, run);
     let n_pairs = if grippers.is_empty() { 0 } else { n * 3 / 4 };
-    let on_parts = superquadric(problem, run, &shapes, n - n_pairs)?;
-    let on_pairs = pair_candidates(problem, run, &grippers, mu, n_pairs);
+    // Where the whole hand must start on a half or above a table, sample more until the
+    // budget is met (at most 16 times the first try).
+    let (mut on_parts, mut on_pairs) = (Vec::new(), Vec::new());
+    let mut factor = oversampling(run);
+    for _ in 0..5 {
+        if on_parts.len() < n - n_pairs {
+            on_parts = superquadric(problem, run, &shapes, n - n_pairs, factor)?;
+        }
+        if on_pairs.len() < n_pairs {
+            on_pairs = pair_candidates(problem, run, &grippers, mu, n_pairs, factor);
+        }
+        if (on_parts.len() >= n - n_pairs && on_pairs.len() >= n_pairs) || oversampling(run) == 1 {
+            break;
+        }
+        factor *= 2;
+    }
     // Interleaved by rank fraction, superquadric first on ties.
     let (np, nq) = (on_pairs.len().max(1) as f64, on_parts.len().max(1) as f64);
     let mut all: Vec<(f64, u8, Candidate)> = on_parts
@@ -174,23 +147,22 @@ pub fn generate(
         .collect())
 }
 
-/// Antipodal candidates: `n` at most, `rolls` approaches per pair.
+/// Antipodal candidates: `n` at most, `rolls` approaches per pair, from `factor` times the
+/// pairs that needs.
 fn pair_candidates(
     problem: &Problem,
     run: HandRun,
     grippers: &[Gripper],
     mu: f64,
     n: usize,
+    factor: usize,
 ) -> Vec<Candidate> {
     let opts = &problem.options;
     let Some(widest) = grippers.first() else { return Vec::new() };
     let hand = &problem.hands[run.hand].hand;
     let rolls = opts.rolls.max(1);
-    let mut wanted = n.div_ceil(rolls);
-    if run.half.is_some() {
-        wanted *= 4;
-    }
-    let seed = opts.seed ^ (run.hand as u64) << 32 ^ u64::from(run.half == Some(Half::Negative));
+    let wanted = n.div_ceil(rolls) * factor;
+    let seed = run_seed(opts.seed, run);
     let found = antipodal::pairs(
         &problem.object.shape,
         mu,
@@ -216,7 +188,7 @@ fn pair_candidates(
                 return out;
             }
             let palm_pose = antipodal::palm_start(hand, g, &pair, &a, opts.standoff);
-            if !hand_on_half(problem, run, &palm_pose, &hand.preshapes[g.preshape].dofs) {
+            if !hand_clear(problem, run, &palm_pose, &hand.preshapes[g.preshape].dofs) {
                 continue;
             }
             out.push(Candidate {
@@ -239,12 +211,13 @@ fn pair_candidates(
     out
 }
 
-/// Superquadric candidates: `n` at most.
+/// Superquadric candidates: `count` at most, from `factor` times the surface points that needs.
 fn superquadric(
     problem: &Problem,
     run: HandRun,
     shapes: &[usize],
     count: usize,
+    factor: usize,
 ) -> Result<Vec<Candidate>, PlanError> {
     let opts = &problem.options;
     let hand = &problem.hands[run.hand].hand;
@@ -257,11 +230,7 @@ fn superquadric(
         return Err(PlanError::Input("the object has no superquadric parts".into()));
     }
     let per_point = rolls * shapes.len();
-    let mut points_wanted = count.div_ceil(per_point).max(1);
-    if run.half.is_some() {
-        // Half the surface, and of its starts those with the whole hand on the half.
-        points_wanted *= 4;
-    }
+    let points_wanted = count.div_ceil(per_point).max(1) * factor;
     let areas: Vec<f64> = parts.iter().map(|s| area(s, 32)).collect();
     let total: f64 = areas.iter().sum();
     // (rank fraction, part, point, normal): parts interleaved by their sampling order.
@@ -283,7 +252,7 @@ fn superquadric(
         }
     }
     points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut rng = Rng::new(opts.seed ^ (run.hand as u64) << 32 ^ u64::from(run.half == Some(Half::Negative)));
+    let mut rng = Rng::new(run_seed(opts.seed, run));
     let mut out = Vec::new();
     'points: for (_, k, p, n) in points {
         let u = -n.into_inner();
@@ -303,7 +272,7 @@ fn superquadric(
                 if out.len() >= count {
                     break 'points;
                 }
-                if !hand_on_half(problem, run, &palm_pose, &hand.preshapes[s].dofs) {
+                if !hand_clear(problem, run, &palm_pose, &hand.preshapes[s].dofs) {
                     continue;
                 }
                 out.push(Candidate {

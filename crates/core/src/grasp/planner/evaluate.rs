@@ -101,7 +101,10 @@ pub fn evaluate(
         };
         return reject(r, q, it);
     }
-    if !sim.obstacle_contacts.is_empty() {
+    // A resting pose's own table (its scene's last obstacle) stops a finger that reaches it,
+    // as a real table would; the grasp stands on its object contacts alone.
+    let table = cand.run.rest.and_then(|_| scene.obstacles.len().checked_sub(1));
+    if sim.obstacle_contacts.iter().any(|c| Some(c.obstacle) != table) {
         return reject(reason::OBSTACLE_CONTACT, q, it);
     }
     let contacts: Vec<Contact> =

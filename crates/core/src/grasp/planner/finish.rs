@@ -86,11 +86,22 @@ pub fn finish(
     let g_root = inv.rotation * opts.gravity;
     let torques = joint_torques(hand, &acc.sim.dofs, &link_forces, Some(&g_root));
     let theta_ref = impedance_reference(hand, &acc.sim.dofs, &torques);
+    // A grasp planned for a resting pose was simulated with its table: feasible there.
+    let rest = cand.run.rest.map(|r| &obj.rests[r]);
     let stable_planes: Vec<usize> = tables
         .iter()
         .enumerate()
         .filter(|(k, scene)| {
-            tables::feasible(hand, &h.body, &cand.start, &acc.sim, &obj.stable_planes[*k], scene, &opts.sim)
+            rest.is_some_and(|r| r.plane == *k)
+                || tables::feasible(
+                    hand,
+                    &h.body,
+                    &cand.start,
+                    &acc.sim,
+                    &obj.stable_planes[*k],
+                    scene,
+                    &opts.sim,
+                )
         })
         .map(|(k, _)| k)
         .collect();
@@ -106,6 +117,7 @@ pub fn finish(
         hand: cand.run.hand,
         side: hand.side,
         half: cand.run.half,
+        rest: rest.map(|r| (r.plane, r.roll)),
         preshape: hand.preshapes[cand.preshape].name.clone(),
         palm_pose: acc.sim.palm_pose,
         start_pose: Translation3::from(-approach * behind) * cand.start.palm_pose,

@@ -16,7 +16,9 @@ pub mod candidates;
 pub mod evaluate;
 pub mod finish;
 pub mod prepared;
+pub mod rests;
 pub mod run;
+pub mod runs;
 pub mod select;
 pub mod tables;
 
@@ -209,6 +211,9 @@ pub struct PlannedGrasp {
     pub side: Side,
     /// Bimanual: the half it grasps.
     pub half: Option<Half>,
+    /// With stable planes: the resting pose it was planned for, with that table as an
+    /// obstacle: the stable plane and the roll (rad) about a rolling family's axis.
+    pub rest: Option<(usize, f64)>,
     /// The preshape's name.
     pub preshape: String,
     /// The palm pose at the grasp (object frame).
@@ -278,6 +283,26 @@ pub struct PlanStats {
     pub grasp_300_seconds: Option<f64>,
     /// Superquadric parts sampled.
     pub superquadrics: usize,
+    /// With stable planes: the counts of each resting pose (all hand runs together), in the
+    /// order of [`PlanObject::rests`].
+    pub per_rest: Vec<RestStats>,
+}
+
+/// The counts of one resting pose.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RestStats {
+    /// The stable plane.
+    pub plane: usize,
+    /// The roll about a rolling family's axis (rad).
+    pub roll: f64,
+    /// Candidates evaluated.
+    pub candidates: usize,
+    /// Force-closure grasps meeting every constraint.
+    pub force_closure: usize,
+    /// Kept grasps.
+    pub kept: usize,
+    /// Rejected candidates by reason.
+    pub rejections: BTreeMap<String, usize>,
 }
 
 /// The result of a run.

@@ -4,6 +4,7 @@
 //! (collision geometry, superquadric decomposition, mass properties, stable and middle planes)
 //! and a [`PlanHand`] (the hand and its convex collision body), both cheap to share (`Arc`).
 
+use super::rests::{Rest, rests};
 use crate::grasp::hand::Hand;
 use crate::grasp::sim::{HandBody, ObjectShape, SimError};
 use crate::grasp::superquadric::{DecomposeOptions, Decomposition, FitError, decompose_mesh};
@@ -45,6 +46,9 @@ pub struct PlanObject {
     pub stable_planes: Vec<StablePlane>,
     /// Middle planes (bounding-box axes, longest first).
     pub middle_planes: [Plane; 3],
+    /// The resting poses planned for with stable planes (every plane, rolling families'
+    /// members every 30°), from [`super::rests::rests`].
+    pub rests: Vec<Rest>,
 }
 
 impl PlanObject {
@@ -53,7 +57,7 @@ impl PlanObject {
         let shape = Arc::new(ObjectShape::new(&model.mesh)?);
         let decomposition = decompose_mesh(&model.mesh, opts)?;
         let p = &model.properties;
-        Ok(PlanObject {
+        let mut object = PlanObject {
             name: name.to_string(),
             shape,
             decomposition,
@@ -63,7 +67,10 @@ impl PlanObject {
             material: model.material.clone(),
             stable_planes: p.stable_planes.clone(),
             middle_planes: p.middle_planes.clone(),
-        })
+            rests: Vec::new(),
+        };
+        object.rests = rests(&object);
+        Ok(object)
     }
 }
 

@@ -10,7 +10,9 @@ use super::candidates::{Candidate, HandRun, generate, hand_runs};
 use super::evaluate::{Accepted, evaluate, reason};
 use super::finish::finish;
 use super::select::{Entry, select};
-use super::{CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem};
+use super::{
+    CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem, RestStats,
+};
 use crate::grasp::analysis::contact::friction as material_friction;
 use crate::grasp::sim::{Obstacle, Scene};
 use crate::semantics::annotation::Role;
@@ -80,6 +82,7 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
                 .obstacles
                 .push(Obstacle::half_space(&format!("middle plane {i}"), m.point, n).map_err(err)?);
         }
+        // Each stable plane's table alone (the run's own table is added after).
         let mut tables = Vec::new();
         if problem.options.stable_planes {
             for (k, p) in problem.object.stable_planes.iter().enumerate() {
@@ -88,6 +91,15 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
                     .push(Obstacle::half_space(&format!("table {k}"), p.point, p.normal).map_err(err)?);
                 tables.push(s);
             }
+        }
+        if let Some(r) = run.rest {
+            let rest = &problem.object.rests[r];
+            let name = if rest.roll == 0.0 {
+                format!("table {}", rest.plane)
+            } else {
+                format!("table {} at {:.0}°", rest.plane, rest.roll.to_degrees())
+            };
+            scene.obstacles.push(Obstacle::half_space(&name, rest.point, rest.normal).map_err(err)?);
         }
         out.push(RunScenes { scene, tables });
     }
@@ -157,6 +169,14 @@ pub fn plan(
 
     let mut stats =
         PlanStats { superquadrics: problem.object.decomposition.parts.len(), ..Default::default() };
+    if opts.stable_planes {
+        stats.per_rest = problem
+            .object
+            .rests
+            .iter()
+            .map(|r| RestStats { plane: r.plane, roll: r.roll, ..Default::default() })
+            .collect();
+    }
     let mut cpu = 0.0;
     let mut iterations = 0u64;
     let mut entries: Vec<Entry> = Vec::new();
@@ -188,6 +208,13 @@ pub fn plan(
                 continue;
             };
             done += 1;
+            if let Some(rs) = c.run.rest.and_then(|i| stats.per_rest.get_mut(i)) {
+                rs.candidates += 1;
+                match &e.outcome {
+                    Ok(_) => rs.force_closure += 1,
+                    Err(why) => *rs.rejections.entry((*why).into()).or_default() += 1,
+                }
+            }
             cpu += e.cpu.as_secs_f64();
             stats.toc_queries += u64::from(e.toc_queries);
             iterations += u64::from(e.iterations);
@@ -250,6 +277,12 @@ pub fn plan(
             g.bimanual_pairs = (0..halves.len())
                 .filter(|&j| j != i && halves[j].is_some() && halves[j] != halves[i])
                 .collect();
+        }
+    }
+    for g in &grasps {
+        let r = cands[index_of[&g.id]].1.run.rest;
+        if let Some(rs) = r.and_then(|i| stats.per_rest.get_mut(i)) {
+            rs.kept += 1;
         }
     }
     stats.per_candidate_ms = if done > 0 { cpu * 1e3 / done as f64 } else { 0.0 };

@@ -69,7 +69,7 @@ mod tests {
     fn entry(id: u64, eps: f64, x: f64, q: f64) -> Entry {
         Entry {
             id,
-            run: HandRun { hand: 0, half: None },
+            run: HandRun { hand: 0, half: None, rest: None },
             epsilon: eps,
             palm_pose: Isometry3::translation(x, 0.0, 0.0),
             dofs: vec![q],
