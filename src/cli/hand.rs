@@ -1,8 +1,10 @@
-//! `semgrasp hand list [--json]` and `semgrasp hand show NAME|PATH [--preshape P] [--json]`.
+//! `semgrasp hand list [--json]`, `semgrasp hand show NAME|PATH [--preshape P] [--json]` and
+//! `semgrasp hand init URDF [--out SIDECAR] [--force]`.
 //!
 //! In: built-in hand names or a sidecar/URDF/GraspIt! path. Out: a listing, or the hand's DOFs
 //! (limits, couplings), links and preshapes, with `--json` each link's pose relative to the
-//! root link for the chosen preshape (`docs/cli.md`).
+//! root link for the chosen preshape, and for a bare URDF how each value was derived; or the
+//! derived sidecar of a URDF written for the user to edit (`docs/cli.md`).
 
 use semgrasp_core::grasp::hand::kinematics::link_poses;
 use semgrasp_core::grasp::hand::urdf::UrdfOptions;
@@ -28,6 +30,18 @@ pub enum HandCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Write the sidecar semgrasp derives for a bare URDF (fingers, palm, closing directions,
+    /// stiffness, preshapes), for you to edit.
+    Init {
+        /// The URDF.
+        urdf: std::path::PathBuf,
+        /// Where to write the sidecar (default: beside the URDF, its name with `.json`).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Replace an existing file.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 #[derive(Serialize)]
@@ -52,6 +66,7 @@ struct DofJson<'a> {
     upper: f64,
     closing_velocity: f64,
     stiffness: f64,
+    effort: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -94,6 +109,8 @@ struct ShowJson<'a> {
     palm_pose: [[f64; 4]; 4],
     approach: [f64; 3],
     preshapes: Vec<&'a semgrasp_core::grasp::hand::Preshape>,
+    #[serde(skip_serializing_if = "<[String]>::is_empty")]
+    derived: &'a [String],
 }
 
 pub(crate) use semgrasp_core::semantics::json::matrix;
@@ -116,6 +133,7 @@ fn show_json(hand: &Hand, preshape: &str, q: &[f64]) -> anyhow::Result<String> {
                 upper: d.upper,
                 closing_velocity: d.closing_velocity,
                 stiffness: d.stiffness,
+                effort: d.effort,
             })
             .collect(),
         joints: hand
@@ -152,6 +170,7 @@ fn show_json(hand: &Hand, preshape: &str, q: &[f64]) -> anyhow::Result<String> {
         palm_pose: matrix(&hand.palm),
         approach: [hand.approach.x, hand.approach.y, hand.approach.z],
         preshapes: hand.preshapes.iter().collect(),
+        derived: &hand.derived,
     };
     Ok(serde_json::to_string_pretty(&report)?)
 }
@@ -278,8 +297,55 @@ pub fn run(cmd: &HandCommand) -> anyhow::Result<()> {
                 println!("{}", show_json(&h, &name, &q)?);
             } else {
                 print!("{}", show_text(&h, &name, &q));
+                if !h.derived.is_empty() {
+                    println!(
+                        "  derived from the kinematics (no sidecar; `semgrasp hand init` writes one to edit):"
+                    );
+                    for n in &h.derived {
+                        println!("    {n}");
+                    }
+                }
             }
         }
+        HandCommand::Init { urdf, out, force } => init(urdf, out.as_deref(), *force)?,
+    }
+    Ok(())
+}
+
+/// `hand init`: the derived sidecar of a bare URDF, written where asked (never over a file
+/// unless `force`) and loaded back to check it.
+fn init(urdf: &std::path::Path, out: Option<&std::path::Path>, force: bool) -> anyhow::Result<()> {
+    use anyhow::Context;
+    use semgrasp_core::grasp::hand::{derive, sidecar, urdf as urdf_file};
+    if urdf.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("urdf") {
+        anyhow::bail!("{}: hand init reads a .urdf file", urdf.display());
+    }
+    let out = out.map_or_else(|| urdf.with_extension("json"), std::path::Path::to_path_buf);
+    if out.exists() && !force {
+        anyhow::bail!("{}: already exists; give --force to replace it, or --out another file", out.display());
+    }
+    let bare = urdf_file::load(urdf, &UrdfOptions::default())?;
+    let absolute = std::fs::canonicalize(urdf).with_context(|| format!("{}", urdf.display()))?;
+    let out_dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let beside = std::fs::canonicalize(out_dir).ok() == absolute.parent().map(std::path::Path::to_path_buf);
+    let reference = match (beside, absolute.file_name()) {
+        (true, Some(name)) => name.to_string_lossy().into_owned(),
+        _ => absolute.to_string_lossy().into_owned(),
+    };
+    let derived = derive::derive(&bare, &reference);
+    let text = serde_json::to_string_pretty(&derived.sidecar)? + "\n";
+    std::fs::write(&out, text).with_context(|| format!("{}: cannot write", out.display()))?;
+    let hand = sidecar::load_in(&out, &UrdfOptions::default(), super::hand_path())
+        .with_context(|| format!("{}: the written sidecar does not load", out.display()))?;
+    println!(
+        "wrote {} for hand {} ({} DOFs, {} fingers)",
+        out.display(),
+        hand.name,
+        hand.dofs.len(),
+        hand.fingers.len()
+    );
+    for n in &derived.notes {
+        println!("  {n}");
     }
     Ok(())
 }

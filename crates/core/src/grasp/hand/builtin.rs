@@ -68,12 +68,37 @@ pub fn load(name_or_path: &str, opts: &UrdfOptions) -> Result<Hand, HandError> {
     load_in(name_or_path, opts, &HandPath::from_env())
 }
 
+/// A URDF without a sidecar: its planning values derived from the kinematics
+/// ([`super::derive`]), each noted in [`Hand::derived`](super::Hand::derived).
+fn bare_urdf(path: &Path, opts: &UrdfOptions, search: &HandPath) -> Result<Hand, HandError> {
+    let bare = super::urdf::load(path, opts)?;
+    let reference = path.to_string_lossy().into_owned();
+    let derived = super::derive::derive(&bare, &reference);
+    // The sidecar lives beside the URDF: its reference is then the URDF's own file name.
+    let name = path.file_name().map_or(reference.clone(), |n| n.to_string_lossy().into_owned());
+    let sidecar = super::sidecar::Sidecar { urdf: Some(name), ..derived.sidecar };
+    match super::sidecar::from_sidecar(&sidecar, path, opts, search) {
+        Ok(mut hand) => {
+            hand.sidecar = None;
+            hand.derived = derived.notes;
+            Ok(hand)
+        }
+        // The description itself loads: show it as it is, with why nothing was derived.
+        Err(e) => Ok(Hand {
+            derived: vec![format!(
+                "no planning values could be derived: {e}; write a sidecar (docs/hands.md)"
+            )],
+            ..bare
+        }),
+    }
+}
+
 /// Loads a hand by built-in name or path, `search:` descriptions on `search`.
 pub fn load_in(name_or_path: &str, opts: &UrdfOptions, search: &HandPath) -> Result<Hand, HandError> {
     let p = Path::new(name_or_path);
     match p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("json") => super::sidecar::load_in(p, opts, search),
-        Some("urdf") => super::urdf::load(p, opts),
+        Some("urdf") => bare_urdf(p, opts, search),
         Some("xml") => super::graspit::load(p, opts),
         _ => {
             let all = builtin()?;

@@ -284,7 +284,14 @@ impl Builder<'_> {
                         },
                     )
                 })?;
-                Ok(Dof { name: format!("d{k}"), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 })
+                Ok(Dof {
+                    name: format!("d{k}"),
+                    lower: lo,
+                    upper: hi,
+                    closing_velocity: 0.0,
+                    stiffness: 0.0,
+                    effort: None,
+                })
             })
             .collect()
     }
@@ -346,6 +353,7 @@ pub fn load(path: &Path, opts: &UrdfOptions) -> Result<Hand, HandError> {
         palm_center: [0.0; 3],
         preshapes: Vec::new(),
         material: "rubber".into(),
+        derived: Vec::new(),
     })
 }
 

@@ -8,6 +8,7 @@
 
 pub mod assets;
 pub mod builtin;
+pub mod derive;
 pub mod error;
 pub mod geometry;
 pub mod graspit;

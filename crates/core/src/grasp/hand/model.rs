@@ -176,6 +176,8 @@ pub struct Dof {
     pub closing_velocity: f64,
     /// Joint stiffness K for impedance control (N·m/rad or N/m).
     pub stiffness: f64,
+    /// The description's effort limit (N·m or N), where it gives one.
+    pub effort: Option<f64>,
 }
 
 /// A finger: a chain of links and its tip point.
@@ -233,6 +235,9 @@ pub struct Hand {
     pub preshapes: Vec<Preshape>,
     /// The finger surface material (friction table key).
     pub material: String,
+    /// Loaded without a sidecar: how each planning value was derived from the kinematics
+    /// ([`super::derive`]); empty otherwise.
+    pub derived: Vec<String>,
 }
 
 impl Hand {

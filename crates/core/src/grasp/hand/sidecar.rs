@@ -11,7 +11,7 @@ use super::model::{Finger, Hand, Preshape, Side};
 use super::search::HandPath;
 use super::urdf::{KinematicSpec, UrdfOptions};
 use nalgebra::{Isometry3, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -23,7 +23,7 @@ fn isometry(pose: &PoseJson, file: &Path, what: &str) -> Result<Isometry3<f64>, 
 }
 
 /// `joint = multiplier · follows + offset`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingJson {
     /// The coupled joint.
@@ -43,7 +43,7 @@ fn one() -> f64 {
 }
 
 /// A finger chain.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FingerJson {
     /// Its name.
@@ -56,7 +56,7 @@ pub struct FingerJson {
 }
 
 /// The palm.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PalmJson {
     /// The link the palm frame is attached to.
@@ -76,7 +76,7 @@ fn identity_pose() -> PoseJson {
 }
 
 /// The sidecar file.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sidecar {
     /// The hand's name (`sah_right`, ...).
@@ -90,16 +90,16 @@ pub struct Sidecar {
     #[serde(default)]
     pub urdf: Option<String>,
     /// A GraspIt! robot XML description.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub graspit: Option<String>,
     /// Actuated DOFs by joint name (default: movable joints without mimic).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dofs: Option<Vec<String>>,
     /// Couplings the description leaves out.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub couplings: Vec<CouplingJson>,
     /// Movable joints held at a value while grasping (a wrist), by name.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub held: BTreeMap<String, f64>,
     /// Finger chains.
     pub fingers: Vec<FingerJson>,
@@ -116,7 +116,7 @@ pub struct Sidecar {
     pub material: String,
     /// Links whose collision geometry is not the hand's surface (safety volumes for a robot's
     /// self-collision checks, such as Franka's `panda_hand_sc`): grasp simulation ignores them.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub no_collision: Vec<String>,
 }
 
@@ -152,6 +152,17 @@ pub fn load_in(path: &Path, opts: &UrdfOptions, search: &HandPath) -> Result<Han
         std::fs::read_to_string(path).map_err(|source| HandError::Io { file: path.to_path_buf(), source })?;
     let sc: Sidecar = serde_json::from_str(&text)
         .map_err(|e| HandError::format(path, format!("line {}: not a valid sidecar: {e}", e.line())))?;
+    from_sidecar(&sc, path, opts, search)
+}
+
+/// The hand a sidecar describes; `path` is where the sidecar lives (its description paths are
+/// relative to it, and errors name it).
+pub fn from_sidecar(
+    sc: &Sidecar,
+    path: &Path,
+    opts: &UrdfOptions,
+    search: &HandPath,
+) -> Result<Hand, HandError> {
     let spec = KinematicSpec {
         dofs: sc.dofs.clone(),
         couplings: sc
@@ -175,7 +186,7 @@ pub fn load_in(path: &Path, opts: &UrdfOptions, search: &HandPath) -> Result<Han
         }
         _ => return Err(HandError::format(path, "give exactly one of `urdf` and `graspit`")),
     };
-    apply(&mut hand, &sc, path)?;
+    apply(&mut hand, sc, path)?;
     Ok(hand)
 }
 

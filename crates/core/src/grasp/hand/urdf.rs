@@ -205,7 +205,15 @@ fn actuated(
             ));
         }
         dof_of_joint.insert(ji, dofs.len());
-        dofs.push(Dof { name: j.name.clone(), lower: lo, upper: hi, closing_velocity: 0.0, stiffness: 0.0 });
+        let effort = Some(j.limit.effort).filter(|e| e.is_finite() && *e > 0.0);
+        dofs.push(Dof {
+            name: j.name.clone(),
+            lower: lo,
+            upper: hi,
+            closing_velocity: 0.0,
+            stiffness: 0.0,
+            effort,
+        });
     }
     Ok((dofs, dof_of_joint))
 }
@@ -359,5 +367,6 @@ pub fn from_robot(
         palm_center: [0.0; 3],
         preshapes: Vec::new(),
         material: "rubber".into(),
+        derived: Vec::new(),
     })
 }
