@@ -68,6 +68,10 @@ pub struct HandBody {
     pub link_finger: Vec<Option<usize>>,
     /// Closing groups.
     pub groups: Vec<ClosingGroup>,
+    /// The same body with its detailed pieces replaced by proxies ([`super::proxy`]) that
+    /// contain them: queries advance on it first and finish on this one. `None` when no piece
+    /// has more than [`super::proxy::MIN_VERTICES`] vertices.
+    pub proxy: Option<Box<HandBody>>,
     ignore: Vec<bool>,
     n_links: usize,
 }
@@ -156,11 +160,42 @@ impl HandBody {
             dof_links,
             link_finger,
             groups,
+            proxy: None,
             ignore: vec![false; n * n],
             n_links: n,
         };
         body.ignore_pairs(hand, &q0);
+        body.proxy = body.proxies().map(Box::new);
         Ok(body)
+    }
+
+    /// This body with every piece of more than [`MIN_VERTICES`] vertices replaced by its proxy
+    /// where one meets the tolerance with a third of the vertices or fewer; `None` if no piece
+    /// is replaced. The ignored pairs are this
+    /// body's (the proxies are only queried where this body would be).
+    ///
+    /// [`MIN_VERTICES`]: super::proxy::MIN_VERTICES
+    fn proxies(&self) -> Option<HandBody> {
+        use super::proxy::{MAX_VERTICES, MIN_VERTICES, TOLERANCE, proxy};
+        let mut geoms = self.geoms.clone();
+        let mut replaced = false;
+        for g in &mut geoms {
+            if g.points.len() <= MIN_VERTICES {
+                continue;
+            }
+            let Some((pts, _)) = proxy(&g.points, TOLERANCE, MAX_VERTICES) else { continue };
+            // Worth a second stage only where it cuts the vertices to a third or less.
+            if 3 * pts.len() > g.points.len() {
+                continue;
+            }
+            let vs: Vec<_> = pts.iter().map(convert::point).collect();
+            let Some(shape) = ConvexPolyhedron::from_convex_hull(&vs) else { continue };
+            let points: Vec<Point3<f64>> = shape.points().iter().map(|&v| convert::to_point(v)).collect();
+            let sphere = Sphere::around(points.iter());
+            *g = LinkGeom { link: g.link, shape, points, sphere };
+            replaced = true;
+        }
+        replaced.then(|| HandBody { geoms, proxy: None, ..self.clone() })
     }
 
     /// Whether links `a` and `b` are never checked against each other.

@@ -31,6 +31,7 @@ mod pair;
 mod phases;
 pub mod planar;
 mod proof;
+pub mod proxy;
 pub mod scene;
 pub mod simulate;
 pub mod toc;

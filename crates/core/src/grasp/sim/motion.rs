@@ -169,6 +169,18 @@ impl Motion {
         m
     }
 
+    /// The rest of this motion from time `s`: the same root velocity, spin (its axis moved
+    /// with the root's translation) and DOF speeds (zero for DOFs at their limits by then).
+    pub fn from_time(&self, hand: &Hand, s: f64) -> Motion {
+        let (mut q, mut rates) = (Vec::new(), Vec::new());
+        self.dofs_at(s, &mut q);
+        self.rates_at(s, &mut rates);
+        let mut m = Motion::new(hand, self.root_at(s), q, rates, (self.end - s).max(0.0));
+        m.velocity = self.velocity;
+        m.spin = self.spin.map(|sp| Spin { center: sp.center + self.velocity * s, ..sp });
+        m
+    }
+
     /// Whether only the root translates (no spin, no DOF moves).
     pub fn is_translation(&self) -> bool {
         self.spin.is_none() && self.qdot.iter().all(|&v| v == 0.0)

@@ -28,6 +28,8 @@ pub(super) struct Candidate<'a> {
     scene: &'a Scene,
     opts: &'a SimOptions,
     pub(super) adv: Advancer<'a>,
+    /// The advancer on the body's proxies, where it has them: queries start there.
+    proxy_adv: Option<Advancer<'a>>,
     /// The links with collision geometry.
     all: Vec<usize>,
     /// The unit approach direction (object frame).
@@ -61,6 +63,7 @@ impl<'a> Candidate<'a> {
             scene,
             opts,
             adv: Advancer::new(hand, body, scene, opts),
+            proxy_adv: body.proxy.as_deref().map(|p| Advancer::new(hand, p, scene, opts)),
             all: (0..hand.links.len()).filter(|&l| !body.link_geoms[l].is_empty()).collect(),
             u,
             q,
@@ -70,6 +73,29 @@ impl<'a> Candidate<'a> {
             touching: vec![false; hand.links.len()],
             obstacle_contacts: Vec::new(),
             finger_contacts: Vec::new(),
+        }
+    }
+
+    /// One time-of-contact query. With proxies: on them first (they contain the pieces, so
+    /// wherever they are free the pieces are), then from where they stopped on the pieces
+    /// themselves, to the contact threshold; the counts are both stages'.
+    fn toc(&mut self, m: &Motion, moving: &[usize], fixed: &[usize]) -> Toc {
+        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let (Some(pb), Some(padv)) = (body.proxy.as_deref(), self.proxy_adv.as_mut()) else {
+            return run(&mut self.adv, hand, body, scene, opts, m, moving, fixed);
+        };
+        let first = run(padv, hand, pb, scene, opts, m, moving, fixed);
+        if first.stalled || first.touches.is_empty() {
+            return first;
+        }
+        let rest = m.from_time(hand, first.time);
+        let second = run(&mut self.adv, hand, body, scene, opts, &rest, moving, fixed);
+        Toc {
+            time: first.time + second.time,
+            touches: second.touches,
+            iterations: first.iterations + second.iterations,
+            distance_queries: first.distance_queries + second.distance_queries,
+            stalled: second.stalled,
         }
     }
 
@@ -159,9 +185,10 @@ impl<'a> Candidate<'a> {
         length: f64,
         placed: bool,
     ) -> Result<(), Failure> {
-        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let (hand, body, scene) = (self.hand, self.body, self.scene);
         let motion = Motion::rigid(hand, self.root, self.q.clone(), self.u, spin, length);
-        let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &self.all, &[]);
+        let all = self.all.clone();
+        let toc = self.toc(&motion, &all, &[]);
         count(&mut self.stats, &toc);
         self.root = motion.root_at(toc.time);
         self.stats.backoff = (extra - toc.time).max(0.0);
@@ -211,7 +238,7 @@ impl<'a> Candidate<'a> {
     }
 
     fn close_group(&mut self, dofs: &[usize]) -> Result<(), Failure> {
-        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let (hand, body) = (self.hand, self.body);
         let mut active: Vec<usize> = dofs.iter().copied().filter(|&d| !self.stopped[d]).collect();
         // A pair whose first finger touched during the approach centres now.
         for &d in &active {
@@ -240,7 +267,7 @@ impl<'a> Candidate<'a> {
                 .copied()
                 .filter(|l| body.link_finger[*l].is_some() && !moving.contains(l))
                 .collect();
-            let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &moving, &fixed);
+            let toc = self.toc(&motion, &moving, &fixed);
             count(&mut self.stats, &toc);
             let mut qn = Vec::new();
             motion.dofs_at(toc.time, &mut qn);

@@ -9,7 +9,7 @@
 
 use super::super::motion::Motion;
 use super::super::toc::Touched;
-use super::{Candidate, Failure, at_limit, count, run};
+use super::{Candidate, Failure, at_limit, count};
 use crate::grasp::hand::JointKind;
 use crate::grasp::hand::kinematics::link_poses;
 use nalgebra::Vector3;
@@ -67,7 +67,7 @@ impl Candidate<'_> {
     /// velocity, in one motion where only prismatic joints move the lead (its velocity is
     /// constant), else in [`SEGMENTS`] pieces of the DOF's travel.
     fn centre(&mut self, d: usize, pair: &Pair) -> Result<(), Failure> {
-        let (hand, body, scene, opts) = (self.hand, self.body, self.scene, self.opts);
+        let (hand, body) = (self.hand, self.body);
         let dof = &hand.dofs[d];
         let v = dof.closing_velocity;
         let straight = body.reach[pair.lead].iter().all(|&(j, _)| {
@@ -87,7 +87,7 @@ impl Candidate<'_> {
             qdot[d] = v;
             let mut motion = Motion::new(hand, self.root, self.q.clone(), qdot, end);
             motion.velocity = -self.lead_velocity(pair.lead, d);
-            let toc = run(&mut self.adv, hand, body, scene, opts, &motion, &moving, &[]);
+            let toc = self.toc(&motion, &moving, &[]);
             count(&mut self.stats, &toc);
             let mut q = Vec::new();
             motion.dofs_at(toc.time, &mut q);
