@@ -32,11 +32,6 @@ pub struct Derived {
     pub notes: Vec<String>,
 }
 
-/// Movable joints (driven by a DOF) of `hand`.
-fn movable(hand: &Hand, j: usize) -> bool {
-    hand.joints[j].kind != JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
-}
-
 /// Derives the sidecar of a bare `hand`, its description named `reference` (a path the sidecar
 /// can resolve). The rules:
 /// - palm: from the root down the single chain to the first link where two or more branches
@@ -63,7 +58,7 @@ pub fn derive(hand: &Hand, reference: &str) -> Derived {
     let mut moving_below = vec![false; n];
     for j in (0..hand.joints.len()).rev() {
         let c = hand.joints[j].child;
-        if movable(hand, j) || moving_below[c] {
+        if hand.joints[j].moves() || moving_below[c] {
             moving_below[hand.joints[j].parent] = true;
         }
     }
@@ -71,7 +66,7 @@ pub fn derive(hand: &Hand, reference: &str) -> Derived {
         children[l]
             .iter()
             .copied()
-            .filter(|&j| movable(hand, j) || moving_below[hand.joints[j].child])
+            .filter(|&j| hand.joints[j].moves() || moving_below[hand.joints[j].child])
             .collect()
     };
     let (mut palm, mut held) = (hand.root, BTreeMap::new());
@@ -80,7 +75,7 @@ pub fn derive(hand: &Hand, reference: &str) -> Derived {
         if b.len() != 1 || branches(hand.joints[b[0]].child).is_empty() {
             break;
         }
-        if movable(hand, b[0]) {
+        if hand.joints[b[0]].moves() {
             held.insert(
                 hand.joints[b[0]].name.clone(),
                 0.0f64.clamp(hand.joints[b[0]].lower, hand.joints[b[0]].upper),

@@ -71,7 +71,7 @@ pub fn point_jacobian(hand: &Hand, poses: &[Isometry3<f64>], link: usize, p: &Po
     let mut jac = DMatrix::zeros(6, hand.dofs.len());
     for ji in joint_path(hand, link) {
         let j = &hand.joints[ji];
-        if j.kind == JointKind::Fixed || j.coupling.terms.is_empty() {
+        if !j.moves() {
             continue;
         }
         // The joint frame in the root frame (the axis is fixed in it during the joint's motion).

@@ -97,6 +97,13 @@ pub struct Joint {
     pub coupling: Coupling,
 }
 
+impl Joint {
+    /// Whether a DOF moves it (movable, and coupled to at least one DOF; a held joint is not).
+    pub fn moves(&self) -> bool {
+        self.kind != JointKind::Fixed && !self.coupling.terms.is_empty()
+    }
+}
+
 /// A primitive or mesh shape in a link frame.
 #[derive(Debug, Clone)]
 pub enum Shape {

@@ -222,9 +222,7 @@ fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
     }
     let palm_link = link(&sc.palm.link, "palm")?;
     let skipped = sc.no_collision.iter().map(|l| link(l, "no_collision")).collect::<Result<Vec<_>, _>>()?;
-    let moving = super::kinematics::joint_path(hand, palm_link).into_iter().find(|&j| {
-        hand.joints[j].kind != super::model::JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
-    });
+    let moving = super::kinematics::joint_path(hand, palm_link).into_iter().find(|&j| hand.joints[j].moves());
     if let Some(j) = moving {
         return Err(HandError::element(
             path,

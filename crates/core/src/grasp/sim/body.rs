@@ -105,9 +105,7 @@ impl HandBody {
         for li in 0..n {
             let path: Vec<usize> = joint_path(hand, li)
                 .into_iter()
-                .filter(|&j| {
-                    hand.joints[j].kind != JointKind::Fixed && !hand.joints[j].coupling.terms.is_empty()
-                })
+                .filter(|&j| hand.joints[j].moves())
                 .collect();
             let origin = |j: usize| {
                 let jt = &hand.joints[j];
