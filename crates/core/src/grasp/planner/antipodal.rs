@@ -77,12 +77,9 @@ pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Grippe
 /// The closing DOF and the two pad links of the hand's first finger pair on one DOF.
 fn pair_of(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
     (0..hand.dofs.len()).filter(|&d| hand.dofs[d].closing_velocity != 0.0).find_map(|d| {
-        let mut fingers: Vec<usize> = body.dof_links[d].iter().filter_map(|&l| body.link_finger[l]).collect();
-        fingers.sort_unstable();
-        fingers.dedup();
         let pad =
             |f: usize| hand.fingers[f].links.iter().rev().copied().find(|&l| !body.link_geoms[l].is_empty());
-        match fingers[..] {
+        match body.dof_fingers[d][..] {
             [a, b, ..] => Some((d, [pad(a)?, pad(b)?])),
             _ => None,
         }

@@ -66,6 +66,8 @@ pub struct HandBody {
     pub dof_links: Vec<Vec<usize>>,
     /// Per link: its finger.
     pub link_finger: Vec<Option<usize>>,
+    /// Per DOF: the fingers whose links it moves (ascending).
+    pub dof_fingers: Vec<Vec<usize>>,
     /// Closing groups.
     pub groups: Vec<ClosingGroup>,
     /// The same body with its detailed pieces replaced by proxies ([`super::proxy`]) that
@@ -149,6 +151,15 @@ impl HandBody {
                 link_finger[l] = Some(fi);
             }
         }
+        let dof_fingers = dof_links
+            .iter()
+            .map(|links| {
+                let mut f: Vec<usize> = links.iter().filter_map(|&l| link_finger[l]).collect();
+                f.sort_unstable();
+                f.dedup();
+                f
+            })
+            .collect();
         let groups = closing_groups(hand, &link_dofs);
         let mut body = HandBody {
             geoms,
@@ -157,6 +168,7 @@ impl HandBody {
             link_dofs,
             dof_links,
             link_finger,
+            dof_fingers,
             groups,
             proxy: None,
             ignore: vec![false; n * n],

@@ -33,9 +33,7 @@ impl Candidate<'_> {
     /// contacts).
     pub(super) fn pair(&self, d: usize) -> Option<Pair> {
         let body = self.body;
-        let mut fingers: Vec<usize> = body.dof_links[d].iter().filter_map(|&l| body.link_finger[l]).collect();
-        fingers.sort_unstable();
-        fingers.dedup();
+        let fingers = &body.dof_fingers[d];
         if fingers.len() < 2 || self.hand.dofs[d].closing_velocity == 0.0 {
             return None;
         }
