@@ -11,6 +11,7 @@
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::rng::Rng;
+use crate::grasp::superquadric::sample::{self, AreaSampler};
 use crate::grasp::sim::{HandBody, ObjectShape, convert};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::{Ray, RayCullingMode};
@@ -132,13 +133,8 @@ pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) 
     if tris.is_empty() || n == 0 || max_width.is_nan() || max_width <= 0.0 {
         return Vec::new();
     }
-    let mut cumulative = Vec::with_capacity(tris.len());
-    let mut total = 0.0;
-    for t in tris {
-        let (a, b, c) = (convert::to_point(t.a), convert::to_point(t.b), convert::to_point(t.c));
-        total += (b - a).cross(&(c - a)).norm() * 0.5;
-        cumulative.push(total);
-    }
+    let corners = |t: &parry3d_f64::shape::Triangle| t.vertices().map(convert::to_point);
+    let Some(sampler) = AreaSampler::new(tris.iter().map(corners)) else { return Vec::new() };
     let cos_cone = (mu.atan() * CONE_FRACTION).cos();
     let mut rng = Rng::new(seed ^ 0xA471_0DA1);
     let mut out = Vec::new();
@@ -146,14 +142,8 @@ pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) 
         if out.len() >= n {
             break;
         }
-        let k = cumulative.partition_point(|&c| c < rng.uniform() * total).min(tris.len() - 1);
-        let t = &tris[k];
-        let (mut u, mut v) = (rng.uniform(), rng.uniform());
-        if u + v > 1.0 {
-            (u, v) = (1.0 - u, 1.0 - v);
-        }
-        let (pa, pb, pc) = (convert::to_point(t.a), convert::to_point(t.b), convert::to_point(t.c));
-        let a = pa + (pb - pa) * u + (pc - pa) * v;
+        let (k, u, v) = sampler.sample(&mut rng);
+        let a = sample::at(&corners(&tris[k]), u, v);
         let n_a = shape.normals[k];
         let dir = -n_a;
         // The exit: the first triangle facing along the ray (outward normals, culled fronts).

@@ -9,29 +9,55 @@ use crate::grasp::rng::Rng;
 use crate::semantics::Mesh;
 use nalgebra::{Point3, Unit, Vector3};
 
+/// Points uniform by area over a list of triangles: a triangle with probability proportional
+/// to its area, then a point uniform in it.
+#[derive(Debug, Clone)]
+pub struct AreaSampler {
+    cumulative: Vec<f64>,
+    total: f64,
+}
+
+impl AreaSampler {
+    /// The sampler of these triangles; `None` when their total area is not positive.
+    pub fn new(triangles: impl Iterator<Item = [Point3<f64>; 3]>) -> Option<AreaSampler> {
+        let mut cumulative = Vec::new();
+        let mut total = 0.0;
+        for [a, b, c] in triangles {
+            total += (b - a).cross(&(c - a)).norm() / 2.0;
+            cumulative.push(total);
+        }
+        (total.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater)).then_some(AreaSampler { cumulative, total })
+    }
+
+    /// One sample: the triangle's index and the weights `(u, v)` of the point
+    /// `a + (b − a)·u + (c − a)·v`.
+    pub fn sample(&self, rng: &mut Rng) -> (usize, f64, f64) {
+        let x = rng.uniform() * self.total;
+        let t = self.cumulative.partition_point(|&c| c < x).min(self.cumulative.len() - 1);
+        let (mut u, mut v) = (rng.uniform(), rng.uniform());
+        if u + v > 1.0 {
+            (u, v) = (1.0 - u, 1.0 - v);
+        }
+        (t, u, v)
+    }
+}
+
+/// The point of weights `(u, v)` in the triangle `[a, b, c]`.
+pub fn at(tri: &[Point3<f64>; 3], u: f64, v: f64) -> Point3<f64> {
+    let [a, b, c] = tri;
+    a + (b - a) * u + (c - a) * v
+}
+
 /// `n` points on the mesh surface, uniform by area.
 pub fn mesh_points(mesh: &Mesh, n: usize, seed: u64) -> Vec<Point3<f64>> {
-    let mut cum = Vec::with_capacity(mesh.triangles.len());
-    let mut total = 0.0;
-    for t in 0..mesh.triangles.len() {
-        let [a, b, c] = mesh.triangle_points(t);
-        total += (b - a).cross(&(c - a)).norm() / 2.0;
-        cum.push(total);
-    }
-    if total.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+    let Some(sampler) = AreaSampler::new((0..mesh.triangles.len()).map(|t| mesh.triangle_points(t))) else {
         return Vec::new();
-    }
+    };
     let mut rng = Rng::new(seed);
     (0..n)
         .map(|_| {
-            let x = rng.uniform() * total;
-            let t = cum.partition_point(|&c| c < x).min(cum.len() - 1);
-            let [a, b, c] = mesh.triangle_points(t);
-            let (mut u, mut v) = (rng.uniform(), rng.uniform());
-            if u + v > 1.0 {
-                (u, v) = (1.0 - u, 1.0 - v);
-            }
-            a + (b - a) * u + (c - a) * v
+            let (t, u, v) = sampler.sample(&mut rng);
+            at(&mesh.triangle_points(t), u, v)
         })
         .collect()
 }
