@@ -38,7 +38,7 @@ fn v3(v: &[f64; 3]) -> Vector3<f64> {
 /// recomputed, deterministically, from the stored mesh).
 fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
     let p = &o.properties;
-    let stable_planes = p
+    let stable_planes: Vec<StablePlane> = p
         .stable_planes
         .iter()
         .map(|s| StablePlane {
@@ -57,21 +57,21 @@ fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
     let middle_planes: [Plane; 3] = middle
         .try_into()
         .map_err(|_| anyhow::anyhow!("object {}: the database holds no 3 middle planes", o.name))?;
-    let mut object = PlanObject {
+    let shape = Arc::new(ObjectShape::new(&o.mesh).with_context(|| format!("object {}", o.name))?);
+    let center_of_mass = p3(&p.center_of_mass);
+    Ok(PlanObject {
         name: o.name.clone(),
-        shape: Arc::new(ObjectShape::new(&o.mesh).with_context(|| format!("object {}", o.name))?),
+        rests: rests(&shape, center_of_mass, &stable_planes),
+        shape,
         decomposition: decompose_mesh(&o.mesh, &DecomposeOptions::default())
             .with_context(|| format!("object {}: superquadrics", o.name))?,
-        center_of_mass: p3(&p.center_of_mass),
+        center_of_mass,
         torque_radius: p.torque_radius,
         mass: o.mass,
         material: o.material.clone(),
         stable_planes,
         middle_planes,
-        rests: Vec::new(),
-    };
-    object.rests = rests(&object);
-    Ok(object)
+    })
 }
 
 fn params_json(opts: &PlanOptions) -> serde_json::Value {

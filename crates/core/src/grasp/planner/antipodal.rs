@@ -11,8 +11,8 @@
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::rng::Rng;
-use crate::grasp::superquadric::sample::{self, AreaSampler};
 use crate::grasp::sim::{HandBody, ObjectShape, convert};
+use crate::grasp::superquadric::sample::{self, AreaSampler};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::{Ray, RayCullingMode};
 

@@ -57,9 +57,8 @@ impl PlanObject {
         let shape = Arc::new(ObjectShape::new(&model.mesh)?);
         let decomposition = decompose_mesh(&model.mesh, opts)?;
         let p = &model.properties;
-        let mut object = PlanObject {
+        Ok(PlanObject {
             name: name.to_string(),
-            shape,
             decomposition,
             center_of_mass: p.center_of_mass,
             torque_radius: p.torque_radius,
@@ -67,10 +66,9 @@ impl PlanObject {
             material: model.material.clone(),
             stable_planes: p.stable_planes.clone(),
             middle_planes: p.middle_planes.clone(),
-            rests: Vec::new(),
-        };
-        object.rests = rests(&object);
-        Ok(object)
+            rests: rests(&shape, p.center_of_mass, &p.stable_planes),
+            shape,
+        })
     }
 }
 

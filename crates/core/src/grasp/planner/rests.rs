@@ -1,13 +1,14 @@
 //! The resting poses the planner plans for with `stable_planes`: every stable plane, and every
 //! member of a rolling family at most [`ROLL_STEP`] apart, each with its own table.
 //!
-//! In: a [`PlanObject`] (its stable planes, collision triangles, centre of mass). Out: [`Rest`]s
+//! In: an object's stable planes, collision triangles and centre of mass. Out: [`Rest`]s
 //! (plane index, roll about the family's axis, the table's normal and point, the share of the
 //! candidate budget), the planes' order kept, a family's members in roll order.
 
-use super::PlanObject;
+use crate::grasp::sim::ObjectShape;
 use crate::semantics::polygon::{convex_hull_2d, plane_basis, signed_border_distance};
 use crate::semantics::stable::PlaneKind;
+use crate::semantics::stable::StablePlane;
 use nalgebra::{Point2, Point3, Unit, UnitQuaternion, Vector3};
 
 /// Members of a rolling family are sampled this far apart about its axis (rad): 30°.
@@ -31,21 +32,20 @@ pub struct Rest {
     pub probability: f64,
 }
 
-/// The rests of `object`: a facet (or a family without an axis, a sphere) is one rest; a
+/// The rests of an object of collision geometry `shape`, centre of mass `com` and these
+/// stable planes: a facet (or a family without an axis, a sphere) is one rest; a
 /// family rolling about an axis gives a member every [`ROLL_STEP`] about it where the object
 /// rests (the centre of mass over the support, the hull vertices within [`SUPPORT_BAND`] of the
 /// table), the plane's own normal first; the members share the plane's probability.
-pub fn rests(object: &PlanObject) -> Vec<Rest> {
-    let vertices: Vec<Point3<f64>> = object
-        .shape
+pub fn rests(shape: &ObjectShape, com: Point3<f64>, planes: &[StablePlane]) -> Vec<Rest> {
+    let vertices: Vec<Point3<f64>> = shape
         .triangles
         .iter()
         .flat_map(|t| [t.a, t.b, t.c])
         .map(crate::grasp::sim::convert::to_point)
         .collect();
-    let com = object.center_of_mass;
     let mut out = Vec::new();
-    for (k, p) in object.stable_planes.iter().enumerate() {
+    for (k, p) in planes.iter().enumerate() {
         let axis = match (p.kind, p.axis) {
             (PlaneKind::Rolling, Some(a)) => a.try_normalize(1e-12),
             _ => None,
@@ -94,18 +94,7 @@ fn rests_on(vertices: &[Point3<f64>], com: &Point3<f64>, n: &Vector3<f64>) -> Op
         .collect();
     let hull: Vec<Point2<f64>> = convex_hull_2d(&support).into_iter().map(|i| support[i]).collect();
     let c = Point2::new(u.dot(&com.coords), w.dot(&com.coords));
-    let inside = match hull.len() {
-        0 => false,
-        1 => (hull[0] - c).norm() <= SUPPORT_BAND,
-        2 => segment_distance(hull[0], hull[1], c) <= SUPPORT_BAND,
-        _ => signed_border_distance(&hull, c).0 >= -SUPPORT_BAND,
-    };
+    // A point or a segment is a polygon `c` always lies outside of: its distance, negated.
+    let inside = !hull.is_empty() && signed_border_distance(&hull, c).0 >= -SUPPORT_BAND;
     inside.then(|| com + n * (top - n.dot(&com.coords)))
-}
-
-fn segment_distance(a: Point2<f64>, b: Point2<f64>, p: Point2<f64>) -> f64 {
-    let ab = b - a;
-    let t =
-        if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    (a + ab * t - p).norm()
 }

@@ -105,10 +105,8 @@ impl HandBody {
         let mut reach = Vec::with_capacity(n);
         let mut link_dofs = Vec::with_capacity(n);
         for li in 0..n {
-            let path: Vec<usize> = joint_path(hand, li)
-                .into_iter()
-                .filter(|&j| hand.joints[j].moves())
-                .collect();
+            let path: Vec<usize> =
+                joint_path(hand, li).into_iter().filter(|&j| hand.joints[j].moves()).collect();
             let origin = |j: usize| {
                 let jt = &hand.joints[j];
                 Point3::from((poses[jt.parent] * jt.origin).translation.vector)

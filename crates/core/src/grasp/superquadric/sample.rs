@@ -26,7 +26,8 @@ impl AreaSampler {
             total += (b - a).cross(&(c - a)).norm() / 2.0;
             cumulative.push(total);
         }
-        (total.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater)).then_some(AreaSampler { cumulative, total })
+        (total.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater))
+            .then_some(AreaSampler { cumulative, total })
     }
 
     /// One sample: the triangle's index and the weights `(u, v)` of the point
