@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, plan,
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, RestStats, plan,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
@@ -133,14 +133,28 @@ struct RestJson {
     roll_deg: f64,
 }
 
+/// One resting pose's counts, as the plan JSON and the database's `runs.stats` give them.
 #[derive(Serialize)]
-struct RestStatsJson {
+pub(crate) struct RestStatsJson {
     plane: usize,
     roll_deg: f64,
     candidates: usize,
     force_closure: usize,
     kept: usize,
     rejections: BTreeMap<String, usize>,
+}
+
+impl From<&RestStats> for RestStatsJson {
+    fn from(p: &RestStats) -> RestStatsJson {
+        RestStatsJson {
+            plane: p.plane,
+            roll_deg: p.roll.to_degrees(),
+            candidates: p.candidates,
+            force_closure: p.force_closure,
+            kept: p.kept,
+            rejections: p.rejections.clone(),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -266,19 +280,7 @@ fn report(
             grasp_300_seconds: r.stats.grasp_300_seconds,
             superquadrics: r.stats.superquadrics,
             decomposition_seconds,
-            per_plane: r
-                .stats
-                .per_rest
-                .iter()
-                .map(|p| RestStatsJson {
-                    plane: p.plane,
-                    roll_deg: p.roll.to_degrees(),
-                    candidates: p.candidates,
-                    force_closure: p.force_closure,
-                    kept: p.kept,
-                    rejections: p.rejections.clone(),
-                })
-                .collect(),
+            per_plane: r.stats.per_rest.iter().map(RestStatsJson::from).collect(),
         },
         grasps,
     }

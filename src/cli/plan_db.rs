@@ -6,7 +6,7 @@
 //! content, annotations, options, hands, semgrasp version) is skipped, so a rerun after a kill
 //! completes only the rest. A progress bar with ETA on a terminal.
 
-use super::plan::PlanArgs;
+use super::plan::{PlanArgs, RestStatsJson};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::{Point3, Vector3};
@@ -163,10 +163,7 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
                 "per_candidate_ms": r.stats.per_candidate_ms, "toc_queries": r.stats.toc_queries,
                 "ca_iterations_mean": r.stats.ca_iterations_mean, "rejections": r.stats.rejections,
                 "kept": r.grasps.len(),
-                "per_plane": r.stats.per_rest.iter().map(|p| serde_json::json!({
-                    "plane": p.plane, "roll_deg": p.roll.to_degrees(), "candidates": p.candidates,
-                    "force_closure": p.force_closure, "kept": p.kept, "rejections": p.rejections,
-                })).collect::<Vec<_>>(),
+                "per_plane": r.stats.per_rest.iter().map(RestStatsJson::from).collect::<Vec<_>>(),
             }),
         };
         let refs: Vec<&Hand> = plan_hands.iter().map(|h| h.hand.as_ref()).collect();
