@@ -1,8 +1,9 @@
 //! One candidate: simulate it, check the teacher's constraints, measure its quality.
 //!
-//! In: a [`Candidate`], the scenes of its hand run, the must-touch primitives, friction. Out:
-//! an [`Evaluated`]: accepted (contacts, epsilon and its upper bound, the simulated grasp) or
-//! rejected with a reason, and the counts (CPU time, queries, iterations).
+//! In: a [`Candidate`], the scene of its hand run (and which obstacle is its own table), the
+//! must-touch primitives, friction. Out: an [`Evaluated`]: accepted (contacts, epsilon and its
+//! upper bound, the simulated grasp) or rejected with a reason, and the counts (CPU time,
+//! queries, iterations).
 
 use super::Problem;
 use super::candidates::Candidate;
@@ -70,10 +71,11 @@ pub fn touches(primitive: &Obstacle, contacts: &[Contact], tol: f64) -> bool {
     })
 }
 
-/// Evaluates one candidate in `scene`.
+/// Evaluates one candidate in `scene`; `table` is the index of the scene's obstacle that is its
+/// resting pose's own table (a finger may stop on it), if it has one.
 pub fn evaluate(
     problem: &Problem,
-    scene: &Scene,
+    (scene, table): (&Scene, Option<usize>),
     must_touch: &[Obstacle],
     friction: f64,
     cand: &Candidate,
@@ -101,9 +103,8 @@ pub fn evaluate(
         };
         return reject(r, q, it);
     }
-    // A resting pose's own table (its scene's last obstacle) stops a finger that reaches it,
-    // as a real table would; the grasp stands on its object contacts alone.
-    let table = cand.run.rest.and_then(|_| scene.obstacles.len().checked_sub(1));
+    // A resting pose's own table stops a finger that reaches it, as a real table would; the
+    // grasp stands on its object contacts alone.
     if sim.obstacle_contacts.iter().any(|c| Some(c.obstacle) != table) {
         return reject(reason::OBSTACLE_CONTACT, q, it);
     }

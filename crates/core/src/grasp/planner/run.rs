@@ -21,10 +21,12 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The static geometry of one hand run: its scene, and that scene with each table.
+/// The static geometry of one hand run: its scene, that scene with each table, and which of
+/// its obstacles is its resting pose's own table.
 struct RunScenes {
     scene: Scene,
     tables: Vec<Scene>,
+    table: Option<usize>,
 }
 
 fn check(problem: &Problem) -> Result<(), PlanError> {
@@ -92,6 +94,7 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
                 tables.push(s);
             }
         }
+        let mut table = None;
         if let Some(r) = run.rest {
             let rest = &problem.object.rests[r];
             let name = if rest.roll == 0.0 {
@@ -99,9 +102,10 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
             } else {
                 format!("table {} at {:.0}°", rest.plane, rest.roll.to_degrees())
             };
+            table = Some(scene.obstacles.len());
             scene.obstacles.push(Obstacle::half_space(&name, rest.point, rest.normal).map_err(err)?);
         }
-        out.push(RunScenes { scene, tables });
+        out.push(RunScenes { scene, tables, table });
     }
     Ok((out, must_touch))
 }
@@ -198,7 +202,7 @@ pub fn plan(
                     return None;
                 }
                 let rs = &run_scenes[*r];
-                Some(evaluate(problem, &rs.scene, &must_touch, mu[c.run.hand], c))
+                Some(evaluate(problem, (&rs.scene, rs.table), &must_touch, mu[c.run.hand], c))
             })
             .collect();
         for ((r, c), e) in chunk.iter().zip(results) {
