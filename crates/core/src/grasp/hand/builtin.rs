@@ -77,7 +77,15 @@ fn bare_urdf(path: &Path, opts: &UrdfOptions, search: &HandPath) -> Result<Hand,
     // The sidecar lives beside the URDF: its reference is then the URDF's own file name.
     let name = path.file_name().map_or(reference.clone(), |n| n.to_string_lossy().into_owned());
     let sidecar = super::sidecar::Sidecar { urdf: Some(name), ..derived.sidecar };
-    match super::sidecar::from_sidecar(&sidecar, path, opts, search) {
+    // Nothing held: the sidecar's kinematics are the description's own, so it applies to the
+    // hand already loaded; a held wrist changes the DOFs and needs the description again.
+    let made = if sidecar.held.is_empty() {
+        let mut hand = bare.clone();
+        super::sidecar::apply(&mut hand, &sidecar, path).map(|()| hand)
+    } else {
+        super::sidecar::from_sidecar(&sidecar, path, opts, search)
+    };
+    match made {
         Ok(mut hand) => {
             hand.sidecar = None;
             hand.derived = derived.notes;

@@ -190,7 +190,8 @@ pub fn from_sidecar(
     Ok(hand)
 }
 
-fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
+/// Applies a sidecar's planning values to the hand its description gave.
+pub(crate) fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), HandError> {
     hand.name = sc.name.clone();
     hand.sidecar = Some(path.to_path_buf());
     hand.side = sc.side;
