@@ -5,9 +5,9 @@
 //! `stable_planes` the resting pose, [`super::rests`]), each run's candidate budget, and the
 //! test that the whole hand starts on its half and above its table.
 
+use super::tables::{clearance, hull_vertices};
 use super::{Half, Problem};
 use crate::grasp::hand::Side;
-use crate::grasp::hand::kinematics::link_poses;
 use nalgebra::{Isometry3, Point3};
 
 /// One hand (and half, and resting pose) planned as a unit.
@@ -77,15 +77,11 @@ pub fn hand_clear(problem: &Problem, run: HandRun, palm_pose: &Isometry3<f64>, d
         return true;
     }
     let tau = problem.options.sim.threshold;
-    let table = run.rest.map(|r| &problem.object.rests[r]);
     let h = &problem.hands[run.hand];
-    let root = palm_pose * h.hand.palm.inverse();
-    let poses = link_poses(&h.hand, dofs);
-    h.body.geoms.iter().all(|g| {
-        let pose = root * poses[g.link];
-        g.points.iter().all(|p| {
-            let v = pose * p;
-            on_half(problem, run.half, &v) && table.is_none_or(|t| (v - t.point).dot(&t.normal) < -tau)
+    let vertices = hull_vertices(&h.hand, &h.body, palm_pose, dofs);
+    vertices.iter().all(|v| on_half(problem, run.half, v))
+        && run.rest.is_none_or(|r| {
+            let t = &problem.object.rests[r];
+            clearance(&vertices, &t.point, &t.normal) > tau
         })
-    })
 }

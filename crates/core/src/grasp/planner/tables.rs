@@ -16,26 +16,30 @@ use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::sim::{GraspStart, HandBody, Scene, SimOptions, SimulatedGrasp, simulate};
 use crate::semantics::stable::StablePlane;
-use nalgebra::{Isometry3, Translation3};
+use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 
-/// The lowest clearance (m) of the hand's hull vertices above the plane (negative: through it).
-pub fn clearance(
+/// The hand's collision hull vertices (object frame), the palm at `palm_pose`, DOFs `dofs`.
+pub fn hull_vertices(
     hand: &Hand,
     body: &HandBody,
     palm_pose: &Isometry3<f64>,
     dofs: &[f64],
-    plane: &StablePlane,
-) -> f64 {
+) -> Vec<Point3<f64>> {
     let root = palm_pose * hand.palm.inverse();
     let poses = link_poses(hand, dofs);
-    let mut low = f64::INFINITY;
-    for g in &body.geoms {
-        let pose = root * poses[g.link];
-        for p in &g.points {
-            low = low.min(-(pose * p - plane.point).dot(&plane.normal));
-        }
-    }
-    low
+    body.geoms
+        .iter()
+        .flat_map(|g| {
+            let pose = root * poses[g.link];
+            g.points.iter().map(move |p| pose * p)
+        })
+        .collect()
+}
+
+/// The lowest clearance (m) of `vertices` above the table through `point` whose outward
+/// normal (object → table) is `normal` (negative: through it).
+pub fn clearance(vertices: &[Point3<f64>], point: &Point3<f64>, normal: &Vector3<f64>) -> f64 {
+    vertices.iter().map(|v| -(v - point).dot(normal)).fold(f64::INFINITY, f64::min)
 }
 
 /// Whether the grasp is feasible on `plane`, simulated again in `scene` (which holds the table).
@@ -54,7 +58,9 @@ pub fn feasible(
     let behind = grasp.stats.began_behind;
     let began = Translation3::from(-u.normalize() * behind) * start.palm_pose;
     let tau = opts.threshold;
-    let clear = |pose: &Isometry3<f64>, q: &[f64]| clearance(hand, body, pose, q, plane) > tau;
+    let clear = |pose: &Isometry3<f64>, q: &[f64]| {
+        clearance(&hull_vertices(hand, body, pose, q), &plane.point, &plane.normal) > tau
+    };
     if !(clear(&began, &start.dofs)
         && clear(&grasp.palm_pose, &start.dofs)
         && clear(&grasp.palm_pose, &grasp.dofs))
