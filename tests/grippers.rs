@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::sim::{box_mesh, link_clearance, penetration, ycb};
+use common::sim::{box_mesh, franka_right_pad, link_clearance, penetration, ycb};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
@@ -32,17 +32,7 @@ fn an_off_centre_box_is_centred_and_held_by_both_pads() {
     let left = hand.link_index("panda_leftfinger").unwrap();
     // The right pad's innermost collision box at q = 0.04 (root frame): its inner face.
     let poses = link_poses(&hand, &[0.04]);
-    let pad = body.link_geoms[right]
-        .iter()
-        .map(|&g| &body.geoms[g])
-        .max_by(|a, b| {
-            let ymax = |g: &semgrasp_core::grasp::sim::body::LinkGeom| {
-                g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
-            };
-            ymax(a).total_cmp(&ymax(b))
-        })
-        .unwrap();
-    let pts: Vec<Point3<f64>> = pad.points.iter().map(|p| poses[right] * p).collect();
+    let pts = franka_right_pad(&hand, &body, &poses);
     let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
     let face: Vec<&Point3<f64>> = pts.iter().filter(|p| (-p.y - inner).abs() < 1e-9).collect();
     let (fx0, fx1) = extent(face.iter().map(|p| p.x));

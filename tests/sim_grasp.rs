@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::sim::{box_mesh, link_clearance, mirrored_y, penetration, ycb};
+use common::sim::{box_mesh, franka_right_pad, link_clearance, mirrored_y, penetration, ycb};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
@@ -29,18 +29,7 @@ fn franka_closes_on_a_5cm_cube_with_both_pads_within_the_threshold() {
     let body = HandBody::new(&hand).unwrap();
     // The pads: the innermost collision boxes of the fingers, from the model at q = 0.04.
     let poses = link_poses(&hand, &[0.04]);
-    let right = hand.link_index("panda_rightfinger").unwrap();
-    let pad = body.link_geoms[right]
-        .iter()
-        .map(|&g| &body.geoms[g])
-        .max_by(|a, b| {
-            let ymax = |g: &semgrasp_core::grasp::sim::body::LinkGeom| {
-                g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
-            };
-            ymax(a).total_cmp(&ymax(b))
-        })
-        .unwrap();
-    let pts: Vec<Point3<f64>> = pad.points.iter().map(|p| poses[right] * p).collect();
+    let pts = franka_right_pad(&hand, &body, &poses);
     let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
     let zmid = 0.5
         * (pts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min)

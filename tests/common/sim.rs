@@ -135,3 +135,18 @@ pub fn link_clearance_below(
     }
     best
 }
+
+/// The Franka's right pad at link poses `poses` (root frame): the vertices of the right
+/// finger's collision piece that reaches farthest towards +y (its innermost box).
+pub fn franka_right_pad(hand: &Hand, body: &HandBody, poses: &[Isometry3<f64>]) -> Vec<Point3<f64>> {
+    let right = hand.link_index("panda_rightfinger").unwrap();
+    let ymax = |g: &semgrasp_core::grasp::sim::body::LinkGeom| {
+        g.points.iter().map(|p| (poses[right] * p).y).fold(f64::MIN, f64::max)
+    };
+    let pad = body.link_geoms[right]
+        .iter()
+        .map(|&g| &body.geoms[g])
+        .max_by(|a, b| ymax(a).total_cmp(&ymax(b)))
+        .unwrap();
+    pad.points.iter().map(|p| poses[right] * p).collect()
+}
