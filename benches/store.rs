@@ -88,6 +88,7 @@ fn bench(c: &mut Criterion) {
         hand: None,
         side: None,
         limit: 10,
+        validated: false,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: m.properties.mass,
         center_of_mass: com,

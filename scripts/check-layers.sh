@@ -18,7 +18,8 @@ check() {
 }
 GUI=(egui egui-wgpu egui-winit egui_plot winit rfd transform-gizmo)
 CLI=(clap anyhow indicatif)
-check semgrasp-core wgpu "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-store semgrasp-render semgrasp-view semgrasp-app
+check semgrasp-core wgpu "${GUI[@]}" "${CLI[@]}" rusqlite rapier3d-f64 semgrasp-store semgrasp-render semgrasp-view semgrasp-app semgrasp-validate
+check semgrasp-validate wgpu "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-store semgrasp-render semgrasp-view semgrasp-app
 check semgrasp-store wgpu "${GUI[@]}" "${CLI[@]}" semgrasp-render semgrasp-view semgrasp-app
 check semgrasp-render "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-core semgrasp-store semgrasp-view semgrasp-app
 check semgrasp-view "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-store semgrasp-app

@@ -87,11 +87,15 @@ fn every_start_point_lies_on_a_superquadric_offset_as_configured() {
 #[test]
 fn sah_finds_200_force_closure_grasps_per_side_on_can_bottle_and_box() {
     let hands = sah(&["left", "right"]);
-    for (name, candidates) in
-        [("ycb_005_tomato_soup_can", 2000), ("ycb_006_mustard_bottle", 2000), ("ycb_003_cracker_box", 3000)]
-    {
+    // At the real masses (the shared data's MANIFEST): the grip keeps the SAH's torques within
+    // its 2 N·m limits, which water density (a 2.2 kg cracker box) would not allow.
+    for (name, candidates, mass) in [
+        ("ycb_005_tomato_soup_can", 2000, 0.349),
+        ("ycb_006_mustard_bottle", 2600, 0.603),
+        ("ycb_003_cracker_box", 4500, 0.411),
+    ] {
         let (_, o) = object(name);
-        let r = run(&o, &hands, &[], PlanOptions { candidates, ..Default::default() });
+        let r = run(&o, &hands, &[], PlanOptions { candidates, mass: Some(mass), ..Default::default() });
         for (h, ph) in hands.iter().enumerate() {
             let mine: Vec<&PlannedGrasp> = r.grasps.iter().filter(|g| g.hand == h).collect();
             println!(
@@ -108,7 +112,7 @@ fn sah_finds_200_force_closure_grasps_per_side_on_can_bottle_and_box() {
                 assert_eq!(g.forces.len(), g.contacts.len());
                 // The forces balance the weight.
                 let sum: Vector3<f64> = g.forces.iter().map(|f| Vector3::from(*f)).sum();
-                assert!((sum + Vector3::new(0.0, 0.0, -9.81) * o.mass).norm() < 1e-5 * (1.0 + o.mass * 9.81));
+                assert!((sum + Vector3::new(0.0, 0.0, -9.81) * mass).norm() < 1e-5 * (1.0 + mass * 9.81));
             }
         }
         // Best first.

@@ -328,6 +328,7 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
         hand: None,
         side: None,
         limit: usize::MAX,
+        validated: false,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: m.properties.mass,
         center_of_mass: c,

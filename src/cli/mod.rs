@@ -11,6 +11,7 @@ mod plan_db;
 mod query;
 mod render;
 mod simulate;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -59,6 +60,9 @@ enum Command {
     /// The object database: add, list, show, export, remove objects.
     #[command(subcommand)]
     Db(db::DbCommand),
+    /// Check a plan's grasps in a physics engine (rapier): hold under gravity, push along
+    /// ±x, ±y, ±z (`docs/validation.md`).
+    Validate(validate::ValidateArgs),
 }
 
 /// Loads `OBJECT` (or, when absent, the embedded default mug) with its display name.
@@ -95,6 +99,7 @@ pub fn run() -> ExitCode {
         Some(Command::Query(args)) => query::run(&args),
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Open(args)) => open::run_open(&args),
+        Some(Command::Validate(args)) => validate::run(&args),
         // The main job: the app on the embedded mug where there is a display, else the
         // headless report on the same object.
         None if semgrasp_app::shell::has_display() => {

@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, RestStats, plan,
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, RestStats, plan,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
@@ -27,6 +27,12 @@ pub enum SideArg {
     Right,
     Left,
     Both,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RankArg {
+    Epsilon,
+    Disturbance,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -76,6 +82,16 @@ pub struct PlanArgs {
     /// Object mass (kg; default: the object model's).
     #[arg(long)]
     pub mass: Option<f64>,
+    /// Disturbance force (N) each grasp's commanded forces must resist in any direction on top
+    /// of the weight, and with the weight removed (default: the weight, m·|g|).
+    #[arg(long)]
+    pub disturbance: Option<f64>,
+    /// The commanded forces stay inside friction cones narrowed by this fraction.
+    #[arg(long, default_value_t = PlanOptions::default().cone_margin)]
+    pub cone_margin: f64,
+    /// What ranks the kept grasps: epsilon, or the disturbance resisted under θ_ref.
+    #[arg(long, value_enum, default_value = "epsilon")]
+    pub rank: RankArg,
     /// Gravity (m/s², object frame), `X,Y,Z`.
     #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
     pub gravity: Option<Vec<f64>>,
@@ -88,6 +104,9 @@ pub struct PlanArgs {
     /// Print JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
+    /// Check every kept grasp in the physics engine (`semgrasp validate`'s hold and push).
+    #[arg(long)]
+    pub validate: bool,
     /// Batch mode: plan objects of this database and store their grasps.
     #[arg(long)]
     pub db: Option<PathBuf>,
@@ -117,6 +136,9 @@ struct GraspJson {
     epsilon_upper: f64,
     volume: f64,
     forces: Vec<[f64; 3]>,
+    resisted_force: f64,
+    resisted_torque: f64,
+    planned_disturbance: f64,
     torques: Vec<f64>,
     theta_ref: Vec<f64>,
     stable_planes: Vec<usize>,
@@ -124,6 +146,9 @@ struct GraspJson {
     bimanual_pairs: Vec<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     rest: Option<RestJson>,
+    /// `plan --validate`: the physics check.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    validation: Option<semgrasp_validate::Validation>,
 }
 
 /// A resting pose: the stable plane and the roll (degrees) about a rolling family's axis.
@@ -174,6 +199,9 @@ struct StatsJson {
 #[derive(Serialize)]
 struct Report {
     object: String,
+    /// The object's file (or `builtin:mug`) and the unit it was read in: what `validate` loads.
+    source: String,
+    units: &'static str,
     hands: Vec<String>,
     candidates: usize,
     force_closure: usize,
@@ -220,6 +248,7 @@ fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
 
 fn report(
     object: &str,
+    model: &ObjectModel,
     hands: &[PlanHand],
     r: &PlanResult,
     opts: &PlanOptions,
@@ -249,17 +278,23 @@ fn report(
                 epsilon_upper: g.epsilon_upper,
                 volume: g.volume,
                 forces: g.forces.clone(),
+                resisted_force: g.resisted_force,
+                resisted_torque: g.resisted_torque,
+                planned_disturbance: g.planned_disturbance,
                 torques: g.torques.clone(),
                 theta_ref: g.theta_ref.clone(),
                 stable_planes: g.stable_planes.clone(),
                 regrasp_pairs: g.regrasp_pairs.clone(),
                 bimanual_pairs: g.bimanual_pairs.clone(),
                 rest: g.rest.map(|(plane, roll)| RestJson { plane, roll_deg: roll.to_degrees() }),
+                validation: None,
             }
         })
         .collect();
     Report {
         object: object.to_string(),
+        source: model.source.clone(),
+        units: model.units.name(),
         hands: hands.iter().map(|h| h.hand.name.clone()).collect(),
         candidates: r.candidates,
         force_closure: r.force_closure,
@@ -350,6 +385,12 @@ fn options(args: &PlanArgs) -> anyhow::Result<PlanOptions> {
         min_epsilon: args.min_epsilon,
         friction: args.friction,
         mass: args.mass,
+        disturbance: args.disturbance,
+        cone_margin: args.cone_margin,
+        rank: match args.rank {
+            RankArg::Epsilon => Rank::Epsilon,
+            RankArg::Disturbance => Rank::Disturbance,
+        },
         gravity,
         seed: args.seed,
         stable_planes: args.stable_planes,
@@ -394,7 +435,24 @@ fn run_single(
         b.finish_and_clear();
     }
     let mass = args.mass.unwrap_or(model.properties.mass);
-    let r = pool.install(|| report(&object, &hands, &result, &opts, mass, plan_object.decomposition.seconds));
+    let mut r = pool
+        .install(|| report(&object, &model, &hands, &result, &opts, mass, plan_object.decomposition.seconds));
+    if args.validate {
+        let checks = pool.install(|| {
+            super::validate::planned(
+                &r.source,
+                r.units,
+                mass,
+                &result.grasps,
+                &hands,
+                &result.friction,
+                &opts.gravity,
+            )
+        })?;
+        for (g, c) in r.grasps.iter_mut().zip(checks) {
+            g.validation = Some(c);
+        }
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());

@@ -47,6 +47,9 @@ pub struct QueryArgs {
     /// Answers at most.
     #[arg(long, default_value_t = 10)]
     pub limit: usize,
+    /// Only grasps whose physics check (`semgrasp validate --db`) passed hold and push.
+    #[arg(long)]
+    pub validated: bool,
     /// Also free when the object is put down here (same forms as `--pose`).
     #[arg(long)]
     pub place: Option<String>,
@@ -195,6 +198,7 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         hand: args.hand.clone(),
         side: args.side,
         limit: args.limit,
+        validated: args.validated,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: o.mass,
         center_of_mass: o.properties.center_of_mass.into(),

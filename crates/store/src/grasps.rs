@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vect
 use rusqlite::{OptionalExtension, params};
 use semgrasp_core::grasp::hand::{Hand, Shape, Side};
 use semgrasp_core::grasp::planner::{Half, PlannedGrasp};
-pub use semgrasp_core::grasp::stored::{StoredContact, StoredGrasp};
+pub use semgrasp_core::grasp::stored::{StoredContact, StoredGrasp, StoredValidation};
 use std::path::{Path, PathBuf};
 
 /// A planner run as stored.
@@ -211,8 +211,8 @@ impl Store {
             let mut g_st = tx.prepare(
                 "INSERT INTO grasps (run_id, hand_id, rank, side, half, preshape, palm_pose, start_pose, start_dofs,
                  approach, dofs, theta_ref, torques, forces, epsilon, epsilon_upper, volume, stable_planes,
-                 regrasp_pairs) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16,
-                 ?17, ?18, ?19)",
+                 regrasp_pairs, resisted_force, resisted_torque, planned_disturbance, rest) VALUES (?1, ?2, ?3,
+                 ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23)",
             )?;
             let mut c_st = tx.prepare(
                 "INSERT INTO contacts (grasp_id, k, point, normal, link) VALUES (?1, ?2, ?3, ?4, ?5)",
@@ -244,6 +244,10 @@ impl Store {
                     g.volume,
                     serde_json::to_string(&g.stable_planes).unwrap_or_default(),
                     serde_json::to_string(&g.regrasp_pairs).unwrap_or_default(),
+                    g.resisted_force,
+                    g.resisted_torque,
+                    g.planned_disturbance,
+                    g.rest.map(|r| serde_json::json!([r.0, r.1]).to_string()),
                 ])?;
                 let gid = tx.last_insert_rowid();
                 for (k, c) in g.contacts.iter().enumerate() {
@@ -261,6 +265,29 @@ impl Store {
         tx.execute("UPDATE objects SET updated = ?2 WHERE id = ?1", params![oid, now()])?;
         tx.commit()?;
         Ok(rid)
+    }
+
+    /// Stores the physics check of grasp `rank` of the object's current run (the JSON of
+    /// `semgrasp validate`: `hold` and `push` with `passed`), replacing any earlier one.
+    pub fn set_validation(
+        &mut self,
+        object: &str,
+        rank: usize,
+        json: &serde_json::Value,
+    ) -> Result<(), StoreError> {
+        if StoredValidation::from_json(json.clone()).is_none() {
+            return Err(StoreError::Invalid("a validation needs hold.passed and push.passed".into()));
+        }
+        let oid = self.object_id(object)?;
+        let n = self.conn.execute(
+            "UPDATE grasps SET validation = ?3 WHERE rank = ?2 AND run_id =
+             (SELECT id FROM runs WHERE object_id = ?1 ORDER BY id DESC LIMIT 1)",
+            params![oid, rank as i64, json.to_string()],
+        )?;
+        if n == 0 {
+            return Err(StoreError::Invalid(format!("object {object} has no grasp of rank {rank}")));
+        }
+        Ok(())
     }
 
     /// The object's current run and its grasps, best first (`None` if never planned).
@@ -307,7 +334,8 @@ impl Store {
         let mut st = self.conn.prepare(
             "SELECT g.id, g.rank, h.name, h.hash, g.side, g.half, g.preshape, g.palm_pose, g.start_pose,
              g.start_dofs, g.approach, g.dofs, g.theta_ref, g.torques, g.forces, g.epsilon, g.epsilon_upper,
-             g.volume, g.stable_planes, g.regrasp_pairs
+             g.volume, g.stable_planes, g.regrasp_pairs, g.resisted_force, g.resisted_torque,
+             g.planned_disturbance, g.rest, g.validation
              FROM grasps g JOIN hands h ON g.hand_id = h.id WHERE g.run_id = ?1 ORDER BY g.rank",
         )?;
         let mut c_st =
@@ -372,6 +400,20 @@ impl Store {
                 volume: row.get(17)?,
                 stable_planes: js(&row.get::<_, String>(18)?, "grasps.stable_planes")?,
                 regrasp_pairs: js(&row.get::<_, String>(19)?, "grasps.regrasp_pairs")?,
+                resisted_force: row.get(20)?,
+                resisted_torque: row.get(21)?,
+                planned_disturbance: row.get(22)?,
+                rest: match row.get::<_, Option<String>>(23)? {
+                    None => None,
+                    Some(s) => Some(js::<(usize, f64)>(&s, "grasps.rest")?),
+                },
+                validation: match row.get::<_, Option<String>>(24)? {
+                    None => None,
+                    Some(s) => Some(
+                        StoredValidation::from_json(js(&s, "grasps.validation")?)
+                            .ok_or_else(|| corrupt("grasps.validation", "no hold/push verdict"))?,
+                    ),
+                },
             });
         }
         Ok(Some((run, out)))

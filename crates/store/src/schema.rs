@@ -11,7 +11,7 @@ use rusqlite::Connection;
 pub const APPLICATION_ID: i32 = 0x5347_5250;
 
 /// The schema version this build writes.
-pub const VERSION: i32 = 1;
+pub const VERSION: i32 = 2;
 
 /// Version 1.
 const V1: &str = r#"
@@ -108,8 +108,18 @@ CREATE INDEX grasps_by_run ON grasps(run_id, rank);
 CREATE INDEX runs_by_object ON runs(object_id);
 "#;
 
+/// Version 2: each grasp's resisted disturbance, the resting pose it was planned for (JSON
+/// `[plane, roll]`) and its physics check (JSON, `semgrasp validate`).
+const V2: &str = r#"
+ALTER TABLE grasps ADD COLUMN resisted_force REAL NOT NULL DEFAULT 0;
+ALTER TABLE grasps ADD COLUMN resisted_torque REAL NOT NULL DEFAULT 0;
+ALTER TABLE grasps ADD COLUMN planned_disturbance REAL NOT NULL DEFAULT 0;
+ALTER TABLE grasps ADD COLUMN rest TEXT;
+ALTER TABLE grasps ADD COLUMN validation TEXT;
+"#;
+
 /// Migrations: `MIGRATIONS[i]` takes version `i` to `i + 1`.
-const MIGRATIONS: &[&str] = &[V1];
+const MIGRATIONS: &[&str] = &[V1, V2];
 
 /// Checks the file and brings it to [`VERSION`] in one transaction.
 pub fn prepare(conn: &mut Connection) -> Result<(), StoreError> {

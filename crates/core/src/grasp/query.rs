@@ -36,6 +36,8 @@ pub struct Query<'a> {
     pub hand: Option<String>,
     /// Only this side.
     pub side: Option<Side>,
+    /// Only grasps whose physics check passed both tests (`semgrasp validate --db`).
+    pub validated: bool,
     /// At most this many answers.
     pub limit: usize,
     /// World gravity (m/s²).
@@ -142,6 +144,9 @@ pub fn answer(q: &Query, grasps: &[StoredGrasp], hands: &[(Hand, HandBody)]) -> 
     let mut out: Vec<(f64, usize, Answer)> = Vec::new();
     for g in grasps {
         if q.hand.as_ref().is_some_and(|h| *h != g.hand) || q.side.is_some_and(|s| s != g.side) {
+            continue;
+        }
+        if q.validated && !g.validation.as_ref().is_some_and(|v| v.passed()) {
             continue;
         }
         if let Some([k, l]) = q.regrasp

@@ -19,6 +19,29 @@ pub struct StoredContact {
     pub link: String,
 }
 
+/// A grasp's physics check as stored (`docs/validation.md`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredValidation {
+    /// Whether the hold test passed.
+    pub hold: bool,
+    /// Whether the push test passed.
+    pub push: bool,
+    /// The whole verdict (the `validate` JSON of this grasp).
+    pub json: serde_json::Value,
+}
+
+impl StoredValidation {
+    /// Reads a stored verdict: `{"hold": {"passed": …}, "push": {"passed": …}, …}`.
+    pub fn from_json(json: serde_json::Value) -> Option<StoredValidation> {
+        let passed = |k: &str| json.get(k)?.get("passed")?.as_bool();
+        Some(StoredValidation { hold: passed("hold")?, push: passed("push")?, json })
+    }
+    /// Passed both tests.
+    pub fn passed(&self) -> bool {
+        self.hold && self.push
+    }
+}
+
 /// A grasp as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoredGrasp {
@@ -58,6 +81,17 @@ pub struct StoredGrasp {
     pub epsilon_upper: f64,
     /// Wrench-hull volume.
     pub volume: f64,
+    /// The disturbance force (N) resisted in every direction under θ_ref (0 for grasps
+    /// stored before it was computed).
+    pub resisted_force: f64,
+    /// The disturbance torque (N·m) resisted in every direction.
+    pub resisted_torque: f64,
+    /// The fraction of the planned disturbance the forces were planned for.
+    pub planned_disturbance: f64,
+    /// The resting pose it was planned for: stable plane and roll (rad).
+    pub rest: Option<(usize, f64)>,
+    /// The physics check, once `semgrasp validate --db` has run on it.
+    pub validation: Option<StoredValidation>,
     /// Feasible stable planes.
     pub stable_planes: Vec<usize>,
     /// Regrasp pairs.
@@ -67,8 +101,7 @@ pub struct StoredGrasp {
 impl StoredGrasp {
     /// The planner's grasp this row was written from, for `hand` (at index `hand_index` of the
     /// caller's hand list; it must be the hand the row names). None when a contact names a link
-    /// the hand does not have. Bimanual partners and the resting pose a grasp was planned for are not
-    /// stored: they come back empty (its feasible stable planes are).
+    /// the hand does not have. Bimanual partners are not stored: they come back empty.
     pub fn to_planned(&self, hand_index: usize, hand: &Hand) -> Option<PlannedGrasp> {
         let contacts = self
             .contacts
@@ -82,7 +115,7 @@ impl StoredGrasp {
             hand: hand_index,
             side: hand.side,
             half: self.half,
-            rest: None,
+            rest: self.rest,
             preshape: self.preshape.clone(),
             palm_pose: self.palm_pose,
             start_pose: self.start_pose,
@@ -94,6 +127,9 @@ impl StoredGrasp {
             epsilon_upper: self.epsilon_upper,
             volume: self.volume,
             forces: self.forces.clone(),
+            resisted_force: self.resisted_force,
+            resisted_torque: self.resisted_torque,
+            planned_disturbance: self.planned_disturbance,
             torques: self.torques.clone(),
             theta_ref: self.theta_ref.clone(),
             stable_planes: self.stable_planes.clone(),

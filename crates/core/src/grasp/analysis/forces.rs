@@ -108,16 +108,19 @@ fn columns(c: &Contact, com: &Point3<f64>) -> [Vector6<f64>; 4] {
     [col(n), col(t1), col(t2), Vector6::new(0.0, 0.0, 0.0, n.x, n.y, n.z)]
 }
 
-struct Rows {
-    i: Vec<usize>,
-    j: Vec<usize>,
-    v: Vec<f64>,
-    b: Vec<f64>,
-    cones: Vec<SupportedConeT<f64>>,
+/// A conic program's constraint rows `s = b − A x ∈ K`, built one row at a time.
+#[derive(Default)]
+pub(super) struct Rows {
+    pub(super) i: Vec<usize>,
+    pub(super) j: Vec<usize>,
+    pub(super) v: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    pub(super) cones: Vec<SupportedConeT<f64>>,
 }
 
 impl Rows {
-    fn row(&mut self, entries: &[(usize, f64)], b: f64) {
+    /// Appends the row `entries` (column, value) with right-hand side `b`.
+    pub(super) fn row(&mut self, entries: &[(usize, f64)], b: f64) {
         let r = self.b.len();
         for &(j, v) in entries {
             if v != 0.0 {

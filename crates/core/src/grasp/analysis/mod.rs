@@ -7,6 +7,7 @@
 
 pub mod contact;
 pub mod forces;
+pub mod grip;
 pub mod hull6;
 pub mod quality;
 pub mod torques;

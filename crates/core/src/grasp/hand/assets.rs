@@ -37,7 +37,8 @@ fn content_hash() -> u64 {
     h
 }
 
-fn cache_roots() -> Vec<PathBuf> {
+/// The folders semgrasp caches files in, first choice first.
+pub fn cache_roots() -> Vec<PathBuf> {
     let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
     let mut roots = Vec::new();
     if let Some(d) = var("SEMGRASP_CACHE") {

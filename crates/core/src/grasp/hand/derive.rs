@@ -252,6 +252,7 @@ pub fn derive(hand: &Hand, reference: &str) -> Derived {
         },
         closing,
         stiffness,
+        effort: BTreeMap::new(),
         preshapes,
         material: "rubber".into(),
         no_collision: Vec::new(),

@@ -109,6 +109,10 @@ pub struct Sidecar {
     pub closing: BTreeMap<String, f64>,
     /// Stiffness per DOF; `default` applies to the rest.
     pub stiffness: BTreeMap<String, f64>,
+    /// Effort limit per DOF (N·m or N), overriding the description's; `default` applies to the
+    /// DOFs the description gives none.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub effort: BTreeMap<String, f64>,
     /// Named preshapes: DOF values; unnamed DOFs take 0 clamped into their limits.
     pub preshapes: BTreeMap<String, BTreeMap<String, f64>>,
     /// Finger surface material.
@@ -257,6 +261,16 @@ pub(crate) fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), Ha
             format!("DOF {:?} needs a positive stiffness (or give `default`)", hand.dofs[i].name),
         ));
     }
+    let mut effort: Vec<Option<f64>> =
+        hand.dofs.iter().map(|d| d.effort.or(sc.effort.get("default").copied())).collect();
+    for (name, e) in &sc.effort {
+        if name != "default" {
+            effort[dof(name, "effort")?] = Some(*e);
+        }
+    }
+    if let Some(e) = effort.iter().flatten().find(|e| !(e.is_finite() && **e > 0.0)) {
+        return Err(HandError::element(path, "effort", format!("an effort limit must be positive, not {e}")));
+    }
     let mut preshapes = Vec::new();
     for (pname, values) in &sc.preshapes {
         let what = format!("preshape {pname:?}");
@@ -290,6 +304,7 @@ pub(crate) fn apply(hand: &mut Hand, sc: &Sidecar, path: &Path) -> Result<(), Ha
     for (k, d) in hand.dofs.iter_mut().enumerate() {
         d.closing_velocity = closing[k];
         d.stiffness = stiffness[k];
+        d.effort = effort[k];
     }
     Ok(())
 }

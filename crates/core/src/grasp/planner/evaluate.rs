@@ -2,11 +2,14 @@
 //!
 //! In: a [`Candidate`], the scene of its hand run (and which obstacle is its own table), the
 //! must-touch primitives, friction. Out: an [`Evaluated`]: accepted (contacts, epsilon and its
-//! upper bound, the simulated grasp) or rejected with a reason, and the counts (CPU time,
+//! upper bound, the simulated grasp, the grip forces within the torque limits) or rejected with
+//! a reason, and the counts (CPU time,
 //! queries, iterations).
 
 use super::Problem;
 use super::candidates::Candidate;
+use super::grip::grasp_grip;
+use crate::grasp::analysis::grip::{Grip, GripError};
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 use crate::grasp::sim::{Failure, Obstacle, Scene, SimulatedGrasp, simulate};
 use std::time::{Duration, Instant};
@@ -31,6 +34,10 @@ pub mod reason {
     pub const LOW_EPSILON: &str = "epsilon_below_minimum";
     /// The wrench set was numerically degenerate.
     pub const DEGENERATE: &str = "degenerate_wrenches";
+    /// Holding the weight needs a joint torque above the hand's limit.
+    pub const TORQUE_LIMIT: &str = "torque_limit";
+    /// No servo torques make contact forces that hold the weight inside the friction cones.
+    pub const NO_GRIP: &str = "cannot_hold_weight";
     /// The simulation refused the input.
     pub const SIM_ERROR: &str = "simulation_error";
     /// Skipped because the run was cancelled.
@@ -48,6 +55,8 @@ pub struct Accepted {
     pub epsilon: f64,
     /// Exact-cone upper bound.
     pub epsilon_upper: f64,
+    /// The commanded forces, torques and the disturbance they resist.
+    pub grip: Grip,
 }
 
 /// The verdict on a candidate and what it cost.
@@ -131,8 +140,13 @@ pub fn evaluate(
     }
     let upper =
         quality.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
+    let grip = match grasp_grip(problem, &h.hand, &sim, &contacts, friction) {
+        Ok(g) => g,
+        Err(GripError::TorqueLimit) => return reject(reason::TORQUE_LIMIT, q, it),
+        Err(GripError::Unbalanced) => return reject(reason::NO_GRIP, q, it),
+    };
     Evaluated {
-        outcome: Ok(Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper }),
+        outcome: Ok(Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper, grip }),
         cpu: t0.elapsed(),
         toc_queries: q,
         iterations: it,

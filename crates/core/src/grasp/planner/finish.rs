@@ -1,6 +1,5 @@
-//! What a kept grasp carries beyond its quality: the wrench-hull volume, the contact forces
-//! that hold the object's weight, the joint torques and impedance references, and the stable
-//! planes it is feasible on.
+//! What a kept grasp carries beyond its quality: the wrench-hull volume, the impedance
+//! references of its grip's torques, and the stable planes it is feasible on.
 //!
 //! In: the candidate, its accepted evaluation, the problem, the table scenes of its hand run.
 //! Out: a [`PlannedGrasp`] (bimanual partners are filled in at the end of the run).
@@ -8,11 +7,10 @@
 use super::candidates::Candidate;
 use super::evaluate::Accepted;
 use super::{PlannedContact, PlannedGrasp, Problem, tables};
-use crate::grasp::analysis::forces::hold_weight;
-use crate::grasp::analysis::torques::{LinkForce, impedance_reference, joint_torques};
+use crate::grasp::analysis::torques::impedance_reference;
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, hull_volume};
 use crate::grasp::sim::Scene;
-use nalgebra::{Translation3, Vector3};
+use nalgebra::Translation3;
 
 /// Cone edges of the volume measure: a full 6D hull grows fast with its points, so the volume
 /// uses 4-edge cones on at most [`VOLUME_CONTACTS`] contacts.
@@ -50,7 +48,6 @@ pub fn finish(
     cand: &Candidate,
     acc: &Accepted,
     friction: f64,
-    mass: f64,
     tables: &[Scene],
 ) -> PlannedGrasp {
     let opts = &problem.options;
@@ -68,24 +65,7 @@ pub fn finish(
     let volume =
         hull_volume(&WrenchSpace { cone_edges: VOLUME_EDGES, ..space }.wrenches(&spread(&acc.contacts)))
             .unwrap_or(0.0);
-    let forces =
-        hold_weight(&acc.contacts, obj.center_of_mass, friction, opts.gravity * mass).unwrap_or_default();
-    let root = acc.sim.palm_pose * hand.palm.inverse();
-    let inv = root.inverse();
-    let link_forces: Vec<LinkForce> = acc
-        .sim
-        .contacts
-        .iter()
-        .zip(&forces)
-        .map(|(c, f)| LinkForce {
-            link: c.link,
-            point: inv * c.point,
-            force: inv.rotation * Vector3::from(*f),
-        })
-        .collect();
-    let g_root = inv.rotation * opts.gravity;
-    let torques = joint_torques(hand, &acc.sim.dofs, &link_forces, Some(&g_root));
-    let theta_ref = impedance_reference(hand, &acc.sim.dofs, &torques);
+    let theta_ref = impedance_reference(hand, &acc.sim.dofs, &acc.grip.torques);
     // A grasp planned for a resting pose was simulated with its table: feasible there.
     let rest = cand.run.rest.map(|r| &obj.rests[r]);
     let stable_planes: Vec<usize> = tables
@@ -133,8 +113,11 @@ pub fn finish(
         epsilon: acc.epsilon,
         epsilon_upper: acc.epsilon_upper,
         volume,
-        forces,
-        torques,
+        forces: acc.grip.forces.clone(),
+        resisted_force: acc.grip.resisted_force,
+        resisted_torque: acc.grip.resisted_torque,
+        planned_disturbance: acc.grip.planned,
+        torques: acc.grip.torques.clone(),
         theta_ref,
         stable_planes,
         regrasp_pairs,

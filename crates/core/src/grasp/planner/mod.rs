@@ -15,6 +15,7 @@ pub mod antipodal;
 pub mod candidates;
 pub mod evaluate;
 pub mod finish;
+pub mod grip;
 pub mod prepared;
 pub mod rests;
 pub mod run;
@@ -56,6 +57,12 @@ pub struct PlanOptions {
     pub cone_edges: usize,
     /// Object mass (kg); `None`: the object model's.
     pub mass: Option<f64>,
+    /// Disturbance force (N) the grip must resist in any direction; `None`: the weight.
+    pub disturbance: Option<f64>,
+    /// The commanded contact forces stay inside cones of friction μ·(1 − margin).
+    pub cone_margin: f64,
+    /// What ranks the kept grasps.
+    pub rank: Rank,
     /// Gravity (m/s², object frame).
     pub gravity: Vector3<f64>,
     /// Seed of the candidate sampling.
@@ -86,6 +93,9 @@ impl Default for PlanOptions {
             default_material: "plastic".into(),
             cone_edges: 8,
             mass: None,
+            disturbance: None,
+            cone_margin: 0.2,
+            rank: Rank::Epsilon,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             seed: 1,
             stable_planes: false,
@@ -95,6 +105,17 @@ impl Default for PlanOptions {
             chunk: 64,
         }
     }
+}
+
+/// What ranks the kept grasps (higher first).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Rank {
+    /// The Ferrari–Canny epsilon.
+    #[default]
+    Epsilon,
+    /// The disturbance force resisted in every direction under the grasp's θ_ref.
+    Disturbance,
 }
 
 /// Two grasps of the same hand are near-duplicates when all three are within bounds.
@@ -234,9 +255,16 @@ pub struct PlannedGrasp {
     pub epsilon_upper: f64,
     /// Wrench-hull volume (computed for kept grasps).
     pub volume: f64,
-    /// Contact forces (N, object frame) holding the weight; empty when infeasible.
+    /// The commanded contact forces (N, object frame): they hold the weight with margin and
+    /// resist the disturbance (`docs/conventions.md`, "Grip").
     pub forces: Vec<[f64; 3]>,
-    /// Joint torques per DOF (N·m), gravity compensation included.
+    /// The disturbance force (N) resisted in every direction under θ_ref.
+    pub resisted_force: f64,
+    /// The disturbance torque (N·m, about the centre of mass) resisted in every direction.
+    pub resisted_torque: f64,
+    /// The fraction of the disturbance the forces were planned for (1: all of it).
+    pub planned_disturbance: f64,
+    /// Joint torques per DOF (N·m or N), gravity compensation included, within the limits.
     pub torques: Vec<f64>,
     /// Impedance reference per DOF.
     pub theta_ref: Vec<f64>,

@@ -11,7 +11,7 @@ use super::evaluate::{Accepted, evaluate, reason};
 use super::finish::finish;
 use super::select::{Entry, select};
 use super::{
-    CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem, RestStats,
+    CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem, Rank, RestStats,
 };
 use crate::grasp::analysis::contact::friction as material_friction;
 use crate::grasp::sim::{Obstacle, Scene};
@@ -55,6 +55,12 @@ fn check(problem: &Problem) -> Result<(), PlanError> {
     }
     if let Some(f) = o.friction.filter(|f| !(f.is_finite() && *f > 0.0)) {
         return bad(format!("the friction coefficient must be positive, not {f}"));
+    }
+    if let Some(d) = o.disturbance.filter(|d| !(d.is_finite() && *d >= 0.0)) {
+        return bad(format!("--disturbance must be a non-negative force in N, not {d}"));
+    }
+    if !(o.cone_margin.is_finite() && (0.0..1.0).contains(&o.cone_margin)) {
+        return bad(format!("--cone-margin must be at least 0 and below 1, not {}", o.cone_margin));
     }
     if let Some(i) = o.bimanual.filter(|i| *i > 2) {
         return bad(format!("middle plane {i} does not exist (0, 1 or 2)"));
@@ -152,7 +158,6 @@ pub fn plan(
     check(problem)?;
     let opts = &problem.options;
     let mu = frictions(problem)?;
-    let mass = opts.mass.unwrap_or(problem.object.mass);
     let runs = hand_runs(problem);
     let (run_scenes, must_touch) = scenes(problem, &runs)?;
     // Candidates of all runs, interleaved (index within its run first, then run).
@@ -227,7 +232,10 @@ pub fn plan(
                     entries.push(Entry {
                         id: c.id,
                         run: c.run,
-                        epsilon: a.epsilon,
+                        score: match opts.rank {
+                            Rank::Epsilon => a.epsilon,
+                            Rank::Disturbance => a.grip.resisted_force,
+                        },
                         palm_pose: a.sim.palm_pose,
                         dofs: a.sim.dofs.clone(),
                     });
@@ -254,7 +262,7 @@ pub fn plan(
                 }
                 let (r, a) = &accepted[id];
                 let (_, c) = &cands[index_of[id]];
-                Some(finish(problem, c, a, mu[c.run.hand], mass, &run_scenes[*r].tables))
+                Some(finish(problem, c, a, mu[c.run.hand], &run_scenes[*r].tables))
             })
             .collect();
         if made.iter().any(Option::is_none) {

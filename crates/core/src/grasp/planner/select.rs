@@ -1,7 +1,8 @@
 //! Ranking and near-duplicate removal: the current best grasps of each hand run.
 //!
-//! In: every accepted grasp so far ([`Entry`]: id, hand run, epsilon, palm pose, DOFs) and the
-//! [`Dedup`] thresholds. Out: the kept ids, best first. Ranking is by epsilon (higher first),
+//! In: every accepted grasp so far ([`Entry`]: id, hand run, score, palm pose, DOFs) and the
+//! [`Dedup`] thresholds. Out: the kept ids, best first. Ranking is by the score (epsilon or the
+//! resisted disturbance, higher first),
 //! ties by candidate id, so the set depends only on which candidates were accepted, never on
 //! the order they finished in. Greedy: a grasp is dropped when a better kept grasp of the same
 //! hand run is within every threshold (palm position, palm angle, each DOF); each run keeps
@@ -18,8 +19,8 @@ pub struct Entry {
     pub id: u64,
     /// Hand run.
     pub run: HandRun,
-    /// Epsilon.
-    pub epsilon: f64,
+    /// What ranks it (epsilon or the resisted disturbance, [`super::Rank`]).
+    pub score: f64,
     /// Palm pose at the grasp.
     pub palm_pose: Isometry3<f64>,
     /// DOFs at the grasp.
@@ -39,7 +40,7 @@ pub fn duplicate(a: &Entry, b: &Entry, d: &Dedup) -> bool {
 pub fn select(entries: &[Entry], d: &Dedup, max: usize) -> Vec<usize> {
     let mut order: Vec<usize> = (0..entries.len()).collect();
     order.sort_by(|&a, &b| {
-        entries[b].epsilon.total_cmp(&entries[a].epsilon).then(entries[a].id.cmp(&entries[b].id))
+        entries[b].score.total_cmp(&entries[a].score).then(entries[a].id.cmp(&entries[b].id))
     });
     let mut kept: Vec<usize> = Vec::new();
     let mut per_run: Vec<(HandRun, usize)> = Vec::new();
@@ -70,7 +71,7 @@ mod tests {
         Entry {
             id,
             run: HandRun { hand: 0, half: None, rest: None },
-            epsilon: eps,
+            score: eps,
             palm_pose: Isometry3::translation(x, 0.0, 0.0),
             dofs: vec![q],
         }

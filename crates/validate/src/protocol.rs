@@ -1,0 +1,187 @@
+//! The two tests of a grasp, each from the planned state (`docs/validation.md`).
+//!
+//! In: the object, the hand at its grasp (or none), gravity and [`Protocol`]. Out: a
+//! [`Validation`]: **hold** (the planned gravity for `hold_seconds`; pass when the object's
+//! centre of mass never moves `hold_distance` and it never turns `hold_angle`) and **push** (the
+//! object's weight cancelled, a force of `push_force` along ±x, ±y, ±z of the object frame in
+//! turn, each from the planned state for `push_seconds`; pass when every direction stays within
+//! `push_distance` and `push_angle`), with the largest displacement and rotation of each.
+
+use crate::ValidateError;
+use crate::object::ObjectBody;
+use crate::world::{HandAt, Settings, build};
+use nalgebra::{Point3, Vector3};
+use rapier3d_f64::prelude::*;
+use semgrasp_core::grasp::sim::convert;
+use serde::{Deserialize, Serialize};
+
+/// The protocol's durations and thresholds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Protocol {
+    /// Hold: simulated time (s).
+    pub hold_seconds: f64,
+    /// Hold: largest centre-of-mass displacement that passes (m).
+    pub hold_distance: f64,
+    /// Hold: largest rotation that passes (rad).
+    pub hold_angle: f64,
+    /// Push: the force (N); `None`: the object's weight m·|g|.
+    pub push_force: Option<f64>,
+    /// Push: simulated time per direction (s).
+    pub push_seconds: f64,
+    /// Push: largest displacement that passes (m).
+    pub push_distance: f64,
+    /// Push: largest rotation that passes (rad).
+    pub push_angle: f64,
+    /// Solver settings.
+    pub settings: Settings,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Protocol {
+            hold_seconds: 1.5,
+            hold_distance: 0.01,
+            hold_angle: 10f64.to_radians(),
+            push_force: None,
+            push_seconds: 1.0,
+            push_distance: 0.02,
+            push_angle: 15f64.to_radians(),
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// How far the object went in one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Excursion {
+    /// Largest centre-of-mass displacement (m).
+    pub displacement: f64,
+    /// Largest rotation (degrees).
+    pub rotation_deg: f64,
+}
+
+/// One test's verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestResult {
+    /// Whether it passed.
+    pub passed: bool,
+    /// The largest excursion (over the push directions: the worst of each measure).
+    pub worst: Excursion,
+    /// Push: per direction `+x, -x, +y, -y, +z, -z`; hold: the one run.
+    pub runs: Vec<Excursion>,
+}
+
+/// Both tests.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    /// Under gravity.
+    pub hold: TestResult,
+    /// Pushed, weight cancelled.
+    pub push: TestResult,
+    /// Simulated steps, all runs.
+    pub steps: u64,
+    /// CPU seconds of the check (world building and stepping, all runs).
+    pub cpu_seconds: f64,
+}
+
+/// Runs the object (and hand) for `seconds` with an extra force on the object and the
+/// object's gravity on or off; the largest excursion of its centre of mass and orientation.
+pub fn run(
+    object: &ObjectBody,
+    hand: Option<&HandAt>,
+    gravity: &Vector3<f64>,
+    push: Vector3<f64>,
+    object_gravity: bool,
+    seconds: f64,
+    settings: &Settings,
+) -> Result<(Excursion, u64), ValidateError> {
+    let mut w = build(object, hand, gravity, settings)?;
+    let steps = (seconds / settings.dt).round().max(1.0) as u64;
+    // The grip closes on the object held still (on its table), then the object is let go.
+    let settle = if hand.is_some() { (settings.settle / settings.dt).round() as u64 } else { 0 };
+    if settle > 0 {
+        if let Some(b) = w.physics.bodies.get_mut(w.object) {
+            b.set_body_type(RigidBodyType::Fixed, true);
+        }
+        for _ in 0..settle {
+            w.physics.step();
+        }
+    }
+    if let Some(b) = w.physics.bodies.get_mut(w.object) {
+        b.set_body_type(RigidBodyType::Dynamic, true);
+        b.set_gravity_scale(if object_gravity { 1.0 } else { 0.0 }, true);
+        b.add_force(convert::vec(&push), true);
+    }
+    let com0 = object.center_of_mass;
+    let mut worst = Excursion { displacement: 0.0, rotation_deg: 0.0 };
+    for _ in 0..steps {
+        w.physics.step();
+        let Some(b) = w.physics.bodies.get(w.object) else { break };
+        let pose = convert::to_iso(b.position());
+        let moved = (pose * com0 - com0).norm();
+        let turned = pose.rotation.angle().to_degrees();
+        if !(moved.is_finite() && turned.is_finite()) {
+            return Err(ValidateError::Diverged);
+        }
+        worst.displacement = worst.displacement.max(moved);
+        worst.rotation_deg = worst.rotation_deg.max(turned);
+    }
+    Ok((worst, steps + settle))
+}
+
+/// The centre of mass of the object after `seconds` (tests: free fall).
+pub fn final_center(
+    object: &ObjectBody,
+    gravity: &Vector3<f64>,
+    seconds: f64,
+    settings: &Settings,
+) -> Result<Point3<f64>, ValidateError> {
+    let mut w = build(object, None, gravity, settings)?;
+    let steps = (seconds / settings.dt).round().max(1.0) as u64;
+    for _ in 0..steps {
+        w.physics.step();
+    }
+    let b = w.physics.bodies.get(w.object).ok_or(ValidateError::Diverged)?;
+    Ok(convert::to_iso(b.position()) * object.center_of_mass)
+}
+
+/// The push directions, in order.
+pub const DIRECTIONS: [[f64; 3]; 6] =
+    [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+
+/// Both tests of one grasp (`hand: None` checks the object with no hand at all).
+pub fn validate(
+    object: &ObjectBody,
+    hand: Option<&HandAt>,
+    gravity: &Vector3<f64>,
+    p: &Protocol,
+) -> Result<Validation, ValidateError> {
+    let s = &p.settings;
+    let t0 = std::time::Instant::now();
+    let (hold, mut steps) = run(object, hand, gravity, Vector3::zeros(), true, p.hold_seconds, s)?;
+    let force = p.push_force.unwrap_or(object.mass * gravity.norm());
+    let mut runs = Vec::new();
+    for d in DIRECTIONS {
+        let (e, n) = run(object, hand, gravity, Vector3::from(d) * force, false, p.push_seconds, s)?;
+        steps += n;
+        runs.push(e);
+    }
+    let worst = Excursion {
+        displacement: runs.iter().map(|e| e.displacement).fold(0.0, f64::max),
+        rotation_deg: runs.iter().map(|e| e.rotation_deg).fold(0.0, f64::max),
+    };
+    Ok(Validation {
+        hold: TestResult {
+            passed: hold.displacement < p.hold_distance && hold.rotation_deg < p.hold_angle.to_degrees(),
+            worst: hold,
+            runs: vec![hold],
+        },
+        push: TestResult {
+            passed: worst.displacement < p.push_distance && worst.rotation_deg < p.push_angle.to_degrees(),
+            worst,
+            runs,
+        },
+        steps,
+        cpu_seconds: t0.elapsed().as_secs_f64(),
+    })
+}

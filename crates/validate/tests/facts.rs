@@ -1,0 +1,150 @@
+//! The physics check against facts: free fall, and a box pinched by two pads that holds exactly
+//! when friction can carry its weight.
+#![allow(
+    clippy::unwrap_used,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
+
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_validate::protocol::{final_center, run};
+use semgrasp_validate::{HandAt, ObjectBody, Protocol, Settings, decompose, validate};
+
+const HALF: [f64; 3] = [0.03, 0.02, 0.05];
+const MASS: f64 = 0.2;
+const MU: f64 = 0.5;
+const K: f64 = 2000.0;
+const PAD: f64 = 0.0025;
+
+fn gravity() -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, -9.81)
+}
+
+/// A box centred at the origin, decomposed by the crate itself.
+fn block() -> ObjectBody {
+    let [a, b, c] = HALF;
+    let p: Vec<Point3<f64>> = (0..8)
+        .map(|i| {
+            Point3::new(
+                if i & 1 == 0 { -a } else { a },
+                if i & 2 == 0 { -b } else { b },
+                if i & 4 == 0 { -c } else { c },
+            )
+        })
+        .collect();
+    let t: Vec<[u32; 3]> = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    let pieces = decompose(&p, &t).unwrap();
+    let (x, y, z) = (2.0 * a, 2.0 * b, 2.0 * c);
+    let inertia =
+        Matrix3::from_diagonal(&Vector3::new(y * y + z * z, x * x + z * z, x * x + y * y)) * (MASS / 12.0);
+    ObjectBody { pieces, mesh: None, mass: MASS, center_of_mass: Point3::origin(), inertia }
+}
+
+/// Two prismatic pads on one DOF (the second a mimic), pads 5 mm thick, K = 2000 N/m.
+fn pinch_hand(dir: &std::path::Path) -> semgrasp_core::grasp::hand::Hand {
+    let inertial = |m: f64| {
+        format!(
+            r#"<inertial><mass value="{m}"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="pinch">
+  <link name="palm"><collision><origin xyz="0 0 -0.04"/><geometry><box size="0.12 0.03 0.01"/></geometry></collision>{p}</link>
+  <link name="left"><collision><geometry><box size="{t} 0.03 0.03"/></geometry></collision>{f}</link>
+  <link name="right"><collision><geometry><box size="{t} 0.03 0.03"/></geometry></collision>{f}</link>
+  <joint name="left_joint" type="prismatic"><parent link="palm"/><child link="left"/><origin xyz="0 0 0.03"/>
+    <axis xyz="1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/></joint>
+  <joint name="right_joint" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 0 0.03"/>
+    <axis xyz="-1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint"/></joint>
+</robot>"#,
+        p = inertial(0.1),
+        f = inertial(0.02),
+        t = 2.0 * PAD
+    );
+    std::fs::write(dir.join("pinch.urdf"), urdf).unwrap();
+    let sidecar = format!(
+        r#"{{"name": "pinch", "side": "none", "urdf": "pinch.urdf",
+  "fingers": [{{"name": "left", "links": ["left"], "tip": [0, 0, 0]}}, {{"name": "right", "links": ["right"], "tip": [0, 0, 0]}}],
+  "palm": {{"link": "palm", "approach": [0, 0, 1], "center": [0, 0, 0.03]}},
+  "closing": {{"left_joint": 0.05}}, "stiffness": {{"default": {K}}},
+  "preshapes": {{"open": {{"left_joint": -0.06}}}}, "material": "rubber"}}"#
+    );
+    let path = dir.join("pinch.json");
+    std::fs::write(&path, sidecar).unwrap();
+    builtin::load(path.to_str().unwrap(), &Default::default()).unwrap()
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("semgrasp-validate-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The pads touching the box's x faces, pressing each with `force` (N): θ_ref = θ + 2F/K (the
+/// DOF's generalized force splits evenly over the two pads).
+fn pinched(force: f64) -> (Vec<f64>, Vec<f64>, Isometry3<f64>) {
+    let touch = -(HALF[0] + PAD);
+    (vec![touch], vec![touch + 2.0 * force / K], Isometry3::translation(0.0, 0.0, -0.03))
+}
+
+#[test]
+fn a_free_object_falls_g_t_squared_over_two() {
+    let t = 0.5;
+    let s = Settings::default();
+    let c = final_center(&block(), &gravity(), t, &s).unwrap();
+    let expect = 0.5 * 9.81 * t * t;
+    assert!((-c.z - expect).abs() < 0.01 * expect, "fell {} m, g t²/2 = {expect} m", -c.z);
+    assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9);
+}
+
+#[test]
+fn pads_hold_the_box_when_friction_carries_its_weight_and_not_below() {
+    let dir = temp("pinch");
+    let hand = pinch_hand(&dir);
+    let critical = MASS * 9.81 / (2.0 * MU);
+    let p = Protocol::default();
+    for (factor, holds) in [(1.3, true), (0.7, false)] {
+        let (dofs, theta_ref, palm_pose) = pinched(factor * critical);
+        let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+        let (e, _) =
+            run(&block(), Some(&at), &gravity(), Vector3::zeros(), true, p.hold_seconds, &p.settings)
+                .unwrap();
+        let passed = e.displacement < p.hold_distance && e.rotation_deg < p.hold_angle.to_degrees();
+        assert_eq!(
+            passed, holds,
+            "μF_n = {:.2} × m g/2: moved {:.4} m, {:.2}°",
+            factor, e.displacement, e.rotation_deg
+        );
+    }
+}
+
+#[test]
+fn no_hand_fails_and_no_squeeze_fails_where_theta_ref_holds() {
+    let dir = temp("squeeze");
+    let hand = pinch_hand(&dir);
+    let p = Protocol::default();
+    let none = validate(&block(), None, &gravity(), &p).unwrap();
+    assert!(!none.hold.passed, "{none:?}");
+    let (dofs, theta_ref, palm_pose) = pinched(3.0 * MASS * 9.81 / (2.0 * MU));
+    let squeeze = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+    let with = validate(&block(), Some(&squeeze), &gravity(), &p).unwrap();
+    assert!(with.hold.passed && with.push.passed, "{with:?}");
+    // The contact DOFs as references: no squeeze, the box slides out.
+    let limp = HandAt { theta_ref: &dofs, ..squeeze };
+    let without = validate(&block(), Some(&limp), &gravity(), &p).unwrap();
+    assert!(!without.hold.passed, "{without:?}");
+}

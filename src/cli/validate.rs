@@ -1,0 +1,374 @@
+//! `semgrasp validate PLAN.json | --db DB --object NAME [--limit N] [--threads T] [--json]`:
+//! the physics check of a plan's grasps (`docs/validation.md`); also `plan --validate`.
+//!
+//! In: a plan's JSON (`plan --json`: the object's source and units, the hands, the friction per
+//! hand, the mass, gravity and each grasp's palm pose, DOFs and θ_ref), or an object's current
+//! run in a database. Out: per grasp, hold and push verdicts with the largest displacement and
+//! rotation, and the pass rates; with `--db` the verdicts are stored with the grasps.
+
+use anyhow::{Context, bail};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+use semgrasp_core::grasp::analysis::contact::friction;
+use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::semantics::{LoadOptions, Mesh, Units};
+use semgrasp_store::Store;
+use semgrasp_validate::{HandAt, ObjectBody, Protocol, Validation, decompose_cached, validate};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ValidateArgs {
+    /// A plan's JSON (`semgrasp plan --json > PLAN.json`).
+    #[arg(required_unless_present = "db", conflicts_with = "db")]
+    pub plan: Option<PathBuf>,
+    /// Check (and store the verdicts of) an object's grasps in this database.
+    #[arg(long, requires = "object")]
+    pub db: Option<PathBuf>,
+    /// With `--db`: the object.
+    #[arg(long)]
+    pub object: Option<String>,
+    /// Check the first N grasps only.
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// The push force (N; default: the object's weight).
+    #[arg(long)]
+    pub push_force: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What validate reads of a plan.
+#[derive(Debug, Deserialize)]
+struct PlanFile {
+    source: String,
+    units: String,
+    hands: Vec<String>,
+    friction: Vec<f64>,
+    mass: f64,
+    gravity: [f64; 3],
+    grasps: Vec<PlanGrasp>,
+}
+
+#[derive(Debug, Deserialize)]
+struct PlanGrasp {
+    hand: String,
+    palm_pose: [[f64; 4]; 4],
+    dofs: Vec<f64>,
+    theta_ref: Vec<f64>,
+}
+
+/// One grasp's verdict, as printed.
+#[derive(Debug, Serialize)]
+pub struct GraspCheck {
+    /// Index in the plan's grasp list.
+    pub grasp: usize,
+    /// Hand name.
+    pub hand: String,
+    /// The verdicts.
+    #[serde(flatten)]
+    pub validation: Validation,
+}
+
+#[derive(Serialize)]
+struct Report {
+    plan: String,
+    mass: f64,
+    grasps: usize,
+    hold_passed: usize,
+    push_passed: usize,
+    steps: u64,
+    cpu_ms_per_grasp: f64,
+    threads: usize,
+    checks: Vec<GraspCheck>,
+}
+
+/// A row-major 4×4 rigid transform as an isometry (rotation re-orthonormalised).
+fn isometry(m: &[[f64; 4]; 4], what: &str) -> anyhow::Result<Isometry3<f64>> {
+    if m.iter().flatten().any(|v| !v.is_finite()) {
+        bail!("{what} has a non-finite entry");
+    }
+    let r = Matrix3::from_fn(|i, j| m[i][j]);
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&r));
+    if (q.to_rotation_matrix().matrix() - r).abs().max() > 1e-6 {
+        bail!("{what} is not a rigid transform");
+    }
+    Ok(Isometry3::from_parts(Translation3::new(m[0][3], m[1][3], m[2][3]), q))
+}
+
+/// The object as the check needs it: the mesh decomposed (cached) and its mass properties.
+fn body(
+    mesh: &Mesh,
+    mass: f64,
+    center_of_mass: Point3<f64>,
+    inertia: Matrix3<f64>,
+) -> anyhow::Result<ObjectBody> {
+    let cache = semgrasp_core::grasp::hand::assets::cache_roots().into_iter().next().map(|d| d.join("vhacd"));
+    let pieces = decompose_cached(&mesh.positions, &mesh.triangles, cache.as_deref())
+        .context("decomposing the object into convex pieces")?;
+    Ok(ObjectBody { pieces, mesh: None, mass, center_of_mass, inertia })
+}
+
+/// The object a plan names (`source`, `units` as in its JSON) at `mass`, read again: what
+/// `validate PLAN.json` and `plan --validate` both check against.
+fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<ObjectBody> {
+    let units = match units {
+        "m" => Units::M,
+        "cm" => Units::Cm,
+        "mm" => Units::Mm,
+        u => bail!("unknown units {u:?}"),
+    };
+    let load =
+        LoadOptions { units: Some(units), mass: Some(mass), decode_texture: false, ..Default::default() };
+    let path = (source != semgrasp_core::semantics::default_object::SOURCE).then(|| PathBuf::from(source));
+    let (model, _) = super::load_object(path.as_deref(), &load)?;
+    let p = &model.properties;
+    body(&model.mesh, p.mass, p.center_of_mass, p.inertia)
+}
+
+/// A pose as `plan --json` writes it and `validate` reads it back.
+fn through_json(pose: &Isometry3<f64>) -> anyhow::Result<Isometry3<f64>> {
+    isometry(&semgrasp_core::semantics::json::matrix(pose), "a palm pose")
+}
+
+/// A grasp to check: its hand, palm pose, DOFs, θ_ref and friction.
+struct ToCheck<'a> {
+    hand: &'a Hand,
+    palm_pose: Isometry3<f64>,
+    dofs: &'a [f64],
+    theta_ref: &'a [f64],
+    friction: f64,
+}
+
+/// `plan --validate`: the kept grasps checked exactly as `validate` would read them back from
+/// the plan's JSON (the object read again, the poses through their 4×4 form).
+pub(crate) fn planned(
+    source: &str,
+    units: &str,
+    mass: f64,
+    grasps: &[semgrasp_core::grasp::planner::PlannedGrasp],
+    hands: &[semgrasp_core::grasp::planner::PlanHand],
+    friction: &[f64],
+    gravity: &Vector3<f64>,
+) -> anyhow::Result<Vec<Validation>> {
+    let object = object_from_source(source, units, mass)?;
+    let todo: Vec<ToCheck> = grasps
+        .iter()
+        .map(|g| {
+            Ok(ToCheck {
+                hand: &hands[g.hand].hand,
+                palm_pose: through_json(&g.palm_pose)?,
+                dofs: &g.dofs,
+                theta_ref: &g.theta_ref,
+                friction: friction[g.hand],
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    check_all(&object, &todo, gravity, &Protocol::default(), &AtomicBool::new(false))
+        .into_iter()
+        .flatten()
+        .map(|r| r.context("checking a grasp in the physics engine"))
+        .collect()
+}
+
+/// Checks every grasp in parallel; a set `cancel` skips the rest (`None` for those).
+fn check_all(
+    object: &ObjectBody,
+    grasps: &[ToCheck],
+    gravity: &Vector3<f64>,
+    protocol: &Protocol,
+    cancel: &AtomicBool,
+) -> Vec<Option<Result<Validation, semgrasp_validate::ValidateError>>> {
+    grasps
+        .par_iter()
+        .map(|g| {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
+            let at = HandAt {
+                hand: g.hand,
+                palm_pose: g.palm_pose,
+                dofs: g.dofs,
+                theta_ref: g.theta_ref,
+                friction: g.friction,
+            };
+            Some(validate(object, Some(&at), gravity, protocol))
+        })
+        .collect()
+}
+
+fn pool(args: &ValidateArgs) -> anyhow::Result<rayon::ThreadPool> {
+    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-validate-{i}"));
+    if let Some(t) = args.threads {
+        if t == 0 {
+            bail!("--threads must be at least 1");
+        }
+        pool = pool.num_threads(t);
+    }
+    pool.build().context("starting the validation threads")
+}
+
+/// `--db`: the object's current run, its verdicts stored with its grasps.
+fn run_db(args: &ValidateArgs, db: &std::path::Path, object: &str) -> anyhow::Result<()> {
+    let mut store = Store::open(db).with_context(|| format!("database {}", db.display()))?;
+    let o = store.object(object)?;
+    let Some((run, grasps)) = store.grasps(object)? else {
+        bail!("object {object} has not been planned (run semgrasp plan --db)");
+    };
+    let p = &o.properties;
+    let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
+    let body = body(&o.mesh, o.mass, Point3::from(p.center_of_mass), inertia)?;
+    let dir = std::env::temp_dir().join(format!("semgrasp-validate-hands-{}", std::process::id()));
+    let mut hands: Vec<(String, Hand)> = Vec::new();
+    for g in &grasps {
+        if !hands.iter().any(|(h, _)| *h == g.hand_hash) {
+            hands.push((g.hand_hash.clone(), store.load_hand(&g.hand_hash, &dir)?));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let gravity = run
+        .params
+        .get("gravity")
+        .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
+        .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
+    let material = o.material.as_deref().unwrap_or("plastic");
+    let limit = args.limit.unwrap_or(usize::MAX).min(grasps.len());
+    let mut todo = Vec::new();
+    for g in grasps.iter().take(limit) {
+        let Some((_, hand)) = hands.iter().find(|(h, _)| *h == g.hand_hash) else { continue };
+        todo.push(ToCheck {
+            hand,
+            palm_pose: g.palm_pose,
+            dofs: &g.dofs,
+            theta_ref: &g.theta_ref,
+            friction: friction(&hand.material, material).unwrap_or(0.5),
+        });
+    }
+    let protocol = Protocol { push_force: args.push_force, ..Protocol::default() };
+    let pool = pool(args)?;
+    let results = pool.install(|| check_all(&body, &todo, &gravity, &protocol, &AtomicBool::new(false)));
+    let mut checks = Vec::new();
+    for (g, r) in grasps.iter().zip(results) {
+        let Some(r) = r else { continue };
+        let validation = r.with_context(|| format!("checking grasp {}", g.rank))?;
+        store.set_validation(object, g.rank, &serde_json::to_value(&validation)?)?;
+        checks.push(GraspCheck { grasp: g.rank, hand: g.hand.clone(), validation });
+    }
+    print(args, &format!("{}:{object}", db.display()), o.mass, checks, pool.current_num_threads())
+}
+
+pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
+    if let Some(f) = args.push_force.filter(|f| !(f.is_finite() && *f >= 0.0)) {
+        bail!("--push-force must be a non-negative force in N, not {f}");
+    }
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    let plan_path = match (&args.plan, &args.db, &args.object) {
+        (_, Some(db), Some(object)) => return run_db(args, db, object),
+        (Some(p), None, _) => p,
+        _ => bail!("name a plan's JSON, or --db DB --object NAME"),
+    };
+    let name = plan_path.display().to_string();
+    let text = std::fs::read_to_string(plan_path).with_context(|| format!("reading {name}"))?;
+    let plan: PlanFile = serde_json::from_str(&text)
+        .with_context(|| format!("{name} is not a plan's JSON (semgrasp plan --json)"))?;
+    if !(plan.mass.is_finite() && plan.mass > 0.0) {
+        bail!("{name}: the mass {} is not a positive number of kg", plan.mass);
+    }
+    let object = object_from_source(&plan.source, &plan.units, plan.mass)
+        .with_context(|| format!("{name}'s object"))?;
+    let hands: Vec<Hand> = plan
+        .hands
+        .iter()
+        .map(|h| {
+            builtin::load_in(h, &Default::default(), super::hand_path())
+                .with_context(|| format!("loading hand {h}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let limit = args.limit.unwrap_or(usize::MAX).min(plan.grasps.len());
+    let mut todo = Vec::new();
+    for (i, g) in plan.grasps.iter().take(limit).enumerate() {
+        let k = plan.hands.iter().position(|h| *h == g.hand).with_context(|| {
+            format!("{name}: grasp {i} names hand {:?}, not one of the plan's {:?}", g.hand, plan.hands)
+        })?;
+        let friction =
+            *plan.friction.get(k).with_context(|| format!("{name}: no friction for hand {}", g.hand))?;
+        todo.push(ToCheck {
+            hand: &hands[k],
+            palm_pose: isometry(&g.palm_pose, &format!("{name}: grasp {i}'s palm_pose"))?,
+            dofs: &g.dofs,
+            theta_ref: &g.theta_ref,
+            friction,
+        });
+    }
+    let protocol = Protocol { push_force: args.push_force, ..Protocol::default() };
+    let gravity = Vector3::from(plan.gravity);
+    let pool = pool(args)?;
+    let results = pool.install(|| check_all(&object, &todo, &gravity, &protocol, &AtomicBool::new(false)));
+    let mut checks = Vec::new();
+    for (i, r) in results.into_iter().enumerate() {
+        let Some(r) = r else { continue };
+        let validation = r.with_context(|| format!("checking grasp {i}"))?;
+        checks.push(GraspCheck { grasp: i, hand: plan.grasps[i].hand.clone(), validation });
+    }
+    print(args, &name, plan.mass, checks, pool.current_num_threads())
+}
+
+fn print(
+    args: &ValidateArgs,
+    name: &str,
+    mass: f64,
+    checks: Vec<GraspCheck>,
+    threads: usize,
+) -> anyhow::Result<()> {
+    let steps: u64 = checks.iter().map(|c| c.validation.steps).sum();
+    let cpu: f64 = checks.iter().map(|c| c.validation.cpu_seconds).sum();
+    let report = Report {
+        plan: name.to_string(),
+        mass,
+        grasps: checks.len(),
+        hold_passed: checks.iter().filter(|c| c.validation.hold.passed).count(),
+        push_passed: checks.iter().filter(|c| c.validation.push.passed).count(),
+        steps,
+        cpu_ms_per_grasp: if checks.is_empty() { 0.0 } else { cpu * 1e3 / checks.len() as f64 },
+        threads,
+        checks,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let pct = |n: usize| if report.grasps == 0 { 0.0 } else { 100.0 * n as f64 / report.grasps as f64 };
+    println!(
+        "{}: {} grasps at {:.3} kg; hold {} ({:.0} %), push {} ({:.0} %); {:.1} ms CPU per grasp",
+        report.plan,
+        report.grasps,
+        report.mass,
+        report.hold_passed,
+        pct(report.hold_passed),
+        report.push_passed,
+        pct(report.push_passed),
+        report.cpu_ms_per_grasp
+    );
+    for c in &report.checks {
+        let v = &c.validation;
+        println!(
+            "  grasp {:3} {}: hold {} ({:.1} mm, {:.1}°), push {} ({:.1} mm, {:.1}°)",
+            c.grasp,
+            c.hand,
+            if v.hold.passed { "pass" } else { "FAIL" },
+            v.hold.worst.displacement * 1e3,
+            v.hold.worst.rotation_deg,
+            if v.push.passed { "pass" } else { "FAIL" },
+            v.push.worst.displacement * 1e3,
+            v.push.worst.rotation_deg
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,108 @@
+//! The grip of planned grasps on YCB objects at their real masses (the shared data's MANIFEST):
+//! torque limits honoured, the reasons reported, the torques and references consistent with the
+//! contact forces, and the disturbance ranking.
+#![allow(
+    clippy::unwrap_used,
+    clippy::panic,
+    missing_docs,
+    reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
+)]
+
+use nalgebra::Vector3;
+use semgrasp_core::grasp::analysis::torques::{LinkForce, joint_torques};
+use semgrasp_core::grasp::hand::builtin;
+use semgrasp_core::grasp::planner::{
+    CancelToken, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan,
+};
+use semgrasp_core::grasp::superquadric::DecomposeOptions;
+use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+
+/// YCB masses from the shared data's MANIFEST (kg).
+const MUSTARD_KG: f64 = 0.603;
+const BLEACH_KG: f64 = 1.131;
+
+fn run(name: &str, mass: f64, rank: Rank) -> (PlanHand, PlanResult) {
+    let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
+    let load = LoadOptions { decode_texture: false, mass: Some(mass), ..Default::default() };
+    let m = ObjectModel::load(&path, &load).unwrap();
+    let o = PlanObject::new(name, &m, &DecomposeOptions::default()).unwrap();
+    let hand = PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap();
+    let options = PlanOptions {
+        candidates: 300,
+        max_grasps: 20,
+        seed: 3,
+        mass: Some(mass),
+        rank,
+        ..Default::default()
+    };
+    let hands = std::slice::from_ref(&hand);
+    let r =
+        plan(&Problem { object: &o, hands, annotations: &[], options }, &CancelToken::new(), |_| {}).unwrap();
+    (hand, r)
+}
+
+#[test]
+fn kept_grasps_stay_within_the_torque_limits_and_their_torques_are_the_forces_jacobians() {
+    let (hand, r) = run("ycb_021_bleach_cleanser", BLEACH_KG, Rank::Epsilon);
+    assert!(!r.grasps.is_empty());
+    // The SAH's URDF gives 2 N·m per DOF; the grip keeps 20 % in reserve.
+    let limit = 0.8 * 2.0;
+    assert!(r.stats.rejections.get("torque_limit").copied().unwrap_or(0) > 0, "{:?}", r.stats.rejections);
+    let h = &hand.hand;
+    for g in &r.grasps {
+        for (k, t) in g.torques.iter().enumerate() {
+            assert!(t.abs() <= limit + 1e-6, "DOF {} at {t} N·m", h.dofs[k].name);
+        }
+        // θ_ref = θ + K⁻¹τ.
+        for ((t, q), (r, d)) in g.torques.iter().zip(&g.dofs).zip(g.theta_ref.iter().zip(&h.dofs)) {
+            assert!((r - (q + t / d.stiffness)).abs() < 1e-12);
+        }
+        // The forces balance the weight.
+        let total: Vector3<f64> = g.forces.iter().map(|f| Vector3::from(*f)).sum();
+        assert!(
+            (total - Vector3::new(0.0, 0.0, BLEACH_KG * 9.81)).norm() < 1e-3 * BLEACH_KG * 9.81,
+            "{total}"
+        );
+        // τ − Σ Jᵀf − g(θ) is only what the fingers' own deflection takes (the contacts are
+        // 10 µm/N springs in series with the joints): within a tenth of the largest torque.
+        let root = g.palm_pose * h.palm.inverse();
+        let inv = root.inverse();
+        let lf: Vec<LinkForce> = g
+            .contacts
+            .iter()
+            .zip(&g.forces)
+            .map(|(c, f)| LinkForce {
+                link: c.link,
+                point: inv * c.point,
+                force: inv.rotation * Vector3::from(*f),
+            })
+            .collect();
+        let recomputed =
+            joint_torques(h, &g.dofs, &lf, Some(&(inv.rotation * Vector3::new(0.0, 0.0, -9.81))));
+        let worst = g.torques.iter().zip(&recomputed).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let largest = g.torques.iter().map(|t| t.abs()).fold(0.0, f64::max);
+        assert!(worst < 0.1 * largest + 1e-3, "torques {:?} vs Σ Jᵀf + g {:?}", g.torques, recomputed);
+    }
+}
+
+#[test]
+fn rank_by_disturbance_orders_the_kept_grasps_by_the_force_they_resist() {
+    let (_, r) = run("ycb_006_mustard_bottle", MUSTARD_KG, Rank::Disturbance);
+    let d: Vec<f64> = r.grasps.iter().map(|g| g.resisted_force).collect();
+    assert!(d.len() >= 2);
+    assert!(d.windows(2).all(|w| w[0] >= w[1]), "{d:?}");
+    for g in &r.grasps {
+        assert!((0.0..=1.0).contains(&g.planned_disturbance));
+        assert!(g.resisted_force >= 0.0 && g.resisted_torque >= 0.0);
+    }
+    // A grasp planned for all of the disturbance resists it (the set's relaxation is
+    // conservative, the resisted force exact along 256 directions).
+    let weight = MUSTARD_KG * 9.81;
+    for g in r.grasps.iter().filter(|g| g.planned_disturbance > 0.999) {
+        assert!(
+            g.resisted_force >= 0.98 * weight,
+            "planned 1 but resists {} N of {weight} N",
+            g.resisted_force
+        );
+    }
+}
