@@ -9,7 +9,7 @@
 
 use crate::ValidateError;
 use crate::object::ObjectBody;
-use crate::world::{HandAt, Settings, build};
+use crate::world::{HandAt, Settings, Shapes, build, build_with};
 use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use semgrasp_core::grasp::sim::convert;
@@ -95,7 +95,20 @@ pub fn run(
     seconds: f64,
     settings: &Settings,
 ) -> Result<(Excursion, u64), ValidateError> {
-    let mut w = build(object, hand, gravity, settings)?;
+    let shapes = Shapes::new(object, hand.map(|h| h.hand))?;
+    run_with(&shapes, object, hand, gravity, (push, object_gravity), seconds, settings)
+}
+
+fn run_with(
+    shapes: &Shapes,
+    object: &ObjectBody,
+    hand: Option<&HandAt>,
+    gravity: &Vector3<f64>,
+    (push, object_gravity): (Vector3<f64>, bool),
+    seconds: f64,
+    settings: &Settings,
+) -> Result<(Excursion, u64), ValidateError> {
+    let mut w = build_with(shapes, object, hand, gravity, settings)?;
     let steps = (seconds / settings.dt).round().max(1.0) as u64;
     // The grip closes on the object held still (on its table), then the object is let go.
     let settle = if hand.is_some() { (settings.settle / settings.dt).round() as u64 } else { 0 };
@@ -158,11 +171,12 @@ pub fn validate(
 ) -> Result<Validation, ValidateError> {
     let s = &p.settings;
     let t0 = std::time::Instant::now();
-    let (hold, mut steps) = run(object, hand, gravity, Vector3::zeros(), true, p.hold_seconds, s)?;
+    let shapes = Shapes::new(object, hand.map(|h| h.hand))?;
+    let (hold, mut steps) = run_with(&shapes, object, hand, gravity, (Vector3::zeros(), true), p.hold_seconds, s)?;
     let force = p.push_force.unwrap_or(object.mass * gravity.norm());
     let mut runs = Vec::new();
     for d in DIRECTIONS {
-        let (e, n) = run(object, hand, gravity, Vector3::from(d) * force, false, p.push_seconds, s)?;
+        let (e, n) = run_with(&shapes, object, hand, gravity, (Vector3::from(d) * force, false), p.push_seconds, s)?;
         steps += n;
         runs.push(e);
     }

@@ -88,8 +88,63 @@ fn hull(points: &[Point3<f64>], offset: &Isometry3<f64>) -> Option<SharedShape> 
     SharedShape::convex_hull(&pts)
 }
 
+/// The collision shapes of a check, built once for all its runs: the object's (pieces or
+/// mesh, object frame) and each hand link's hulls (link frame).
+pub struct Shapes {
+    object: Vec<SharedShape>,
+    links: Vec<Vec<SharedShape>>,
+}
+
+impl Shapes {
+    /// The shapes of `object` and, if given, `hand`.
+    pub fn new(object: &ObjectBody, hand: Option<&Hand>) -> Result<Shapes, ValidateError> {
+        let mut shapes = Vec::new();
+        if let Some((v, t)) = &object.mesh {
+            let v: Vec<Vector> = v.iter().map(convert::point).collect();
+            shapes.push(
+                SharedShape::trimesh(v, t.clone())
+                    .map_err(|e| ValidateError::Input(format!("the object mesh: {e}")))?,
+            );
+        } else {
+            for piece in &object.pieces {
+                shapes.push(hull(piece, &Isometry3::identity()).ok_or_else(|| {
+                    ValidateError::Input("a convex piece of the object is degenerate".into())
+                })?);
+            }
+        }
+        let links = hand.map_or_else(Vec::new, |h| {
+            h.links
+                .iter()
+                .map(|l| l.convex.iter().filter_map(|pts| hull(pts, &Isometry3::identity())).collect())
+                .collect()
+        });
+        Ok(Shapes { object: shapes, links })
+    }
+}
+
+/// A collider of no mass (the bodies carry their mass properties).
+fn collider(shape: SharedShape, friction: f64, groups: InteractionGroups) -> ColliderBuilder {
+    ColliderBuilder::new(shape)
+        .mass_properties(MassProperties::new(Vector::ZERO, 0.0, Vector::ZERO))
+        .friction(friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(0.0)
+        .collision_groups(groups)
+}
+
 /// Builds the world: the object alone, or with the hand.
 pub fn build(
+    object: &ObjectBody,
+    hand: Option<&HandAt>,
+    gravity: &Vector3<f64>,
+    s: &Settings,
+) -> Result<World, ValidateError> {
+    build_with(&Shapes::new(object, hand.map(|h| h.hand))?, object, hand, gravity, s)
+}
+
+/// [`build`] with shapes made beforehand (by [`Shapes::new`] for the same object and hand).
+pub fn build_with(
+    shapes: &Shapes,
     object: &ObjectBody,
     hand: Option<&HandAt>,
     gravity: &Vector3<f64>,
@@ -102,6 +157,9 @@ pub fn build(
     ip.num_solver_iterations = s.iterations;
     ip.length_unit = s.length_unit;
     ip.friction_model = FrictionModel::Coulomb;
+    // No continuous collision detection: the bodies move little per step, and rapier's sweep of a
+    // fast body recomputes its shapes' mass properties every step.
+    ip.max_ccd_substeps = 0;
     let friction = hand.map_or(0.5, |h| h.friction);
     let inertia = &object.inertia;
     let m = parry3d_f64::math::Matrix::from_cols(
@@ -112,34 +170,12 @@ pub fn build(
     let props = MassProperties::with_inertia_matrix(convert::point(&object.center_of_mass), object.mass, m);
     let body = RigidBodyBuilder::dynamic().additional_mass_properties(props).can_sleep(false).build();
     let obj = physics.bodies.insert(body);
-    let mut shapes = Vec::new();
-    if let Some((v, t)) = &object.mesh {
-        let v: Vec<Vector> = v.iter().map(convert::point).collect();
-        shapes.push(
-            SharedShape::trimesh(v, t.clone())
-                .map_err(|e| ValidateError::Input(format!("the object mesh: {e}")))?,
-        );
-    } else {
-        for piece in &object.pieces {
-            shapes.push(
-                hull(piece, &Isometry3::identity()).ok_or_else(|| {
-                    ValidateError::Input("a convex piece of the object is degenerate".into())
-                })?,
-            );
-        }
-    }
-    for shape in shapes {
-        let c = ColliderBuilder::new(shape)
-            .density(0.0)
-            .friction(friction)
-            .friction_combine_rule(CoefficientCombineRule::Min)
-            .restitution(0.0)
-            .collision_groups(InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And))
-            .build();
-        physics.colliders.insert_with_parent(c, obj, &mut physics.bodies);
+    for shape in &shapes.object {
+        let c = collider(shape.clone(), friction, InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And));
+        physics.colliders.insert_with_parent(c.build(), obj, &mut physics.bodies);
     }
     if let Some(h) = hand {
-        add_hand(&mut physics, h, s)?;
+        add_hand(&mut physics, shapes, h, s)?;
     }
     Ok(World { physics, object: obj })
 }
@@ -151,7 +187,7 @@ struct Place {
     offset: Isometry3<f64>,
 }
 
-fn add_hand(physics: &mut PhysicsWorld, h: &HandAt, s: &Settings) -> Result<(), ValidateError> {
+fn add_hand(physics: &mut PhysicsWorld, shapes: &Shapes, h: &HandAt, s: &Settings) -> Result<(), ValidateError> {
     let hand = h.hand;
     let n = hand.dofs.len();
     if h.dofs.len() != n || h.theta_ref.len() != n {
@@ -187,16 +223,10 @@ fn add_hand(physics: &mut PhysicsWorld, h: &HandAt, s: &Settings) -> Result<(), 
     let mut mass: std::collections::HashMap<RigidBodyHandle, Load> = std::collections::HashMap::new();
     for (l, link) in hand.links.iter().enumerate() {
         let Some(p) = place[l] else { continue };
-        for pts in &link.convex {
-            let Some(shape) = hull(pts, &p.offset) else { continue };
-            let c = ColliderBuilder::new(shape)
-                .density(0.0)
-                .friction(h.friction)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .restitution(0.0)
-                .collision_groups(InteractionGroups::new(HAND, OBJECT, InteractionTestMode::And))
-                .build();
-            physics.colliders.insert_with_parent(c, p.body, &mut physics.bodies);
+        for shape in shapes.links.get(l).into_iter().flatten() {
+            let c = collider(shape.clone(), h.friction, InteractionGroups::new(HAND, OBJECT, InteractionTestMode::And))
+                .position(pose(&p.offset));
+            physics.colliders.insert_with_parent(c.build(), p.body, &mut physics.bodies);
         }
         let e = mass.entry(p.body).or_insert((0.0, Vector3::zeros(), Vec::new()));
         e.0 += link.mass;
