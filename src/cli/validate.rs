@@ -169,6 +169,7 @@ pub(crate) fn planned(
             })
         })
         .collect::<anyhow::Result<_>>()?;
+    quiet_diverged_runs();
     check_all(&object, &todo, gravity, &Protocol::default(), &AtomicBool::new(false))
         .into_iter()
         .flatten()
@@ -202,8 +203,27 @@ fn check_all(
         .collect()
 }
 
+/// rapier can panic inside a step of a world gone non-finite; the check catches that as a
+/// diverged run (`semgrasp_validate::protocol::in_step`), so its message is not printed. Every
+/// other panic reaches the default hook.
+fn quiet_diverged_runs() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !semgrasp_validate::protocol::in_step() {
+                default(info);
+            }
+        }));
+    });
+}
+
+/// The check's worker threads are named this, then their index.
+const THREAD_PREFIX: &str = "semgrasp-validate-";
+
 fn pool(args: &ValidateArgs) -> anyhow::Result<rayon::ThreadPool> {
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-validate-{i}"));
+    quiet_diverged_runs();
+    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("{THREAD_PREFIX}{i}"));
     if let Some(t) = args.threads {
         if t == 0 {
             bail!("--threads must be at least 1");

@@ -54,6 +54,9 @@ impl Default for Protocol {
 /// How far the object went in one run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Excursion {
+    /// The simulation went non-finite (the run fails; the figures are up to then).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub diverged: bool,
     /// Largest centre-of-mass displacement (m).
     pub displacement: f64,
     /// Largest rotation (degrees).
@@ -117,7 +120,9 @@ fn run_with(
             b.set_body_type(RigidBodyType::Fixed, true);
         }
         for _ in 0..settle {
-            w.physics.step();
+            if step(&mut w.physics).is_err() {
+                return Ok((Excursion { diverged: true, displacement: 0.0, rotation_deg: 0.0 }, settle));
+            }
         }
     }
     if let Some(b) = w.physics.bodies.get_mut(w.object) {
@@ -126,20 +131,49 @@ fn run_with(
         b.add_force(convert::vec(&push), true);
     }
     let com0 = object.center_of_mass;
-    let mut worst = Excursion { displacement: 0.0, rotation_deg: 0.0 };
-    for _ in 0..steps {
-        w.physics.step();
+    let mut worst = Excursion { diverged: false, displacement: 0.0, rotation_deg: 0.0 };
+    let mut done = 0;
+    while done < steps {
+        done += 1;
+        if step(&mut w.physics).is_err() {
+            worst.diverged = true;
+            break;
+        }
         let Some(b) = w.physics.bodies.get(w.object) else { break };
         let pose = convert::to_iso(b.position());
-        let moved = (pose * com0 - com0).norm();
-        let turned = pose.rotation.angle().to_degrees();
-        if !(moved.is_finite() && turned.is_finite()) {
-            return Err(ValidateError::Diverged);
-        }
-        worst.displacement = worst.displacement.max(moved);
-        worst.rotation_deg = worst.rotation_deg.max(turned);
+        worst.displacement = worst.displacement.max((pose * com0 - com0).norm());
+        worst.rotation_deg = worst.rotation_deg.max(pose.rotation.angle().to_degrees());
     }
-    Ok((worst, steps + settle))
+    Ok((worst, done + settle))
+}
+
+thread_local! {
+    static IN_STEP: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is inside a simulation step, whose panics the check catches as a
+/// diverged run (a panic hook can leave their messages out).
+pub fn in_step() -> bool {
+    IN_STEP.with(std::cell::Cell::get)
+}
+
+/// One step, refused once any body's state is not finite: rapier itself panics on the next
+/// step of a world that went non-finite (a motor's clamp of NaN), and a panic in its solver is
+/// caught as the same divergence.
+fn step(physics: &mut PhysicsWorld) -> Result<(), ValidateError> {
+    IN_STEP.with(|s| s.set(true));
+    let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| physics.step()));
+    IN_STEP.with(|s| s.set(false));
+    if stepped.is_err() {
+        return Err(ValidateError::Diverged);
+    }
+    let finite = |v: Vector| v.x.is_finite() && v.y.is_finite() && v.z.is_finite();
+    if physics.bodies.iter().all(|(_, b)| finite(b.translation()) && finite(b.linvel()) && finite(b.angvel()))
+    {
+        Ok(())
+    } else {
+        Err(ValidateError::Diverged)
+    }
 }
 
 /// The centre of mass of the object after `seconds` (tests: free fall).
@@ -152,7 +186,7 @@ pub fn final_center(
     let mut w = build(object, None, gravity, settings)?;
     let steps = (seconds / settings.dt).round().max(1.0) as u64;
     for _ in 0..steps {
-        w.physics.step();
+        step(&mut w.physics)?;
     }
     let b = w.physics.bodies.get(w.object).ok_or(ValidateError::Diverged)?;
     Ok(convert::to_iso(b.position()) * object.center_of_mass)
@@ -172,26 +206,33 @@ pub fn validate(
     let s = &p.settings;
     let t0 = std::time::Instant::now();
     let shapes = Shapes::new(object, hand.map(|h| h.hand))?;
-    let (hold, mut steps) = run_with(&shapes, object, hand, gravity, (Vector3::zeros(), true), p.hold_seconds, s)?;
+    let (hold, mut steps) =
+        run_with(&shapes, object, hand, gravity, (Vector3::zeros(), true), p.hold_seconds, s)?;
     let force = p.push_force.unwrap_or(object.mass * gravity.norm());
     let mut runs = Vec::new();
     for d in DIRECTIONS {
-        let (e, n) = run_with(&shapes, object, hand, gravity, (Vector3::from(d) * force, false), p.push_seconds, s)?;
+        let (e, n) =
+            run_with(&shapes, object, hand, gravity, (Vector3::from(d) * force, false), p.push_seconds, s)?;
         steps += n;
         runs.push(e);
     }
     let worst = Excursion {
+        diverged: runs.iter().any(|e| e.diverged),
         displacement: runs.iter().map(|e| e.displacement).fold(0.0, f64::max),
         rotation_deg: runs.iter().map(|e| e.rotation_deg).fold(0.0, f64::max),
     };
     Ok(Validation {
         hold: TestResult {
-            passed: hold.displacement < p.hold_distance && hold.rotation_deg < p.hold_angle.to_degrees(),
+            passed: !hold.diverged
+                && hold.displacement < p.hold_distance
+                && hold.rotation_deg < p.hold_angle.to_degrees(),
             worst: hold,
             runs: vec![hold],
         },
         push: TestResult {
-            passed: worst.displacement < p.push_distance && worst.rotation_deg < p.push_angle.to_degrees(),
+            passed: !worst.diverged
+                && worst.displacement < p.push_distance
+                && worst.rotation_deg < p.push_angle.to_degrees(),
             worst,
             runs,
         },

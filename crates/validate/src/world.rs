@@ -171,7 +171,8 @@ pub fn build_with(
     let body = RigidBodyBuilder::dynamic().additional_mass_properties(props).can_sleep(false).build();
     let obj = physics.bodies.insert(body);
     for shape in &shapes.object {
-        let c = collider(shape.clone(), friction, InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And));
+        let c =
+            collider(shape.clone(), friction, InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And));
         physics.colliders.insert_with_parent(c.build(), obj, &mut physics.bodies);
     }
     if let Some(h) = hand {
@@ -187,7 +188,12 @@ struct Place {
     offset: Isometry3<f64>,
 }
 
-fn add_hand(physics: &mut PhysicsWorld, shapes: &Shapes, h: &HandAt, s: &Settings) -> Result<(), ValidateError> {
+fn add_hand(
+    physics: &mut PhysicsWorld,
+    shapes: &Shapes,
+    h: &HandAt,
+    s: &Settings,
+) -> Result<(), ValidateError> {
     let hand = h.hand;
     let n = hand.dofs.len();
     if h.dofs.len() != n || h.theta_ref.len() != n {
@@ -224,8 +230,12 @@ fn add_hand(physics: &mut PhysicsWorld, shapes: &Shapes, h: &HandAt, s: &Setting
     for (l, link) in hand.links.iter().enumerate() {
         let Some(p) = place[l] else { continue };
         for shape in shapes.links.get(l).into_iter().flatten() {
-            let c = collider(shape.clone(), h.friction, InteractionGroups::new(HAND, OBJECT, InteractionTestMode::And))
-                .position(pose(&p.offset));
+            let c = collider(
+                shape.clone(),
+                h.friction,
+                InteractionGroups::new(HAND, OBJECT, InteractionTestMode::And),
+            )
+            .position(pose(&p.offset));
             physics.colliders.insert_with_parent(c.build(), p.body, &mut physics.bodies);
         }
         let e = mass.entry(p.body).or_insert((0.0, Vector3::zeros(), Vec::new()));

@@ -111,7 +111,8 @@ pub(super) fn solve(
     // The squeeze at most SQUEEZE × (|w| + D)/μ in all: where the whole set cannot be met, the
     // planned fraction would otherwise drive every torque to its limit.
     let cap = SQUEEZE * (p.weight.norm() + p.options.disturbance) / mu;
-    let total: Vec<(usize, f64)> = (0..nf).map(|v| (v, (0..k).map(|i| resp.torque[(3 * i, v)]).sum())).collect();
+    let total: Vec<(usize, f64)> =
+        (0..nf).map(|v| (v, (0..k).map(|i| resp.torque[(3 * i, v)]).sum())).collect();
     let total0: f64 = (0..k).map(|i| c[3 * i]).sum();
     rows.row(&total, cap - total0);
     nonneg += 1;
