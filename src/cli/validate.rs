@@ -360,12 +360,22 @@ fn print(
         threads,
         checks,
     };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+    // A reader that stops early (`| head`) ends the report, not the command.
+    let mut out = std::io::stdout().lock();
+    match write_report(&mut out, args.json, &report) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("writing the report"),
+    }
+}
+
+fn write_report(out: &mut impl std::io::Write, json: bool, report: &Report) -> std::io::Result<()> {
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(report).map_err(std::io::Error::other)?)?;
         return Ok(());
     }
     let pct = |n: usize| if report.grasps == 0 { 0.0 } else { 100.0 * n as f64 / report.grasps as f64 };
-    println!(
+    writeln!(
+        out,
         "{}: {} grasps at {:.3} kg; hold {} ({:.0} %), push {} ({:.0} %); {:.1} ms CPU per grasp",
         report.plan,
         report.grasps,
@@ -375,10 +385,11 @@ fn print(
         report.push_passed,
         pct(report.push_passed),
         report.cpu_ms_per_grasp
-    );
+    )?;
     for c in &report.checks {
         let v = &c.validation;
-        println!(
+        writeln!(
+            out,
             "  grasp {:3} {}: hold {} ({:.1} mm, {:.1}°), push {} ({:.1} mm, {:.1}°)",
             c.grasp,
             c.hand,
@@ -388,7 +399,7 @@ fn print(
             if v.push.passed { "pass" } else { "FAIL" },
             v.push.worst.displacement * 1e3,
             v.push.worst.rotation_deg
-        );
+        )?;
     }
     Ok(())
 }

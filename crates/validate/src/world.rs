@@ -342,7 +342,10 @@ fn add_joints(
         let mut b = GenericJointBuilder::new(locked)
             .local_frame1(pose(&(pp.offset * j.origin * a)))
             .local_frame2(pose(&a));
-        if j.lower.is_finite() && j.upper.is_finite() && j.lower < j.upper {
+        // Limits on the DOF's first joint only: a joint that follows it through a coupling is
+        // where the coupling puts it (a mimic's own URDF limits can exclude the coupled values,
+        // as the Robotiq's inner fingers' [0, 0.88] for a multiplier of −1 do).
+        if primary[k].is_none() && j.lower.is_finite() && j.upper.is_finite() && j.lower < j.upper {
             b = b.limits(axis, [j.lower, j.upper]);
         }
         let dof = &hand.dofs[k];

@@ -56,6 +56,14 @@ fn block() -> ObjectBody {
 
 /// Two prismatic pads on one DOF (the second a mimic), pads 5 mm thick, K = 2000 N/m.
 fn pinch_hand(dir: &std::path::Path) -> semgrasp_core::grasp::hand::Hand {
+    pinch_hand_with(
+        dir,
+        r#"<axis xyz="-1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint"/>"#,
+    )
+}
+
+/// The pinch with the right pad's joint given as `right` (axis, limits, mimic).
+fn pinch_hand_with(dir: &std::path::Path, right: &str) -> semgrasp_core::grasp::hand::Hand {
     let inertial = |m: f64| {
         format!(
             r#"<inertial><mass value="{m}"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial>"#
@@ -69,7 +77,7 @@ fn pinch_hand(dir: &std::path::Path) -> semgrasp_core::grasp::hand::Hand {
   <joint name="left_joint" type="prismatic"><parent link="palm"/><child link="left"/><origin xyz="0 0 0.03"/>
     <axis xyz="1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/></joint>
   <joint name="right_joint" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 0 0.03"/>
-    <axis xyz="-1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint"/></joint>
+    {right}</joint>
 </robot>"#,
         p = inertial(0.1),
         f = inertial(0.02),
@@ -147,4 +155,20 @@ fn no_hand_fails_and_no_squeeze_fails_where_theta_ref_holds() {
     let limp = HandAt { theta_ref: &dofs, ..squeeze };
     let without = validate(&block(), Some(&limp), &gravity(), &p).unwrap();
     assert!(!without.hold.passed, "{without:?}");
+}
+
+/// Regression (the Robotiq 2F-85 fell out of every grasp): a mimic joint whose own URDF limits
+/// exclude the values its coupling gives it (here multiplier −1 on +x with limits [−0.06, 0], as
+/// the Robotiq's inner fingers) still follows its DOF; only the DOF's own joint is limited.
+#[test]
+fn a_mimic_outside_its_own_limits_still_follows_its_dof() {
+    let dir = temp("mimic");
+    let hand = pinch_hand_with(
+        &dir,
+        r#"<axis xyz="1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint" multiplier="-1"/>"#,
+    );
+    let (dofs, theta_ref, palm_pose) = pinched(3.0 * MASS * 9.81 / (2.0 * MU));
+    let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+    let v = validate(&block(), Some(&at), &gravity(), &Protocol::default()).unwrap();
+    assert!(v.hold.passed, "{v:?}");
 }
