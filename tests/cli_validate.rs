@@ -76,7 +76,7 @@ fn validate_rejects_bad_plans_and_options_naming_the_problem() {
     .unwrap();
     let (code, _, err) = run(&["validate", plan.to_str().unwrap()]);
     assert_eq!(code, 1);
-    assert!(err.contains("not a rigid transform"), "{err}");
+    assert!(err.contains("palm_pose") && err.contains("not rigid"), "{err}");
     let (code, _, err) = run(&["validate", plan.to_str().unwrap(), "--push-force=-1"]);
     assert_eq!(code, 1);
     assert!(err.contains("--push-force"), "{err}");

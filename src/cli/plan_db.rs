@@ -80,6 +80,7 @@ fn params_json(opts: &PlanOptions) -> serde_json::Value {
         "standoff": opts.standoff, "max_grasps": opts.max_grasps, "min_epsilon": opts.min_epsilon,
         "friction": opts.friction, "default_material": opts.default_material, "cone_edges": opts.cone_edges,
         "mass": opts.mass, "gravity": [opts.gravity.x, opts.gravity.y, opts.gravity.z], "seed": opts.seed,
+        "disturbance": opts.disturbance, "cone_margin": opts.cone_margin, "rank": opts.rank,
         "stable_planes": opts.stable_planes, "bimanual": opts.bimanual,
         "dedup": [opts.dedup.position, opts.dedup.angle, opts.dedup.dofs],
         "threshold": opts.sim.threshold,

@@ -160,18 +160,11 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
     let Some((_, grasps)) = store.grasps(&args.object)? else {
         bail!("object {} has not been planned (run semgrasp plan --db)", args.object);
     };
-    let dir = std::env::temp_dir().join(format!("semgrasp-hands-{}", std::process::id()));
     let mut hands = Vec::new();
-    let mut seen: Vec<String> = Vec::new();
-    for g in &grasps {
-        if !seen.contains(&g.hand_hash) {
-            seen.push(g.hand_hash.clone());
-            let h = store.load_hand(&g.hand_hash, &dir)?;
-            let b = HandBody::new(&h)?;
-            hands.push((h, b));
-        }
+    for (_, h) in store.grasp_hands(&grasps)? {
+        let b = HandBody::new(&h)?;
+        hands.push((h, b));
     }
-    let _ = std::fs::remove_dir_all(&dir);
     let mu = match hands.first() {
         Some((h, _)) => friction(&h.material, o.material.as_deref().unwrap_or("plastic")).unwrap_or(0.5),
         None => 0.5,

@@ -7,16 +7,16 @@
 //! rotation, and the pass rates; with `--db` the verdicts are stored with the grasps.
 
 use anyhow::{Context, bail};
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use rayon::prelude::*;
-use semgrasp_core::grasp::analysis::contact::friction;
+use semgrasp_core::grasp::analysis::contact::plan_friction;
 use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::semantics::json::PoseJson;
 use semgrasp_core::semantics::{LoadOptions, Mesh, Units};
 use semgrasp_store::Store;
 use semgrasp_validate::{HandAt, ObjectBody, Protocol, Validation, decompose_cached, validate};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ValidateArgs {
@@ -88,17 +88,9 @@ struct Report {
     checks: Vec<GraspCheck>,
 }
 
-/// A row-major 4×4 rigid transform as an isometry (rotation re-orthonormalised).
+/// A row-major 4×4 pose as a plan writes it (`PoseJson`'s rigidity checks).
 fn isometry(m: &[[f64; 4]; 4], what: &str) -> anyhow::Result<Isometry3<f64>> {
-    if m.iter().flatten().any(|v| !v.is_finite()) {
-        bail!("{what} has a non-finite entry");
-    }
-    let r = Matrix3::from_fn(|i, j| m[i][j]);
-    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&r));
-    if (q.to_rotation_matrix().matrix() - r).abs().max() > 1e-6 {
-        bail!("{what} is not a rigid transform");
-    }
-    Ok(Isometry3::from_parts(Translation3::new(m[0][3], m[1][3], m[2][3]), q))
+    PoseJson::Matrix(*m).to_isometry().with_context(|| what.to_string())
 }
 
 /// The object as the check needs it: the mesh decomposed (cached) and its mass properties.
@@ -117,12 +109,7 @@ fn body(
 /// The object a plan names (`source`, `units` as in its JSON) at `mass`, read again: what
 /// `validate PLAN.json` and `plan --validate` both check against.
 fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<ObjectBody> {
-    let units = match units {
-        "m" => Units::M,
-        "cm" => Units::Cm,
-        "mm" => Units::Mm,
-        u => bail!("unknown units {u:?}"),
-    };
+    let Some(units) = Units::from_name(units) else { bail!("unknown units {units:?}") };
     let load =
         LoadOptions { units: Some(units), mass: Some(mass), decode_texture: false, ..Default::default() };
     let path = (source != semgrasp_core::semantics::default_object::SOURCE).then(|| PathBuf::from(source));
@@ -134,15 +121,6 @@ fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<Ob
 /// A pose as `plan --json` writes it and `validate` reads it back.
 fn through_json(pose: &Isometry3<f64>) -> anyhow::Result<Isometry3<f64>> {
     isometry(&semgrasp_core::semantics::json::matrix(pose), "a palm pose")
-}
-
-/// A grasp to check: its hand, palm pose, DOFs, θ_ref and friction.
-struct ToCheck<'a> {
-    hand: &'a Hand,
-    palm_pose: Isometry3<f64>,
-    dofs: &'a [f64],
-    theta_ref: &'a [f64],
-    friction: f64,
 }
 
 /// `plan --validate`: the kept grasps checked exactly as `validate` would read them back from
@@ -157,10 +135,10 @@ pub(crate) fn planned(
     gravity: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Validation>> {
     let object = object_from_source(source, units, mass)?;
-    let todo: Vec<ToCheck> = grasps
+    let todo: Vec<HandAt> = grasps
         .iter()
         .map(|g| {
-            Ok(ToCheck {
+            Ok(HandAt {
                 hand: &hands[g.hand].hand,
                 palm_pose: through_json(&g.palm_pose)?,
                 dofs: &g.dofs,
@@ -170,37 +148,20 @@ pub(crate) fn planned(
         })
         .collect::<anyhow::Result<_>>()?;
     quiet_diverged_runs();
-    check_all(&object, &todo, gravity, &Protocol::default(), &AtomicBool::new(false))
+    check_all(&object, &todo, gravity, &Protocol::default())
         .into_iter()
-        .flatten()
         .map(|r| r.context("checking a grasp in the physics engine"))
         .collect()
 }
 
-/// Checks every grasp in parallel; a set `cancel` skips the rest (`None` for those).
+/// Checks every grasp in parallel.
 fn check_all(
     object: &ObjectBody,
-    grasps: &[ToCheck],
+    grasps: &[HandAt],
     gravity: &Vector3<f64>,
     protocol: &Protocol,
-    cancel: &AtomicBool,
-) -> Vec<Option<Result<Validation, semgrasp_validate::ValidateError>>> {
-    grasps
-        .par_iter()
-        .map(|g| {
-            if cancel.load(Ordering::Relaxed) {
-                return None;
-            }
-            let at = HandAt {
-                hand: g.hand,
-                palm_pose: g.palm_pose,
-                dofs: g.dofs,
-                theta_ref: g.theta_ref,
-                friction: g.friction,
-            };
-            Some(validate(object, Some(&at), gravity, protocol))
-        })
-        .collect()
+) -> Vec<Result<Validation, semgrasp_validate::ValidateError>> {
+    grasps.par_iter().map(|at| validate(object, Some(at), gravity, protocol)).collect()
 }
 
 /// rapier can panic inside a step of a world gone non-finite; the check catches that as a
@@ -225,9 +186,6 @@ fn pool(args: &ValidateArgs) -> anyhow::Result<rayon::ThreadPool> {
     quiet_diverged_runs();
     let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("{THREAD_PREFIX}{i}"));
     if let Some(t) = args.threads {
-        if t == 0 {
-            bail!("--threads must be at least 1");
-        }
         pool = pool.num_threads(t);
     }
     pool.build().context("starting the validation threads")
@@ -243,38 +201,32 @@ fn run_db(args: &ValidateArgs, db: &std::path::Path, object: &str) -> anyhow::Re
     let p = &o.properties;
     let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
     let body = body(&o.mesh, o.mass, Point3::from(p.center_of_mass), inertia)?;
-    let dir = std::env::temp_dir().join(format!("semgrasp-validate-hands-{}", std::process::id()));
-    let mut hands: Vec<(String, Hand)> = Vec::new();
-    for g in &grasps {
-        if !hands.iter().any(|(h, _)| *h == g.hand_hash) {
-            hands.push((g.hand_hash.clone(), store.load_hand(&g.hand_hash, &dir)?));
-        }
-    }
-    let _ = std::fs::remove_dir_all(&dir);
+    let hands = store.grasp_hands(&grasps)?;
     let gravity = run
         .params
         .get("gravity")
         .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
         .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
-    let material = o.material.as_deref().unwrap_or("plastic");
-    let limit = args.limit.unwrap_or(usize::MAX).min(grasps.len());
+    // The friction the run planned with: its `--friction`, else its materials.
+    let given = run.params.get("friction").and_then(serde_json::Value::as_f64);
+    let default_material = run.params.get("default_material").and_then(|m| m.as_str()).unwrap_or("plastic");
+    let grasps = &grasps[..args.limit.unwrap_or(usize::MAX).min(grasps.len())];
     let mut todo = Vec::new();
-    for g in grasps.iter().take(limit) {
-        let Some((_, hand)) = hands.iter().find(|(h, _)| *h == g.hand_hash) else { continue };
-        todo.push(ToCheck {
-            hand,
-            palm_pose: g.palm_pose,
-            dofs: &g.dofs,
-            theta_ref: &g.theta_ref,
-            friction: friction(&hand.material, material).unwrap_or(0.5),
-        });
+    for g in grasps {
+        let hand = hands
+            .iter()
+            .find(|(h, _)| *h == g.hand_hash)
+            .map(|(_, h)| h)
+            .with_context(|| format!("grasp {} names hand {} that did not load", g.rank, g.hand))?;
+        let friction = plan_friction(given, &hand.material, o.material.as_deref(), default_material)
+            .with_context(|| format!("hand {}", hand.name))?;
+        todo.push(HandAt { hand, palm_pose: g.palm_pose, dofs: &g.dofs, theta_ref: &g.theta_ref, friction });
     }
     let protocol = Protocol { push_force: args.push_force, ..Protocol::default() };
     let pool = pool(args)?;
-    let results = pool.install(|| check_all(&body, &todo, &gravity, &protocol, &AtomicBool::new(false)));
+    let results = pool.install(|| check_all(&body, &todo, &gravity, &protocol));
     let mut checks = Vec::new();
     for (g, r) in grasps.iter().zip(results) {
-        let Some(r) = r else { continue };
         let validation = r.with_context(|| format!("checking grasp {}", g.rank))?;
         store.set_validation(object, g.rank, &serde_json::to_value(&validation)?)?;
         checks.push(GraspCheck { grasp: g.rank, hand: g.hand.clone(), validation });
@@ -319,7 +271,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         })?;
         let friction =
             *plan.friction.get(k).with_context(|| format!("{name}: no friction for hand {}", g.hand))?;
-        todo.push(ToCheck {
+        todo.push(HandAt {
             hand: &hands[k],
             palm_pose: isometry(&g.palm_pose, &format!("{name}: grasp {i}'s palm_pose"))?,
             dofs: &g.dofs,
@@ -330,10 +282,9 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     let protocol = Protocol { push_force: args.push_force, ..Protocol::default() };
     let gravity = Vector3::from(plan.gravity);
     let pool = pool(args)?;
-    let results = pool.install(|| check_all(&object, &todo, &gravity, &protocol, &AtomicBool::new(false)));
+    let results = pool.install(|| check_all(&object, &todo, &gravity, &protocol));
     let mut checks = Vec::new();
     for (i, r) in results.into_iter().enumerate() {
-        let Some(r) = r else { continue };
         let validation = r.with_context(|| format!("checking grasp {i}"))?;
         checks.push(GraspCheck { grasp: i, hand: plan.grasps[i].hand.clone(), validation });
     }

@@ -443,6 +443,27 @@ fn insert_hand(
 }
 
 impl Store {
+    /// The hands `grasps` name, each once (by content hash, in order of first use), loaded from
+    /// the database's copies of their files (restored in a temporary folder, removed after).
+    pub fn grasp_hands(&self, grasps: &[StoredGrasp]) -> Result<Vec<(String, Hand)>, StoreError> {
+        let dir = std::env::temp_dir().join(format!("semgrasp-hands-{}", std::process::id()));
+        let mut hands: Vec<(String, Hand)> = Vec::new();
+        let mut loaded = Ok(());
+        for g in grasps {
+            if !hands.iter().any(|(h, _)| *h == g.hand_hash) {
+                match self.load_hand(&g.hand_hash, &dir) {
+                    Ok(h) => hands.push((g.hand_hash.clone(), h)),
+                    Err(e) => {
+                        loaded = Err(e);
+                        break;
+                    }
+                }
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        loaded.map(|()| hands)
+    }
+
     /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the
     /// database. A stored path that would leave `dir` (absolute, or with `..`) is an error.
     pub fn load_hand(&self, hash: &str, dir: &Path) -> Result<Hand, StoreError> {

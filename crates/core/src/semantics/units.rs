@@ -36,6 +36,10 @@ impl Units {
             Units::Mm => "mm",
         }
     }
+    /// The unit [`Units::name`] names.
+    pub fn from_name(name: &str) -> Option<Units> {
+        [Units::M, Units::Cm, Units::Mm].into_iter().find(|u| u.name() == name)
+    }
     /// The unit a bounding-box diagonal (in file units) most likely means.
     pub fn detect(diagonal: f64) -> Units {
         if diagonal <= 3.0 {

@@ -97,6 +97,20 @@ pub fn friction(a: &str, b: &str) -> Result<f64, AnalysisError> {
         })
 }
 
+/// The friction a plan uses for a hand: `given` (`--friction`) when set, else the table's for
+/// the hand's material on the object's (`default_object` when the object names none).
+pub fn plan_friction(
+    given: Option<f64>,
+    hand: &str,
+    object: Option<&str>,
+    default_object: &str,
+) -> Result<f64, AnalysisError> {
+    match given {
+        Some(f) => Ok(f),
+        None => friction(hand, object.unwrap_or(default_object)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,7 @@ use super::select::{Entry, select};
 use super::{
     CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem, Rank, RestStats,
 };
-use crate::grasp::analysis::contact::friction as material_friction;
+use crate::grasp::analysis::contact::plan_friction;
 use crate::grasp::sim::{Obstacle, Scene};
 use crate::semantics::annotation::Role;
 use rayon::prelude::*;
@@ -117,15 +117,18 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
 }
 
 fn frictions(problem: &Problem) -> Result<Vec<f64>, PlanError> {
-    let object = problem.object.material.as_deref().unwrap_or(&problem.options.default_material);
+    let o = &problem.options;
     problem
         .hands
         .iter()
-        .map(|h| match problem.options.friction {
-            Some(f) => Ok(f),
-            None => material_friction(&h.hand.material, object).map_err(|e| {
-                PlanError::Input(format!("hand {}: {e}; give a friction coefficient", h.hand.name))
-            }),
+        .map(|h| {
+            plan_friction(
+                o.friction,
+                &h.hand.material,
+                problem.object.material.as_deref(),
+                &o.default_material,
+            )
+            .map_err(|e| PlanError::Input(format!("hand {}: {e}; give a friction coefficient", h.hand.name)))
         })
         .collect()
 }
