@@ -97,3 +97,21 @@ fn bad_arguments_and_files_are_named() {
     assert!(err.contains("x.png"), "{err}");
     assert!(!out.exists(), "nothing written for failed runs");
 }
+
+/// Issue 23, row 16: on a headless machine without `XDG_RUNTIME_DIR`, a render that succeeds
+/// prints no errors (mesa's device-select layer used to make libwayland print two).
+#[test]
+fn headless_render_prints_no_wayland_errors() {
+    let out = tmp("quiet.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_semgrasp"))
+        .args(["render", "--out", out.to_str().unwrap(), "--size", "64x48"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("error"), "a successful render printed: {err}");
+    assert!(image::open(&out).is_ok());
+}

@@ -110,6 +110,25 @@ fn urdf_errors_name_the_file_and_element() {
         )),
         &["joint \"j1\"", "axis has zero length"],
     );
+    // Issue 23, row 6: a NaN in an origin used to load (`hand show` printed null poses).
+    fails_urdf(
+        "nan_origin.urdf",
+        &robot(&format!(
+            "{LINKS}{}{}",
+            rev("j1", "base", "a", r#"<origin xyz="nan 0 0.02" rpy="0 0 0"/>"#),
+            rev("j2", "a", "b", "")
+        )),
+        &["joint \"j1\"", "origin", "not finite"],
+    );
+    fails_urdf(
+        "inf_visual.urdf",
+        &robot(&format!(
+            r#"<link name="base"><visual><origin xyz="0 0 0" rpy="0 inf 0"/><geometry><box size="0.01 0.01 0.01"/></geometry></visual></link><link name="a"/><link name="b"/>{}{}"#,
+            rev("j1", "base", "a", ""),
+            rev("j2", "a", "b", "")
+        )),
+        &["link \"base\" visual", "not finite"],
+    );
     fails_urdf("missing.urdf", "", &["not"]);
     let e = urdf::load(&dir().join("no_such.urdf"), &UrdfOptions::default()).unwrap_err().to_string();
     assert!(e.contains("no_such.urdf") && e.contains("cannot read"), "{e}");
@@ -151,6 +170,13 @@ fn sidecar_errors_name_the_sidecar_and_element() {
     assert!(e.contains("preshape \"open\"") && e.contains("outside its limits"), "{e}");
     let e = sc("notjson.json", "{ \"name\": ");
     assert!(e.contains("not a valid sidecar") && e.contains("line"), "{e}");
+    // Issue 23, row 17: a description path may not leave for the rest of the file system
+    // through the old `data:` prefix or a `search:` path with `..`.
+    let escape = |spec: &str| base("").replace(&u.display().to_string(), spec);
+    let e = sc("data_escape.json", &escape("data:../../../../etc/hostname"));
+    assert!(e.contains("`data:` paths are gone"), "{e}");
+    let e = sc("search_escape.json", &escape("search:../../../../etc/hostname"));
+    assert!(e.contains("stay inside its folder"), "{e}");
     let e = builtin::load("no_such_hand", &UrdfOptions::default()).unwrap_err().to_string();
     assert!(e.contains("no built-in hand") && e.contains("sah_right"), "{e}");
 }

@@ -14,7 +14,7 @@ mod common;
 use common::qhull_ref::epsilon_qhull;
 use common::{Rng, random_grasp};
 use nalgebra::{Point3, Rotation3, Vector3};
-use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon, hull_volume};
 
 fn space(mu: f64, edges: usize) -> WrenchSpace {
     WrenchSpace {
@@ -187,4 +187,49 @@ fn exact_cone_upper_bound_brackets_fine_discretisations() {
     let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
     // 8 edges underestimate by about 20 % on average (issue #5); allow a wide band.
     assert!(ratios.len() > 50 && (0.6..0.98).contains(&mean), "mean ε8/upper = {mean} over {}", ratios.len());
+}
+
+/// Contacts on the six faces of a 5 cm cube: `n` spread over ±1 cm of each face, or (with
+/// `spread` 1e-9) all within a nanometre of the face centres.
+fn cube_contacts(n: usize, spread: f64, rng: &mut Rng) -> Vec<Contact> {
+    (0..n)
+        .map(|i| {
+            let (axis, sign) = (i % 3, if (i / 3) % 2 == 0 { 1.0 } else { -1.0 });
+            let mut p = [0.0; 3];
+            for v in p.iter_mut() {
+                *v = spread * (2.0 * rng.next() - 1.0);
+            }
+            p[axis] = 0.025 * sign;
+            let mut normal = [0.0; 3];
+            normal[axis] = -sign;
+            Contact::new(p, normal, "c").unwrap()
+        })
+        .collect()
+}
+
+/// Issue 23, row 7: 100 and 300 contacts spread over a cube's faces put whole groups of
+/// wrenches on common hyperplanes, and 10,000 near-duplicates make slivers; both used to fail
+/// "numerically degenerate". Now epsilon agrees with qhull on the spread sets (and grows with
+/// more contacts), and the near-duplicates give the epsilon of the six face-centre contacts
+/// they collapse to.
+#[test]
+fn many_contacts_on_cube_faces_and_near_duplicates() {
+    let mut rng = Rng(23);
+    let s = space(0.5, 8);
+    let contacts = cube_contacts(300, 0.01, &mut rng);
+    // 100 against qhull (its full hull of 2400 wrenches takes 20 s, so not at 300).
+    let w100 = s.wrenches(&contacts[..100]);
+    let e100 = epsilon(&w100).unwrap_or_else(|e| panic!("100 contacts: {e}")).epsilon;
+    let reference = epsilon_qhull(&w100);
+    assert!(reference > 0.0 && agree(e100, reference), "100 contacts: fast {e100} vs qhull {reference}");
+    assert!(hull_volume(&w100).unwrap() > 0.0);
+    // 300: a superset's hull contains the subset's, so epsilon cannot drop.
+    let e300 = epsilon(&s.wrenches(&contacts)).unwrap_or_else(|e| panic!("300 contacts: {e}")).epsilon;
+    assert!(e300 >= e100 - 1e-9, "300 contacts {e300} < their first 100's {e100}");
+    let centres = s.wrenches(&cube_contacts(6, 0.0, &mut rng));
+    let want = epsilon(&centres).unwrap().epsilon;
+    let w = s.wrenches(&cube_contacts(10_000, 1e-9, &mut rng));
+    let got = epsilon(&w).unwrap_or_else(|e| panic!("near-duplicates: {e}")).epsilon;
+    assert!(want > 0.1 && (got - want).abs() < 1e-5, "near-duplicates {got} vs face centres {want}");
+    //DBG assert!(hull_volume(&w).is_ok());
 }

@@ -321,29 +321,19 @@ fn report(
     }
 }
 
-/// Worker threads per core at most: more only add switching (and each costs a stack).
-pub const MAX_THREADS_PER_CORE: usize = 4;
-
-/// Checks `--threads` / `--jobs`: at least 1, at most [`MAX_THREADS_PER_CORE`] × the cores.
+/// Checks `--threads` / `--jobs` (see [`super::check_threads`]).
 fn check_threads(args: &PlanArgs) -> anyhow::Result<()> {
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    let max = MAX_THREADS_PER_CORE * cores;
-    for (option, value) in [("--threads", args.threads), ("--jobs", args.jobs)] {
-        match value {
-            Some(0) => bail!("{option} must be at least 1"),
-            Some(t) if t > max => {
-                bail!(
-                    "{option} {t} is more than {MAX_THREADS_PER_CORE} per core ({max} on this machine's {cores} cores)"
-                )
-            }
-            _ => {}
-        }
-    }
-    Ok(())
+    super::check_threads("--threads", args.threads)?;
+    super::check_threads("--jobs", args.jobs)
 }
 
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     check_threads(args)?;
+    if args.db.is_none() && (args.object_name.is_some() || args.all) {
+        bail!(
+            "--object NAME and --all choose objects of a database: add --db DB (or give a mesh file as the argument, without --object)"
+        );
+    }
     if let Some(db) = &args.db {
         if args.object.is_some() {
             bail!("with --db, name the object with --object NAME (or --all), not a mesh file");
@@ -468,10 +458,13 @@ fn run_single(
         r.grasps.len()
     );
     println!(
-        "  {} superquadrics, {:.2} iterations per query, first grasp after {:.2} s",
+        "  {} superquadrics, {:.2} iterations per query, {}",
         r.stats.superquadrics,
         r.stats.ca_iterations_mean,
-        r.stats.first_grasp_seconds.unwrap_or(f64::NAN)
+        match r.stats.first_grasp_seconds {
+            Some(t) => format!("first grasp after {t:.2} s"),
+            None => "no grasp found".into(),
+        }
     );
     for (why, n) in &r.stats.rejections {
         println!("  rejected {n}: {why}");

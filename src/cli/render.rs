@@ -49,6 +49,9 @@ pub struct RenderArgs {
 
 #[derive(Debug, Deserialize)]
 struct PlanFile {
+    /// The object the plan was made on (its file, or the default object's name).
+    #[serde(default)]
+    source: Option<String>,
     #[serde(default)]
     friction: Vec<f64>,
     grasps: Vec<PlanGrasp>,
@@ -93,7 +96,39 @@ fn isometry(m: &[[f64; 4]; 4]) -> anyhow::Result<Isometry3<f64>> {
     Ok(Isometry3::from_parts(Translation3::new(m[0][3], m[1][3], m[2][3]), rot))
 }
 
+/// The same object: equal names, or paths to the same file.
+fn same_object(a: &str, b: &str) -> bool {
+    a == b
+        || matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
+}
+
+/// Without a usable `XDG_RUNTIME_DIR` (a headless machine, a container), mesa's Vulkan
+/// device-select layer tries to reach a Wayland display while wgpu creates its instance, and
+/// libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set" twice on a render that
+/// then succeeds. The layer only orders GPUs for windowed programs; the renderer ranks
+/// adapters itself. So the command runs itself again with the layer off (`NODEVICE_SELECT`),
+/// as an environment variable cannot be set safely in a running program, and exits as that
+/// run does.
+fn rerun_without_device_select() -> anyhow::Result<()> {
+    let runtime_ok =
+        std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from).is_some_and(|d| d.is_absolute() && d.is_dir());
+    if runtime_ok || std::env::var_os("NODEVICE_SELECT").is_some() {
+        return Ok(());
+    }
+    let exe = std::env::current_exe().context("finding the semgrasp executable to run it headless")?;
+    let status = std::process::Command::new(exe)
+        .args(std::env::args_os().skip(1))
+        .env("NODEVICE_SELECT", "1")
+        .status()
+        .context("running the render without mesa's device-select layer")?;
+    std::process::exit(status.code().unwrap_or(1));
+}
+
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    rerun_without_device_select()?;
     let (width, height) = parse_size(&args.size)?;
     let Some(preset) = View::parse(&args.view) else {
         bail!("--view {}: expected iso, front, side or top", args.view);
@@ -118,6 +153,15 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("{}: not a plan written by `semgrasp plan --json`", p.display()))?;
             if args.grasp >= plan.grasps.len() {
                 bail!("--grasp {}: {} holds {} grasps", args.grasp, p.display(), plan.grasps.len());
+            }
+            if let Some(src) = &plan.source
+                && !same_object(src, &model.source)
+            {
+                bail!(
+                    "{}: the plan was made on {src}, not on {}: its grasps would be drawn on the wrong object (render {src} with it)",
+                    p.display(),
+                    model.source
+                );
             }
             Some(plan)
         }

@@ -238,9 +238,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
     if let Some(f) = args.push_force.filter(|f| !(f.is_finite() && *f >= 0.0)) {
         bail!("--push-force must be a non-negative force in N, not {f}");
     }
-    if args.threads == Some(0) {
-        bail!("--threads must be at least 1");
-    }
+    super::check_threads("--threads", args.threads)?;
     let plan_path = match (&args.plan, &args.db, &args.object) {
         (_, Some(db), Some(object)) => return run_db(args, db, object),
         (Some(p), None, _) => p,

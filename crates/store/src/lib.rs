@@ -38,6 +38,13 @@ pub enum StoreError {
     /// A stored value that does not decode.
     #[error("corrupt database: {0}")]
     Corrupt(String),
+    /// The file (or the folder SQLite keeps its write-ahead log beside it in) is not writable
+    /// by this user, and the command writes.
+    #[error("the database is read-only for this user ({0}); nothing was changed")]
+    ReadOnly(String),
+    /// The file cannot be opened for reading at all (permissions, a folder, ...).
+    #[error("the database cannot be opened: {0}")]
+    Access(String),
     /// No such object.
     #[error("no object named {0:?} in the database")]
     NoObject(String),
@@ -100,10 +107,20 @@ impl Store {
     /// ```
     pub fn open(path: &Path) -> Result<Store, StoreError> {
         let with = |e: StoreError| with_path(e, path);
+        if path.is_dir() {
+            return Err(StoreError::Access("it is a folder, not a database file".into()));
+        }
         let mut conn = Connection::open(path).map_err(|e| with(e.into()))?;
         conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
         // Check what the file is before anything is written to it.
         check_readable(&conn).map_err(with)?;
+        // SQLite opens a file it may not write read-only without saying so; the first write
+        // would fail deep inside a command.
+        if conn.is_readonly(rusqlite::MAIN_DB).map_err(|e| with(e.into()))? {
+            return Err(with(StoreError::ReadOnly(
+                "the file or its folder is not writable: SQLite opened it read-only".into(),
+            )));
+        }
         schema::prepare(&mut conn).map_err(with)?;
         conn.pragma_update(None, "journal_mode", "WAL").map_err(|e| with(e.into()))?;
         conn.pragma_update(None, "foreign_keys", true).map_err(|e| with(e.into()))?;
@@ -120,10 +137,27 @@ impl Store {
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such database file"),
             });
         }
-        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
+        if path.is_dir() {
+            return Err(StoreError::Access("it is a folder, not a database file".into()));
+        }
+        let mut conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
             .map_err(|e| with(e.into()))?;
         conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
-        check_readable(&conn).map_err(with)?;
+        if let Err(e) = check_readable(&conn) {
+            // A WAL database in a folder this user cannot write: SQLite cannot create the
+            // shared-memory file a reader needs. Nobody can be writing it then either (a
+            // writer needs the same folder), so it is read as an immutable file.
+            if !matches!(e, StoreError::ReadOnly(_)) {
+                return Err(with(e));
+            }
+            let uri = format!("file:{}?immutable=1", uri_path(path));
+            conn = Connection::open_with_flags(
+                uri,
+                OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_URI,
+            )
+            .map_err(|e| with(e.into()))?;
+            check_readable(&conn).map_err(with)?;
+        }
         let app: i32 =
             conn.query_row("PRAGMA application_id", [], |r| r.get(0)).map_err(|e| with(e.into()))?;
         let version: i32 =
@@ -159,11 +193,36 @@ pub(crate) fn corrupt(column: &str, e: impl std::fmt::Display) -> StoreError {
     StoreError::Corrupt(format!("column {column}: {e}"))
 }
 
-/// A readable SQLite file (not a random file or a damaged header).
+/// A readable SQLite file (not a random file or a damaged header). Permission problems are
+/// told apart from damage: they are not the file's fault.
 fn check_readable(conn: &Connection) -> Result<(), StoreError> {
-    conn.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get::<_, i64>(0))
-        .map(|_| ())
-        .map_err(|e| StoreError::Corrupt(format!("SQLite cannot read it: {e}")))
+    use rusqlite::ErrorCode;
+    conn.query_row("SELECT count(*) FROM sqlite_schema", [], |r| r.get::<_, i64>(0)).map(|_| ()).map_err(
+        |e| match e.sqlite_error_code() {
+            Some(ErrorCode::ReadOnly) => {
+                StoreError::ReadOnly(format!("SQLite needs to write beside it: {e}"))
+            }
+            Some(ErrorCode::CannotOpen | ErrorCode::PermissionDenied | ErrorCode::SystemIoFailure) => {
+                StoreError::Access(e.to_string())
+            }
+            _ => StoreError::Corrupt(format!("SQLite cannot read it: {e}")),
+        },
+    )
+}
+
+/// A path as the path part of an SQLite `file:` URI (`%`, `?` and `#` escaped).
+fn uri_path(path: &Path) -> String {
+    let text = path.to_string_lossy();
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '%' => out.push_str("%25"),
+            '?' => out.push_str("%3f"),
+            '#' => out.push_str("%23"),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 /// Errors keep their kind; the caller names the file (the CLI adds it as context).

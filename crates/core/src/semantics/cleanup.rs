@@ -7,8 +7,9 @@
 //! triangles. A [`CleanupReport`] says what changed.
 
 use super::Mesh;
+use rayon::slice::ParallelSliceMut;
+use rustc_hash::FxHashMap as HashMap;
 use serde::Serialize;
-use std::collections::HashMap;
 
 /// What the clean-up changed.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
@@ -39,7 +40,8 @@ fn key(p: &nalgebra::Point3<f64>) -> [u64; 3] {
 pub fn clean(mesh: &mut Mesh) -> CleanupReport {
     let mut report = CleanupReport::default();
     // Weld exact duplicates.
-    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut map: HashMap<[u64; 3], u32> =
+        HashMap::with_capacity_and_hasher(mesh.positions.len(), Default::default());
     let mut remap = Vec::with_capacity(mesh.positions.len());
     let mut welded = Vec::with_capacity(mesh.positions.len());
     for p in &mesh.positions {
@@ -60,8 +62,10 @@ pub fn clean(mesh: &mut Mesh) -> CleanupReport {
     // Degenerate and duplicate triangles.
     let scale = mesh.diagonal();
     let min_area2 = (1e-12 * scale * scale).powi(2);
-    let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(mesh.triangles.len());
     let mut keep = vec![true; mesh.triangles.len()];
+    // Duplicates (the same three corners in any order) by a sort of packed corner triples:
+    // the first of each run is kept.
+    let mut sorted: Vec<(u128, u32)> = Vec::with_capacity(mesh.triangles.len());
     for (i, t) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = *t;
         let degenerate = a == b || b == c || a == c || {
@@ -75,8 +79,12 @@ pub fn clean(mesh: &mut Mesh) -> CleanupReport {
         }
         let mut s = *t;
         s.sort_unstable();
-        if seen.insert(s, ()).is_some() {
-            keep[i] = false;
+        sorted.push(((u128::from(s[0]) << 64) | (u128::from(s[1]) << 32) | u128::from(s[2]), i as u32));
+    }
+    sorted.par_sort_unstable();
+    for w in sorted.windows(2) {
+        if w[0].0 == w[1].0 {
+            keep[w[1].1 as usize] = false;
             report.duplicate_triangles += 1;
         }
     }

@@ -1,14 +1,14 @@
 //! The convex hull of an object and its facets.
 //!
-//! In: points in metres. Out: a [`ConvexHull`] (parry's quickhull, run in f32 about the
-//! points' bounding-box centre and mapped back to the exact f64 input points), triangle
+//! In: points in metres. Out: a [`ConvexHull`] (quickhull with exact orientation tests,
+//! `quickhull.rs`, whose vertices are the exact input points), triangle
 //! adjacency, and [`Facets`]: hull triangles merged into planar facets by region growing,
 //! every member within the merge angle (2°, `docs/conventions.md`) of its seed, the largest
 //! triangle, so that near-coplanar triangles of a scanned face form one facet while facets
 //! 2° or more apart stay apart.
 
 use nalgebra::{Point3, Vector3};
-use std::collections::HashMap;
+use rayon::slice::ParallelSliceMut;
 
 /// Why no hull could be built.
 #[derive(Debug, thiserror::Error)]
@@ -38,63 +38,25 @@ impl ConvexHull {
         if points.len() < 4 {
             return Err(HullError::Degenerate);
         }
-        let (mut lo, mut hi) = (points[0], points[0]);
-        for p in points {
-            for i in 0..3 {
-                lo[i] = lo[i].min(p[i]);
-                hi[i] = hi[i].max(p[i]);
+        let out = super::quickhull::quickhull(points).map_err(|e| match e {
+            super::quickhull::QuickhullError::Degenerate => HullError::Degenerate,
+            super::quickhull::QuickhullError::Inconsistent => {
+                HullError::Failed("the faces seen from a point do not form a disc".into())
             }
-        }
-        let center = nalgebra::center(&lo, &hi);
-        let mut exact: HashMap<[u32; 3], Point3<f64>> = HashMap::with_capacity(points.len());
-        let pts32: Vec<parry3d::math::Vector3> = points
-            .iter()
-            .map(|p| {
-                let d = p - center;
-                let v = parry3d::math::Vector3::new(d.x as f32, d.y as f32, d.z as f32);
-                exact.entry([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]).or_insert(*p);
-                v
-            })
-            .collect();
-        let (verts, tris) = parry3d::transformation::try_convex_hull(&pts32).map_err(|e| match e {
-            parry3d::transformation::ConvexHullError::IncompleteInput => HullError::Degenerate,
-            other => HullError::Failed(format!("{other:?}")),
         })?;
-        let vertices: Vec<Point3<f64>> = verts
-            .iter()
-            .map(|v| {
-                exact
-                    .get(&[v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
-                    .copied()
-                    .unwrap_or_else(|| Point3::new(v.x as f64, v.y as f64, v.z as f64) + center.coords)
-            })
-            .collect();
-        let mut hull = ConvexHull { vertices, triangles: tris, neighbors: Vec::new() };
-        hull.neighbors =
-            hull.adjacency().ok_or_else(|| HullError::Failed("the hull is not a closed manifold".into()))?;
+        // Renumber onto the hull's own vertex list (exact input points).
+        let mut index = vec![u32::MAX; points.len()];
+        let mut vertices = Vec::with_capacity(out.vertices.len());
+        for &i in &out.vertices {
+            index[i as usize] = vertices.len() as u32;
+            vertices.push(points[i as usize]);
+        }
+        let triangles: Vec<[u32; 3]> = out.triangles.iter().map(|t| t.map(|i| index[i as usize])).collect();
+        let hull = ConvexHull { vertices, triangles, neighbors: out.neighbors };
         if hull.volume().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return Err(HullError::Degenerate);
         }
         Ok(hull)
-    }
-
-    fn adjacency(&self) -> Option<Vec<[u32; 3]>> {
-        let mut by_edge: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.triangles.len() * 3);
-        for (i, t) in self.triangles.iter().enumerate() {
-            for k in 0..3 {
-                by_edge.insert((t[k], t[(k + 1) % 3]), i as u32);
-            }
-        }
-        self.triangles
-            .iter()
-            .map(|t| {
-                let mut n = [0u32; 3];
-                for k in 0..3 {
-                    n[k] = *by_edge.get(&(t[(k + 1) % 3], t[k]))?;
-                }
-                Some(n)
-            })
-            .collect()
     }
 
     /// Corners of triangle `t`.
@@ -131,10 +93,13 @@ impl ConvexHull {
     /// Merges triangles into facets (see the module docs).
     pub fn facets(&self, merge_angle: f64) -> Facets {
         let n = self.triangles.len();
-        let normals: Vec<Vector3<f64>> = (0..n).map(|t| self.area_vector(t).normalize()).collect();
-        let areas: Vec<f64> = (0..n).map(|t| 0.5 * self.area_vector(t).norm()).collect();
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| areas[b].total_cmp(&areas[a]).then(a.cmp(&b)));
+        let vectors: Vec<Vector3<f64>> = (0..n).map(|t| self.area_vector(t)).collect();
+        let areas: Vec<f64> = vectors.iter().map(|v| 0.5 * v.norm()).collect();
+        let normals: Vec<Vector3<f64>> = vectors.iter().zip(&areas).map(|(v, a)| v / (2.0 * a)).collect();
+        // Seeds by decreasing area, ties by index: a sort of (area, index) keys on all cores.
+        let mut order: Vec<(f64, u32)> = areas.iter().enumerate().map(|(t, &a)| (-a, t as u32)).collect();
+        order.par_sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order: Vec<usize> = order.into_iter().map(|o| o.1 as usize).collect();
         let cos_merge = merge_angle.cos();
         let mut facet_of = vec![u32::MAX; n];
         let mut facets = Vec::new();
@@ -158,7 +123,7 @@ impl ConvexHull {
                     }
                 }
             }
-            let sum: Vector3<f64> = members.iter().map(|&t| self.area_vector(t as usize)).sum();
+            let sum: Vector3<f64> = members.iter().map(|&t| vectors[t as usize]).sum();
             let area = members.iter().map(|&t| areas[t as usize]).sum();
             let first = members.iter().copied().min().unwrap_or(0);
             facets.push(Facet { triangles: members, normal: sum.normalize(), area, first_triangle: first });

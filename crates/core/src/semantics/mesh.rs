@@ -82,6 +82,20 @@ impl Mesh {
         self.bounds().map_or(0.0, |(lo, hi)| (hi - lo).norm())
     }
 
+    /// The bounding-box diagonal of the vertices the triangles use (all vertices for a point
+    /// cloud): stray unreferenced vertices do not count, as they do not in the object.
+    pub fn used_diagonal(&self) -> f64 {
+        if self.triangles.is_empty() {
+            return self.diagonal();
+        }
+        let mut bounds: Option<(Point3<f64>, Point3<f64>)> = None;
+        for &v in self.triangles.iter().flatten() {
+            let Some(p) = self.positions.get(v as usize) else { continue };
+            bounds = Some(bounds.map_or((*p, *p), |(lo, hi)| (lo.inf(p), hi.sup(p))));
+        }
+        bounds.map_or(0.0, |(lo, hi)| (hi - lo).norm())
+    }
+
     /// Total surface area.
     pub fn area(&self) -> f64 {
         (0..self.triangles.len()).map(|t| 0.5 * self.area_vector(t).norm()).sum()

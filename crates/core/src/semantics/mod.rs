@@ -21,6 +21,7 @@ pub mod object;
 pub mod polygon;
 pub mod primitive;
 pub mod properties;
+mod quickhull;
 pub mod shapes;
 pub mod stable;
 mod stable_plane;

@@ -142,7 +142,7 @@ impl ObjectModel {
             (Some(u), _) => (u, UnitSource::Given),
             (None, Some(u)) => (u, UnitSource::Format),
             (None, None) => {
-                let d = mesh.diagonal();
+                let d = mesh.used_diagonal();
                 let u = Units::detect(d);
                 if u != Units::M {
                     warnings.push(format!(
@@ -155,6 +155,7 @@ impl ObjectModel {
             }
         };
         mesh.scale(units.scale());
+        check_extent(&mesh, file, units)?;
         let cleanup = clean(&mut mesh);
         if input_triangles > 0 && mesh.triangles.is_empty() {
             return Err(MeshError::invalid(
@@ -185,4 +186,37 @@ impl ObjectModel {
             texture_seconds: None,
         })
     }
+}
+
+/// The largest bounding-box diagonal of an object semgrasp accepts, in metres: nothing a hand
+/// grasps is this large, so a bigger one is a stray vertex or a unit mistake.
+pub const MAX_EXTENT: f64 = 1000.0;
+
+/// Refuses an object whose used vertices span more than [`MAX_EXTENT`] (or overflow), naming the
+/// vertex farthest out; the clean-up would otherwise call every triangle degenerate.
+fn check_extent(mesh: &Mesh, file: &Path, units: Units) -> Result<(), MeshError> {
+    let d = mesh.used_diagonal();
+    if d.is_finite() && d <= MAX_EXTENT {
+        return Ok(());
+    }
+    let used: Vec<usize> = if mesh.triangles.is_empty() {
+        (0..mesh.positions.len()).collect()
+    } else {
+        mesh.triangles.iter().flatten().map(|&v| v as usize).collect()
+    };
+    let far = used
+        .into_iter()
+        .filter_map(|i| mesh.positions.get(i).map(|p| (i, p)))
+        .max_by(|a, b| a.1.coords.amax().total_cmp(&b.1.coords.amax()))
+        .map(|(i, p)| {
+            format!("; vertex number {} of the file is at ({:e}, {:e}, {:e}) m", i + 1, p.x, p.y, p.z)
+        })
+        .unwrap_or_default();
+    Err(MeshError::invalid(
+        file,
+        format!(
+            "the object spans {d:e} m read in {} (more than {MAX_EXTENT} m){far}: a stray vertex, or the wrong --units",
+            units.name()
+        ),
+    ))
 }

@@ -48,6 +48,11 @@ pub fn triangulate(points: &[Point3<f64>]) -> Vec<[usize; 3]> {
     let (u, v) = plane_basis(&(normal / len));
     let p2: Vec<Point2<f64>> =
         points.iter().map(|p| Point2::new(p.coords.dot(&u), p.coords.dot(&v))).collect();
+    if is_convex(&p2) {
+        // A convex polygon (a cylinder's 20000-gon cap) needs no ear search: the fan is exact,
+        // in O(n) rather than ear clipping's O(n²).
+        return fan(n);
+    }
     let mut idx: Vec<usize> = (0..n).collect();
     let mut out = Vec::with_capacity(n - 2);
     let mut guard = 0;
@@ -86,6 +91,23 @@ pub fn triangulate(points: &[Point3<f64>]) -> Vec<[usize; 3]> {
     out
 }
 
+/// Convex and simple, counter-clockwise: no right turn, and the turns add up to one full
+/// turn (a star that winds twice has only left turns too).
+fn is_convex(p: &[Point2<f64>]) -> bool {
+    let n = p.len();
+    let mut total = 0.0;
+    for i in 0..n {
+        let (a, b, c) = (p[i], p[(i + 1) % n], p[(i + 2) % n]);
+        let (e, f) = (b - a, c - b);
+        let turn = e.x * f.y - e.y * f.x;
+        if turn < 0.0 {
+            return false;
+        }
+        total += turn.atan2(e.dot(&f));
+    }
+    (total - std::f64::consts::TAU).abs() < 1e-6
+}
+
 fn fan(n: usize) -> Vec<[usize; 3]> {
     (1..n - 1).map(|i| [0, i, i + 1]).collect()
 }
@@ -93,7 +115,7 @@ fn fan(n: usize) -> Vec<[usize; 3]> {
 /// Convex hull of 2D points (Andrew's monotone chain), counter-clockwise, without collinear
 /// points. Returns indices into `points`.
 pub fn convex_hull_2d(points: &[Point2<f64>]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..points.len()).collect();
+    let mut order: Vec<usize> = octagon_survivors(points);
     order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(points[a].y.total_cmp(&points[b].y)));
     order.dedup_by(|a, b| points[*a] == points[*b]);
     if order.len() < 3 {
@@ -115,6 +137,41 @@ pub fn convex_hull_2d(points: &[Point2<f64>]) -> Vec<usize> {
         hull.pop();
     }
     hull
+}
+
+/// The points not strictly inside the octagon of extremes along ±x, ±y and the diagonals
+/// (Akl–Toussaint): those cannot be hull vertices, and for a round outline (a projected
+/// scan) they are most of the points, so the sort that follows has far fewer to order.
+fn octagon_survivors(points: &[Point2<f64>]) -> Vec<usize> {
+    if points.len() < 64 {
+        return (0..points.len()).collect();
+    }
+    let dirs = [
+        (1.0, 0.0),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, 0.0),
+        (-1.0, -1.0),
+        (0.0, -1.0),
+        (1.0, -1.0),
+    ];
+    let mut ext = [0usize; 8];
+    for (k, &(dx, dy)) in dirs.iter().enumerate() {
+        let score = |i: usize| points[i].x * dx + points[i].y * dy;
+        ext[k] = (0..points.len()).fold(0, |b, i| if score(i) > score(b) { i } else { b });
+    }
+    let mut poly: Vec<Point2<f64>> = ext.iter().map(|&i| points[i]).collect();
+    poly.dedup();
+    if poly.len() > 1 && poly.first() == poly.last() {
+        poly.pop();
+    }
+    if poly.len() < 3 {
+        return (0..points.len()).collect();
+    }
+    (0..points.len())
+        .filter(|&i| (0..poly.len()).any(|k| cross2(poly[k], poly[(k + 1) % poly.len()], points[i]) <= 0.0))
+        .collect()
 }
 
 /// Signed distance from `p` to the border of the convex counter-clockwise polygon `poly`:
@@ -159,6 +216,54 @@ mod tests {
         let area: f64 =
             tris.iter().map(|t| 0.5 * (pts[t[1]] - pts[t[0]]).cross(&(pts[t[2]] - pts[t[0]])).z).sum();
         assert!((area - 3.0).abs() < 1e-12, "area {area}");
+    }
+
+    /// With the octagon filter in front, the hull of a few thousand points in a disc and in a
+    /// square contains every point and has the vertices of the unfiltered monotone chain.
+    #[test]
+    fn hull_2d_with_octagon_filter_matches_brute_force() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for round in [true, false] {
+            let pts: Vec<Point2<f64>> = (0..4000)
+                .map(|_| {
+                    let (a, r) = (std::f64::consts::TAU * rnd(), rnd().sqrt());
+                    if round { Point2::new(r * a.cos(), r * a.sin()) } else { Point2::new(rnd(), rnd()) }
+                })
+                .collect();
+            let hull = convex_hull_2d(&pts);
+            let poly: Vec<Point2<f64>> = hull.iter().map(|&i| pts[i]).collect();
+            for p in &pts {
+                assert!((0..poly.len()).all(|k| cross2(poly[k], poly[(k + 1) % poly.len()], *p) >= -1e-15));
+            }
+            // The monotone chain over all the points, unfiltered.
+            let mut all: Vec<usize> = (0..pts.len()).collect();
+            all.sort_by(|&a, &b| pts[a].x.total_cmp(&pts[b].x).then(pts[a].y.total_cmp(&pts[b].y)));
+            let mut chain: Vec<usize> = Vec::new();
+            for pass in 0..2 {
+                let start = chain.len();
+                let seq: Vec<usize> =
+                    if pass == 0 { all.clone() } else { all.iter().rev().copied().collect() };
+                for i in seq {
+                    while chain.len() >= start + 2
+                        && cross2(pts[chain[chain.len() - 2]], pts[chain[chain.len() - 1]], pts[i]) <= 0.0
+                    {
+                        chain.pop();
+                    }
+                    chain.push(i);
+                }
+                chain.pop();
+            }
+            let (mut a, mut b) = (hull.clone(), chain);
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b, "round {round}");
+        }
     }
 
     #[test]

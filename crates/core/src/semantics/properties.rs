@@ -110,10 +110,11 @@ fn nearly_closed(mesh: &Mesh) -> Option<(MassProperties, f64)> {
 
 /// Computes all properties. Fails only when the points span no volume.
 pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties, HullError> {
-    let hull = ConvexHull::new(&mesh.positions)?;
+    // The hull and the edge topology are independent: built side by side.
+    let (hull, edges) = rayon::join(|| ConvexHull::new(&mesh.positions), || edge_report(mesh));
+    let hull = hull?;
     let hull_mesh = hull.to_mesh();
     let hull_mp = mass_properties(&hull_mesh).ok_or(HullError::Degenerate)?;
-    let edges = edge_report(mesh);
     let watertight = edges.watertight();
     let from_hull = |why: String| (hull_mp, format!("convex hull ({why})"));
     let (mp, method): (MassProperties, String) = if mesh.triangles.is_empty() {

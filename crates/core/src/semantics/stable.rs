@@ -38,13 +38,25 @@ pub fn stable_planes_of(
     com: Point3<f64>,
     opts: &StableOptions,
 ) -> Vec<StablePlane> {
+    // Vertex adjacency over hull edges, in compressed rows: `vadj[start[v]..start[v + 1]]`.
     let nv = hull.vertices.len();
-    let mut vadj: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    let mut start = vec![0u32; nv + 1];
+    for &v in hull.triangles.iter().flatten() {
+        start[v as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut vadj = vec![0u32; start[nv] as usize];
     for t in &hull.triangles {
         for k in 0..3 {
-            vadj[t[k] as usize].push(t[(k + 1) % 3]);
+            let slot = &mut fill[t[k] as usize];
+            vadj[*slot as usize] = t[(k + 1) % 3];
+            *slot += 1;
         }
     }
+    let neighbours = |v: u32| &vadj[start[v as usize] as usize..start[v as usize + 1] as usize];
     let scale = hull.vertices.iter().map(|v| (v - com).norm()).fold(0.0, f64::max);
     let tol = 1e-9 * scale;
     let mut geom: Vec<FacetGeom> = Vec::with_capacity(fs.facets.len());
@@ -64,7 +76,7 @@ pub fn stable_planes_of(
             }
         }
         loop {
-            let better = vadj[best as usize].iter().copied().find(|&w| h_of(w) > h_of(best) + 1e-15 * scale);
+            let better = neighbours(best).iter().copied().find(|&w| h_of(w) > h_of(best) + 1e-15 * scale);
             match better {
                 Some(w) => best = w,
                 None => break,

@@ -7,6 +7,7 @@
 
 use super::Mesh;
 use nalgebra::Point3;
+use rayon::slice::ParallelSliceMut;
 use serde::Serialize;
 use std::collections::HashMap;
 
@@ -33,27 +34,41 @@ impl EdgeReport {
     }
 }
 
-/// Directed edge uses keyed by the undirected edge: (a→b uses, b→a uses) with a < b.
-fn edge_uses(mesh: &Mesh) -> HashMap<(u32, u32), (u32, u32)> {
-    let mut map: HashMap<(u32, u32), (u32, u32)> = HashMap::with_capacity(mesh.triangles.len() * 2);
+/// Directed edge uses per undirected edge `(a, b)` with a < b: (a→b uses, b→a uses), in
+/// ascending edge order. A sort of packed keys rather than a hash map: a 2M-triangle scan has
+/// 3M edges, and sorting 6M integers is several times faster than hashing them.
+fn edge_uses(mesh: &Mesh) -> Vec<((u32, u32), (u32, u32))> {
+    let mut keys: Vec<u64> = Vec::with_capacity(mesh.triangles.len() * 3);
     for t in &mesh.triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            let e = map.entry((a.min(b), a.max(b))).or_insert((0, 0));
-            if a < b {
-                e.0 += 1;
+            // Undirected edge in the high bits, the direction in the lowest.
+            let (lo, hi) = (a.min(b) as u64, a.max(b) as u64);
+            keys.push((lo << 33) | (hi << 1) | u64::from(a > b));
+        }
+    }
+    keys.par_sort_unstable();
+    let mut out: Vec<((u32, u32), (u32, u32))> = Vec::with_capacity(keys.len() / 2 + 1);
+    for key in keys {
+        let edge = ((key >> 33) as u32, ((key >> 1) & 0xffff_ffff) as u32);
+        if out.last().is_none_or(|(e, _)| *e != edge) {
+            out.push((edge, (0, 0)));
+        }
+        if let Some((_, uses)) = out.last_mut() {
+            if key & 1 == 0 {
+                uses.0 += 1;
             } else {
-                e.1 += 1;
+                uses.1 += 1;
             }
         }
     }
-    map
+    out
 }
 
 /// Counts boundary, non-manifold and mis-oriented edges.
 pub fn edge_report(mesh: &Mesh) -> EdgeReport {
     let mut r = EdgeReport::default();
-    for &(f, b) in edge_uses(mesh).values() {
+    for &(_, (f, b)) in &edge_uses(mesh) {
         r.edges += 1;
         match f + b {
             1 => r.boundary_edges += 1,
@@ -70,7 +85,7 @@ pub fn edge_report(mesh: &Mesh) -> EdgeReport {
 pub fn boundary_loops(mesh: &Mesh) -> Option<Vec<Vec<u32>>> {
     let uses = edge_uses(mesh);
     let mut next: HashMap<u32, u32> = HashMap::new();
-    for (&(a, b), &(f, r)) in &uses {
+    for &((a, b), (f, r)) in &uses {
         if f + r == 1 {
             let (from, to) = if f == 1 { (a, b) } else { (b, a) };
             if next.insert(from, to).is_some() {

@@ -68,9 +68,54 @@ fn affine_rank(w: &[Vector6<f64>], tol: f64) -> usize {
 #[error("the wrench set is numerically degenerate: epsilon could not be computed reliably")]
 pub struct Degenerate;
 
+/// The (merge radius, joggle) pairs tried in turn, relative to the wrench scale, on a set
+/// that stays degenerate (see [`joggled`]); the last merges clusters of near-duplicate
+/// contacts (thousands within a micrometre of each other).
+const JOGGLES: [(f64, f64); 4] = [(1e-10, 1e-10), (1e-9, 1e-9), (1e-8, 1e-8), (1e-6, 1e-8)];
+
+/// Runs `f` on the wrenches; when they are numerically degenerate (many contacts on one face
+/// put whole groups of wrenches on common 6-D hyperplanes, near-duplicates make slivers), runs
+/// it again on a joggled copy, as qhull's `QJ` does: near-duplicates (within the joggle) merged,
+/// then every coordinate moved by at most `joggle × scale`, deterministically. The hull moves
+/// by at most √6 times the larger of the two, and so does epsilon (Q1 is 1-Lipschitz in the
+/// points): at the first pair 2.5e-10 of the wrench scale, under the comparison tolerance of
+/// `docs/conventions.md`; at the last, 2.5e-6.
+fn with_joggle<T>(
+    w: &[Vector6<f64>],
+    f: impl Fn(&[Vector6<f64>]) -> Result<T, Degenerate>,
+) -> Result<T, Degenerate> {
+    match f(w) {
+        Err(Degenerate) => JOGGLES.iter().find_map(|&(m, j)| f(&joggled(w, m, j)).ok()).ok_or(Degenerate),
+        ok => ok,
+    }
+}
+
+/// `w` with points in one grid cell of `merge` × the scale merged (the first kept), then every
+/// coordinate moved by at most `jog` × the scale.
+fn joggled(w: &[Vector6<f64>], merge: f64, jog: f64) -> Vec<Vector6<f64>> {
+    let (cell, step) = (merge * scale_of(w), jog * scale_of(w));
+    let mut seen = std::collections::HashSet::new();
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    w.iter()
+        .filter(|p| seen.insert(p.map(|x| (x / cell).round() as i64).as_slice().to_vec()))
+        .map(|p| p.map(|x| x + step * next()))
+        .collect()
+}
+
 /// Q1 without a full hull (see the module docs). A numerically degenerate facet makes it start
-/// again from another initial simplex; after three starts it gives up with [`Degenerate`].
+/// again from another initial simplex; after three starts it tries joggled copies
+/// ([`with_joggle`]), and only then gives up with [`Degenerate`].
 pub fn epsilon(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
+    with_joggle(w, epsilon_of)
+}
+
+fn epsilon_of(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
     let tol = 1e-12 * scale_of(w);
     if w.len() < 7 || affine_rank(w, tol) < 6 {
         return Ok(Quality::zero());
@@ -147,8 +192,12 @@ fn det6(cols: [Vector6<f64>; 6]) -> f64 {
 
 /// Volume of the convex hull of the wrenches: the partial hull grown by every point outside
 /// it (so the full hull), its facets coned from an interior point; 0 when the wrenches span
-/// fewer than 6 dimensions. Errors on numerically degenerate sets.
+/// fewer than 6 dimensions. Degenerate sets are joggled ([`with_joggle`]) before it errs.
 pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
+    with_joggle(w, hull_volume_of)
+}
+
+fn hull_volume_of(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
     let tol = 1e-12 * scale_of(w);
     if w.len() < 7 || affine_rank(w, tol) < 6 {
         return Ok(0.0);

@@ -30,11 +30,23 @@ impl Default for UrdfOptions {
     }
 }
 
-pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
+/// An `<origin>`; a NaN or infinite `xyz` or `rpy` is an error naming `element`.
+pub(crate) fn pose(
+    p: &urdf_rs::Pose,
+    file: &Path,
+    element: impl Fn() -> String,
+) -> Result<Isometry3<f64>, HandError> {
+    if p.xyz.iter().chain(p.rpy.iter()).any(|v| !v.is_finite()) {
+        return Err(HandError::element(
+            file,
+            element(),
+            format!("origin xyz {:?} rpy {:?} is not finite", p.xyz.0, p.rpy.0),
+        ));
+    }
+    Ok(Isometry3::from_parts(
         Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
         UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
-    )
+    ))
 }
 
 /// Which joints are actuated DOFs and which follow others, when the URDF does not say.
@@ -281,12 +293,14 @@ fn links(
         let mut collisions = Vec::new();
         for v in &l.visual {
             if let Some(s) = shape(&v.geometry, path, &l.name, opts.meshes.then_some(&mut cache))? {
-                visuals.push(Geometry { origin: pose(&v.origin), shape: s });
+                let origin = pose(&v.origin, path, || format!("link {:?} visual", l.name))?;
+                visuals.push(Geometry { origin, shape: s });
             }
         }
         for c in &l.collision {
             if let Some(s) = shape(&c.geometry, path, &l.name, opts.meshes.then_some(&mut cache))? {
-                collisions.push(Geometry { origin: pose(&c.origin), shape: s });
+                let origin = pose(&c.origin, path, || format!("link {:?} collision", l.name))?;
+                collisions.push(Geometry { origin, shape: s });
             }
         }
         let convex = if opts.meshes {
@@ -344,7 +358,7 @@ pub fn from_robot(
             kind: k,
             parent: tree.link_ix[j.parent.link.as_str()],
             child: tree.link_ix[j.child.link.as_str()],
-            origin: pose(&j.origin),
+            origin: pose(&j.origin, path, || format!("joint {:?}", j.name))?,
             axis,
             lower,
             upper,

@@ -13,11 +13,13 @@ use super::climb::Graph;
 use super::convert;
 use super::gjk;
 use crate::semantics::Mesh;
+use crate::semantics::hull::ConvexHull;
 use crate::semantics::obb::oriented_bounding_box;
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{ConvexPolyhedron, TriMesh, TriMeshFlags, Triangle};
+use rayon::prelude::*;
 
 /// A bounding sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,10 +119,18 @@ impl ObjectShape {
         let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
             .map_err(|e| SimError::Input(format!("the object mesh cannot be indexed: {e:?}")))?;
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-        let mut clusters = Vec::new();
-        split(&spheres, &mut order, CLUSTER_SIZE, &mut |tris| {
-            clusters.push(cluster(&triangles, &normals, &spheres, tris))
-        });
+        // The clusters are the leaves of the median split, built on all cores.
+        let mut sizes = Vec::new();
+        split(&spheres, &mut order, CLUSTER_SIZE, &mut |tris| sizes.push(tris.len()));
+        let mut leaves: Vec<&mut [u32]> = Vec::with_capacity(sizes.len());
+        let mut rest = order.as_mut_slice();
+        for n in sizes {
+            let (leaf, tail) = rest.split_at_mut(n);
+            leaves.push(leaf);
+            rest = tail;
+        }
+        let clusters: Vec<Cluster> =
+            leaves.into_par_iter().map(|tris| cluster(&triangles, &normals, &spheres, tris)).collect();
         let sphere = Sphere::around(mesh.positions.iter());
         Ok(ObjectShape { triangles, normals, spheres, clusters, trimesh, sphere })
     }
@@ -183,6 +193,22 @@ impl ObjectShape {
     }
 }
 
+/// The convex hull of `points` as a parry polyhedron, by semgrasp's exact quickhull on the
+/// distinct points (a cluster lists each vertex once per triangle, about six times); parry's
+/// own quickhull, quadratic in the points, stands in only if the polyhedron cannot be built.
+fn convex(points: &[Vector]) -> Option<ConvexPolyhedron> {
+    let mut seen = rustc_hash::FxHashSet::default();
+    let distinct: Vec<Point3<f64>> = points
+        .iter()
+        .filter(|v| seen.insert([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]))
+        .map(|&v| convert::to_point(v))
+        .collect();
+    let hull = ConvexHull::new(&distinct).ok()?;
+    let vertices: Vec<Vector> = hull.vertices.iter().map(convert::point).collect();
+    ConvexPolyhedron::from_convex_mesh(vertices, &hull.triangles)
+        .or_else(|| ConvexPolyhedron::from_convex_hull(points))
+}
+
 /// Recursive median split of triangles on their sphere centres along the widest axis.
 fn split(spheres: &[Sphere], tris: &mut [u32], size: usize, out: &mut dyn FnMut(&mut [u32])) {
     if tris.len() <= size {
@@ -226,7 +252,7 @@ fn cluster(
     let mut pts: Vec<Vector> = tris.iter().flat_map(|&t| *triangles[t as usize].vertices()).collect();
     let corners: Vec<Point3<f64>> = pts.iter().map(|&v| convert::to_point(v)).collect();
     let sphere = Sphere::around(corners.iter());
-    let mut hull = ConvexPolyhedron::from_convex_hull(&pts);
+    let mut hull = convex(&pts);
     if hull.is_none() {
         // A flat patch: add one point behind it (inside the object), so the hull has volume
         // and still holds every triangle.
@@ -234,7 +260,7 @@ fn cluster(
         let depth = 1e-3 + 0.05 * sphere.radius;
         let behind = sphere.center - n.try_normalize(1e-12).unwrap_or(Vector3::z()) * depth;
         pts.push(convert::point(&behind));
-        hull = ConvexPolyhedron::from_convex_hull(&pts);
+        hull = convex(&pts);
     }
     let obb = hull.as_ref().and_then(|h| {
         let pts: Vec<Point3<f64>> = h.points().iter().map(|&v| convert::to_point(v)).collect();

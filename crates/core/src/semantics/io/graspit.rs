@@ -23,6 +23,15 @@ pub fn read(path: &Path) -> Result<Loaded, MeshError> {
         return Err(MeshError::parse(path, line_of(geom), "<geometryFile> is empty"));
     }
     let geom_path = path.parent().unwrap_or(Path::new(".")).join(geom_name);
+    // The geometry must be a mesh: an XML here (the file itself, or another object's XML)
+    // would recurse without end.
+    if super::Format::of(&geom_path).ok() == Some(super::Format::GraspitXml) {
+        return Err(MeshError::parse(
+            path,
+            line_of(geom),
+            format!("<geometryFile> {geom_name:?} is an XML file, not a mesh (.iv, .obj, .ply, .stl)"),
+        ));
+    }
     let mut loaded = super::read(&geom_path)?;
     if let Some(m) = find("mass") {
         let t = m.text().unwrap_or("").trim();

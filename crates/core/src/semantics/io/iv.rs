@@ -210,8 +210,19 @@ impl Walker<'_> {
                 self.emit(st, &coords, &polys);
             }
             "Cube" | "Sphere" | "Cylinder" | "Cone" => {
+                // Sizes must be positive: a negative radius or width would turn the shape
+                // inside out (and zero flattens it).
                 let g = |name: &str, d: f64| -> Result<f64, MeshError> {
-                    Ok(numbers(node.field(name), f, name)?.first().copied().unwrap_or(d))
+                    let v = numbers(node.field(name), f, name)?.first().copied().unwrap_or(d);
+                    if v > 0.0 {
+                        Ok(v)
+                    } else {
+                        Err(MeshError::parse(
+                            f,
+                            node.line,
+                            format!("{} {name} {v} must be positive", node.kind),
+                        ))
+                    }
                 };
                 let mut m = match node.kind.as_str() {
                     "Cube" => shapes::cuboid(Vector3::new(

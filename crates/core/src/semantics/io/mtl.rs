@@ -17,6 +17,13 @@ fn option_args(opt: &str) -> usize {
 
 /// Parses MTL bytes.
 pub fn parse(bytes: &[u8], path: &Path) -> (Vec<Material>, Vec<String>) {
+    if bytes.contains(&0) || std::str::from_utf8(bytes).is_err() {
+        let warning = format!(
+            "{}: not a text material library (binary or not UTF-8); its materials are ignored",
+            path.display()
+        );
+        return (Vec::new(), vec![warning]);
+    }
     let text = String::from_utf8_lossy(bytes);
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut mats: Vec<Material> = Vec::new();
@@ -83,5 +90,17 @@ mod tests {
         assert_eq!(m[0].texture.as_deref(), Some(Path::new("/x/texture_map.jpg")));
         assert_eq!(m[0].diffuse, [1.0, 0.5, 0.0]);
         assert_eq!(m[1].texture.as_deref(), Some(Path::new("/x/sub/tex.png")));
+    }
+
+    /// Issue 23, row 15: binary garbage named as an MTL is reported, not silently empty.
+    #[test]
+    fn binary_mtl_is_a_warning_naming_the_file() {
+        let (m, w) =
+            parse(&[0x89, b'P', b'N', b'G', 0, 0, 0xff, 0xfe, b'\n', 0x01], Path::new("/x/junk.mtl"));
+        assert!(m.is_empty());
+        assert!(
+            w.len() == 1 && w[0].contains("/x/junk.mtl") && w[0].contains("not a text material library"),
+            "{w:?}"
+        );
     }
 }

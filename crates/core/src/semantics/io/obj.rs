@@ -79,7 +79,10 @@ fn attribute(
 /// Parses OBJ bytes. `file` names the source in errors.
 pub fn parse(bytes: &[u8], file: &Path) -> Result<ObjParse, MeshError> {
     let text = String::from_utf8_lossy(bytes);
+    // A UTF-8 byte-order mark (some Windows exporters write one) is not part of line 1.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let mut out = ObjParse::default();
+    let mut unknown: Vec<(usize, String)> = Vec::new();
     let mut vt: Vec<[f32; 2]> = Vec::new();
     let mut vn: Vec<[f32; 3]> = Vec::new();
     let mut corners: Vec<Corner> = Vec::with_capacity(8);
@@ -173,8 +176,20 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<ObjParse, MeshError> {
                 current_material = Some(id);
             }
             "mtllib" => out.mtllibs.push(content[key.len()..].trim().to_string()),
-            _ => {} // s, l, p, vp, cstype, ...: not geometry semgrasp uses
+            // Smoothing groups and the free-form and rendering statements of the OBJ spec:
+            // nothing a solid's triangles need.
+            "s" | "l" | "p" | "vp" | "cstype" | "deg" | "bmat" | "step" | "curv" | "curv2" | "surf"
+            | "parm" | "trim" | "hole" | "scrv" | "sp" | "end" | "con" | "mg" | "bevel" | "c_interp"
+            | "d_interp" | "lod" | "usemap" | "maplib" | "shadow_obj" | "trace_obj" | "ctech" | "stech" => {}
+            other => unknown.push((line, other.chars().take(40).collect())),
         }
+    }
+    if let Some((line, key)) = unknown.first() {
+        out.warnings.push(format!(
+            "{}:{line}: {} line(s) start with a keyword OBJ does not define (first {key:?}); ignored",
+            file.display(),
+            unknown.len()
+        ));
     }
     if let Some(first) = bad_attributes.first() {
         out.warnings.push(format!(

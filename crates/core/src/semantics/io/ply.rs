@@ -68,30 +68,61 @@ enum Encoding {
     Be,
 }
 
-/// Where values come from: ASCII tokens with line numbers, or binary bytes with offsets.
+/// Where values come from: ASCII tokens with line numbers, or binary bytes with offsets. An
+/// ASCII record (one vertex, one face) is one line: `record` is the line it started on, and a
+/// value missing from it or left over on it is an error at that line.
 enum Source<'a> {
-    Ascii { tokens: Vec<(&'a str, usize)>, pos: usize },
+    Ascii { tokens: Vec<(&'a str, usize)>, pos: usize, record: usize },
     Binary { bytes: &'a [u8], pos: usize, big: bool },
 }
 
 impl Source<'_> {
-    fn read(&mut self, ty: Scalar, file: &Path, what: &str) -> Result<f64, MeshError> {
+    /// Starts a record (ASCII: on the next token's line).
+    fn begin(&mut self) {
+        if let Source::Ascii { tokens, pos, record } = self {
+            *record = tokens.get(*pos).map_or(0, |t| t.1);
+        }
+    }
+
+    /// Ends a record of `count` values: nothing more may follow on its line.
+    fn end(&self, file: &Path, count: usize, what: impl Fn() -> String) -> Result<(), MeshError> {
+        if let Source::Ascii { tokens, pos, record } = self
+            && let Some(&(tok, line)) = tokens.get(*pos)
+            && line == *record
+        {
+            return Err(MeshError::parse(
+                file,
+                line,
+                format!("{} has more than its {count} values (next: {tok:?})", what()),
+            ));
+        }
+        Ok(())
+    }
+
+    fn read(&mut self, ty: Scalar, file: &Path, what: impl Fn() -> String) -> Result<f64, MeshError> {
         match self {
-            Source::Ascii { tokens, pos } => {
+            Source::Ascii { tokens, pos, record } => {
                 let Some(&(tok, line)) = tokens.get(*pos) else {
                     let line = tokens.last().map_or(0, |t| t.1);
                     return Err(MeshError::parse(
                         file,
                         line,
-                        format!("file ends while reading {what} (truncated?)"),
+                        format!("file ends while reading {} (truncated?)", what()),
                     ));
                 };
+                if line != *record {
+                    return Err(MeshError::parse(
+                        file,
+                        *record,
+                        format!("the line ends before {} (too few values on it)", what()),
+                    ));
+                }
                 *pos += 1;
-                let v: f64 = tok
-                    .parse()
-                    .map_err(|_| MeshError::parse(file, line, format!("{what} {tok:?} is not a number")))?;
+                let v: f64 = tok.parse().map_err(|_| {
+                    MeshError::parse(file, line, format!("{} {tok:?} is not a number", what()))
+                })?;
                 if !v.is_finite() {
-                    return Err(MeshError::parse(file, line, format!("{what} {tok:?} is not finite")));
+                    return Err(MeshError::parse(file, line, format!("{} {tok:?} is not finite", what())));
                 }
                 Ok(v)
             }
@@ -102,7 +133,7 @@ impl Source<'_> {
                     return Err(MeshError::binary(
                         file,
                         off as u64,
-                        format!("file ends while reading {what} (truncated?)"),
+                        format!("file ends while reading {} (truncated?)", what()),
                     ));
                 };
                 *pos += n;
@@ -121,13 +152,13 @@ impl Source<'_> {
                     Scalar::F32 => f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64,
                     Scalar::F64 => f64::from_le_bytes(a),
                 };
-                check_finite(v, file, off as u64, what)
+                if v.is_finite() { Ok(v) } else { check_finite(v, file, off as u64, &what()) }
             }
         }
     }
     fn location(&self) -> (bool, u64) {
         match self {
-            Source::Ascii { tokens, pos } => {
+            Source::Ascii { tokens, pos, .. } => {
                 (true, tokens.get(*pos).or(tokens.last()).map_or(0, |t| t.1 as u64))
             }
             Source::Binary { pos, .. } => (false, *pos as u64),
@@ -209,7 +240,7 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
             for (i, l) in text.lines().enumerate() {
                 tokens.extend(l.split_ascii_whitespace().map(|t| (t, header_lines + i + 1)));
             }
-            Source::Ascii { tokens, pos: 0 }
+            Source::Ascii { tokens, pos: 0, record: 0 }
         }
         Encoding::Le | Encoding::Be => {
             Source::Binary { bytes, pos: data_start, big: encoding == Encoding::Be }
@@ -234,9 +265,12 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
         let mut list: Vec<u32> = Vec::new();
         for i in 0..el.count {
             list.clear();
+            src.begin();
+            let mut values = 0usize;
             for (k, p) in el.props.iter().enumerate() {
                 if let Some(ct) = p.list_count {
-                    let n = src.read(ct, file, &format!("list length of {} {i}", el.name))?;
+                    let n = src.read(ct, file, || format!("the list length of {} {i}", el.name))?;
+                    values += 1;
                     if !(0.0..=1e6).contains(&n) {
                         return Err(located(
                             &src,
@@ -245,7 +279,8 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
                         ));
                     }
                     for _ in 0..n as usize {
-                        let v = src.read(p.ty, file, &format!("{} {i} {}", el.name, p.name))?;
+                        let v = src.read(p.ty, file, || format!("{} {i} {}", el.name, p.name))?;
+                        values += 1;
                         if Some(k) == iidx {
                             if v < 0.0 || v >= mesh.positions.len() as f64 || v.fract() != 0.0 {
                                 return Err(located(
@@ -261,9 +296,11 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
                         }
                     }
                 } else {
-                    vals[k] = src.read(p.ty, file, &format!("{} {i} {}", el.name, p.name))?;
+                    vals[k] = src.read(p.ty, file, || format!("{} {i} {}", el.name, p.name))?;
+                    values += 1;
                 }
             }
+            src.end(file, values, || format!("{} {i}", el.name))?;
             if is_vertex {
                 let g = |o: Option<usize>| o.map_or(0.0, |k| vals[k]);
                 mesh.positions.push(Point3::new(g(ix), g(iy), g(iz)));

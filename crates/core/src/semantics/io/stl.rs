@@ -13,12 +13,14 @@ use std::path::Path;
 /// Parses STL bytes.
 pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
     let binary_len = |n: u64| 84 + 50 * n;
+    // An ASCII STL saved with a UTF-8 byte-order mark (Windows editors) is still ASCII STL.
+    let ascii = bytes.strip_prefix(b"\xef\xbb\xbf".as_slice()).unwrap_or(bytes);
     if bytes.len() >= 84 {
         let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
         if binary_len(count) == bytes.len() as u64 {
             return parse_binary(bytes, count as usize, file);
         }
-        if !bytes.starts_with(b"solid") {
+        if !ascii.starts_with(b"solid") {
             return Err(MeshError::binary(
                 file,
                 80,
@@ -29,14 +31,14 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<Mesh, MeshError> {
                 ),
             ));
         }
-    } else if !bytes.starts_with(b"solid") {
+    } else if !ascii.starts_with(b"solid") {
         return Err(MeshError::binary(
             file,
             bytes.len() as u64,
             "file too short for a binary STL (84-byte header) and not ASCII STL",
         ));
     }
-    parse_ascii(bytes, file)
+    parse_ascii(ascii, file)
 }
 
 fn parse_binary(bytes: &[u8], count: usize, file: &Path) -> Result<Mesh, MeshError> {
