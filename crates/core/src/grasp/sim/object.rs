@@ -85,6 +85,9 @@ pub struct ObjectShape {
 pub const CLUSTER_SIZE: usize = 512;
 /// Triangles per culling group within a cluster at most.
 pub const GROUP_SIZE: usize = 32;
+/// Clusters at most: a finer scan gets bigger clusters, so that as many lie in a finger's
+/// reach as on a 16k-triangle mesh.
+pub const MAX_CLUSTERS: usize = 256;
 
 impl ObjectShape {
     /// Builds the collision geometry of `mesh`; degenerate triangles are skipped.
@@ -121,7 +124,8 @@ impl ObjectShape {
         let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
         // The clusters are the leaves of the median split, built on all cores.
         let mut sizes = Vec::new();
-        split(&spheres, &mut order, CLUSTER_SIZE, &mut |tris| sizes.push(tris.len()));
+        let size = CLUSTER_SIZE.max(triangles.len() / MAX_CLUSTERS);
+        split(&spheres, &mut order, size, &mut |tris| sizes.push(tris.len()));
         let mut leaves: Vec<&mut [u32]> = Vec::with_capacity(sizes.len());
         let mut rest = order.as_mut_slice();
         for n in sizes {
