@@ -184,15 +184,21 @@ fn per_candidate(c: &mut Criterion) {
             pool.install(|| plan(&problem, &CancelToken::new(), |_| {}).unwrap())
         };
         g.bench_function(format!("plan_{batch}_candidates_{triangles}_triangles"), |b| b.iter(run));
-        let t = Instant::now();
-        let r = run();
-        per.push((triangles, t.elapsed().as_secs_f64() * 1e3 / batch as f64, r.stats.per_candidate_ms));
+        // The ratio from one longer run, as the planner's CPU per candidate (a batch's wall time
+        // also holds the run's set-up).
+        let long = PlanOptions { candidates: 200, ..options.clone() };
+        let problem = Problem { object: &object, hands: &hands, annotations: &[], options: long };
+        let r = pool.install(|| plan(&problem, &CancelToken::new(), |_| {}).unwrap());
+        let contacts =
+            r.grasps.iter().map(|g| g.contacts.len()).sum::<usize>() as f64 / r.grasps.len().max(1) as f64;
+        per.push((triangles, r.stats.per_candidate_ms, contacts));
         let _ = std::fs::remove_file(&path);
     }
     g.finish();
-    let ((small, a, _), (big, b, _)) = (per[0], per[1]);
+    let ((small, a, ca), (big, b, cb)) = (per[0], per[1]);
     println!(
-        "scale simulation per candidate: {a:.2} ms at {small} triangles, {b:.2} ms at {big}: ratio {:.1}x (goal ≤ 3x)",
+        "scale simulation per candidate (CPU, 200 candidates): {a:.2} ms at {small} triangles ({ca:.0} contacts per kept grasp), \
+         {b:.2} ms at {big} ({cb:.0}): ratio {:.1}x (goal ≤ 3x)",
         b / a
     );
 }

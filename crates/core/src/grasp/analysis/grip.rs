@@ -159,10 +159,12 @@ fn response(p: &GripProblem, basis: &[Matrix3<f64>]) -> Option<Response> {
     for (i, j) in p.hand.jacobians.iter().enumerate() {
         jac.view_mut((3 * i, 0), (3, n)).copy_from(j);
     }
-    let kinv = DMatrix::from_diagonal(&DVector::from_iterator(n, p.hand.stiffness.iter().map(|s| 1.0 / s)));
-    let compliance =
-        &jac * kinv * jac.transpose() + DMatrix::identity(3 * k, 3 * k) * p.options.contact_compliance;
-    let kc = compliance.try_inverse()?;
+    // K_c = (c₀ I + J K⁻¹ Jᵀ)⁻¹ by Woodbury, (I − J (c₀ K + JᵀJ)⁻¹ Jᵀ) / c₀: an n × n inverse
+    // (the DOFs) instead of a 3k × 3k one (the contacts; a finger on a fine scan makes a hundred).
+    let c0 = p.options.contact_compliance;
+    let kmat = DMatrix::from_diagonal(&DVector::from_iterator(n, p.hand.stiffness.iter().copied()));
+    let inner = (kmat * c0 + jac.transpose() * &jac).try_inverse()?;
+    let kc = (DMatrix::identity(3 * k, 3 * k) - &jac * inner * jac.transpose()) / c0;
     let g = grasp_map(p.contacts, &p.center_of_mass);
     let m = &g * &kc * g.transpose();
     let minv = m.try_inverse()?;
