@@ -215,6 +215,7 @@ fn row_8_databases_the_user_cannot_write() {
     assert!(code == 0 && !err.contains("error"), "the object is still there: {err}");
     std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o755)).unwrap();
     let _ = std::fs::remove_dir_all(&base);
+    let _ = std::fs::remove_file(std::env::temp_dir().join(format!("semgrasp-row8-{}", std::process::id())));
 }
 
 #[test]
