@@ -17,6 +17,12 @@ use std::process::Command;
 mod cli;
 use cli::run as semgrasp;
 
+/// A closed 5 cm cube, outward wound.
+const CUBE_5CM: &str = "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nv 0 0 0.05\nv 0.05 0 0.05\nv 0.05 0.05 0.05\nv 0 0.05 0.05\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+/// A closed tetrahedron with 5 cm legs along the axes, outward wound.
+const TETRA: &str = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
 fn dir() -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input_rows");
     std::fs::create_dir_all(&d).unwrap();
@@ -135,7 +141,7 @@ fn row_5_rigid_matrix_poses_load_and_others_are_named() {
     // unplanned object), the mirrored one is refused by name.
     let db = dir().join("row5.db");
     let _ = std::fs::remove_file(&db);
-    let cube = write("row5_cube.obj", b"v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nv 0 0 0.05\nv 0.05 0 0.05\nv 0.05 0.05 0.05\nv 0 0.05 0.05\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
+    let cube = write("row5_cube.obj", CUBE_5CM.as_bytes());
     let (code, _, err) = semgrasp(&["db", "add", "--db", s(&db), s(&cube), "--name", "cube"]);
     assert_eq!(code, 0, "{err}");
     let scene = |name: &str, pose: &str| {
@@ -184,7 +190,7 @@ fn row_8_databases_the_user_cannot_write() {
     for d in [&locked, &ro] {
         std::fs::create_dir_all(d).unwrap();
     }
-    let cube = write("row8_cube.obj", b"v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nv 0 0 0.05\nv 0.05 0 0.05\nv 0.05 0.05 0.05\nv 0 0.05 0.05\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
+    let cube = write("row8_cube.obj", CUBE_5CM.as_bytes());
     for d in [&locked, &ro] {
         let db = d.join("o.db");
         let (code, _, err) = semgrasp(&["db", "add", "--db", s(&db), s(&cube), "--name", "cube"]);
@@ -233,9 +239,7 @@ fn row_9_ply_vertex_line_with_the_wrong_count() {
 #[test]
 fn row_10_obj_with_a_byte_order_mark_and_unknown_keywords() {
     let mut bytes = b"\xef\xbb\xbf".to_vec();
-    bytes.extend_from_slice(
-        b"v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nfrob 1 2\n",
-    );
+    bytes.extend_from_slice(format!("{TETRA}frob 1 2\n").as_bytes());
     let p = write("bom.obj", &bytes);
     let (code, out, err) = semgrasp(&["inspect", s(&p)]);
     assert_eq!(code, 0, "{err}");
@@ -245,7 +249,8 @@ fn row_10_obj_with_a_byte_order_mark_and_unknown_keywords() {
 
 #[test]
 fn row_11_unused_vertices_do_not_decide_the_unit() {
-    let cube = "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nv 0 0 0.05\nv 0.05 0 0.05\nv 0.05 0.05 0.05\nv 0 0.05 0.05\nv 5 5 5\nv -5 -5 -5\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    // Two stray vertices at ±5, used by no face.
+    let cube = format!("{CUBE_5CM}v 5 5 5\nv -5 -5 -5\n");
     let p = write("strays.obj", cube.as_bytes());
     let v = volume(&p);
     assert!((v - 1.25e-4).abs() < 1e-9, "a 5 cm cube read in metres: {v} m³");
@@ -272,10 +277,7 @@ fn row_14_object_options_that_would_be_ignored() {
     let (code, out, err) = semgrasp(&["plan", "--candidates", "32", "--json"]);
     assert_eq!(code, 0, "{err}");
     std::fs::write(&plan, out).unwrap();
-    let other = write(
-        "row14_tetra.obj",
-        b"v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
-    );
+    let other = write("row14_tetra.obj", TETRA.as_bytes());
     let png = dir().join("row14.png");
     fails(
         &["render", s(&other), "--plan", s(&plan), "--out", s(&png), "--size", "64x64"],
@@ -287,17 +289,11 @@ fn row_14_object_options_that_would_be_ignored() {
 fn row_15_messages_say_what_is_wrong() {
     // A binary MTL is named in a warning.
     write("junk.mtl", &[0x89, b'P', b'N', b'G', 0, 0, 0xff, 0xfe, b'\n', 1, 2, 3]);
-    let p = write(
-        "junk_mtl.obj",
-        b"mtllib junk.mtl\nv 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
-    );
+    let p = write("junk_mtl.obj", format!("mtllib junk.mtl\n{TETRA}").as_bytes());
     let (code, _, err) = semgrasp(&["inspect", s(&p)]);
     assert!(code == 0 && err.contains("junk.mtl") && err.contains("not a text material library"), "{err}");
     // One vertex at 1e308: the extent, not "degenerate".
-    let p = write(
-        "huge.obj",
-        b"v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 1e308\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
-    );
+    let p = write("huge.obj", TETRA.replace("v 0 0 0.05", "v 0 0 1e308").as_bytes());
     fails(&["inspect", s(&p)], &["huge.obj", "the object spans", "vertex number 4"]);
     // An ASCII STL with a byte-order mark is ASCII.
     let mut stl = b"\xef\xbb\xbfsolid t\n".to_vec();

@@ -107,9 +107,7 @@ impl Store {
     /// ```
     pub fn open(path: &Path) -> Result<Store, StoreError> {
         let with = |e: StoreError| with_path(e, path);
-        if path.is_dir() {
-            return Err(StoreError::Access("it is a folder, not a database file".into()));
-        }
+        not_a_folder(path)?;
         let mut conn = Connection::open(path).map_err(|e| with(e.into()))?;
         conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
         // Check what the file is before anything is written to it.
@@ -137,9 +135,7 @@ impl Store {
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such database file"),
             });
         }
-        if path.is_dir() {
-            return Err(StoreError::Access("it is a folder, not a database file".into()));
-        }
+        not_a_folder(path)?;
         let mut conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY)
             .map_err(|e| with(e.into()))?;
         conn.busy_timeout(std::time::Duration::from_secs(10)).map_err(|e| with(e.into()))?;
@@ -208,6 +204,14 @@ fn check_readable(conn: &Connection) -> Result<(), StoreError> {
             _ => StoreError::Corrupt(format!("SQLite cannot read it: {e}")),
         },
     )
+}
+
+/// SQLite reports a folder as a disk I/O error; say what it is.
+fn not_a_folder(path: &Path) -> Result<(), StoreError> {
+    if path.is_dir() {
+        return Err(StoreError::Access("it is a folder, not a database file".into()));
+    }
+    Ok(())
 }
 
 /// A path as the path part of an SQLite `file:` URI (`%`, `?` and `#` escaped).

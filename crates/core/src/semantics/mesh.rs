@@ -65,16 +65,7 @@ impl Mesh {
 
     /// Axis-aligned bounds `(min, max)` of the positions; `None` for no positions.
     pub fn bounds(&self) -> Option<(Point3<f64>, Point3<f64>)> {
-        let first = *self.positions.first()?;
-        let mut lo = first;
-        let mut hi = first;
-        for p in &self.positions {
-            for i in 0..3 {
-                lo[i] = lo[i].min(p[i]);
-                hi[i] = hi[i].max(p[i]);
-            }
-        }
-        Some((lo, hi))
+        bounds_of(&self.positions)
     }
 
     /// Length of the bounding-box diagonal (0 for an empty mesh).
@@ -82,18 +73,19 @@ impl Mesh {
         self.bounds().map_or(0.0, |(lo, hi)| (hi - lo).norm())
     }
 
-    /// The bounding-box diagonal of the vertices the triangles use (all vertices for a point
-    /// cloud): stray unreferenced vertices do not count, as they do not in the object.
+    /// The vertices the triangles use (every vertex of a point cloud), with their indices,
+    /// once per triangle corner.
+    pub fn used_points(&self) -> impl Iterator<Item = (usize, &Point3<f64>)> {
+        let cloud = self.triangles.is_empty();
+        let all = (0..self.positions.len()).filter(move |_| cloud);
+        let corners = self.triangles.iter().flatten().map(|&v| v as usize);
+        all.chain(corners).filter_map(|i| self.positions.get(i).map(|p| (i, p)))
+    }
+
+    /// The bounding-box diagonal of [`Mesh::used_points`]: stray unreferenced vertices do not
+    /// count, as they do not in the object.
     pub fn used_diagonal(&self) -> f64 {
-        if self.triangles.is_empty() {
-            return self.diagonal();
-        }
-        let mut bounds: Option<(Point3<f64>, Point3<f64>)> = None;
-        for &v in self.triangles.iter().flatten() {
-            let Some(p) = self.positions.get(v as usize) else { continue };
-            bounds = Some(bounds.map_or((*p, *p), |(lo, hi)| (lo.inf(p), hi.sup(p))));
-        }
-        bounds.map_or(0.0, |(lo, hi)| (hi - lo).norm())
+        bounds_of(self.used_points().map(|(_, p)| p)).map_or(0.0, |(lo, hi)| (hi - lo).norm())
     }
 
     /// Total surface area.
@@ -112,4 +104,13 @@ impl Mesh {
     pub fn texture_path(&self) -> Option<&PathBuf> {
         self.materials.iter().find_map(|m| m.texture.as_ref())
     }
+}
+
+/// Axis-aligned bounds `(min, max)` of `points`; `None` when there are none.
+pub fn bounds_of<'a>(
+    points: impl IntoIterator<Item = &'a Point3<f64>>,
+) -> Option<(Point3<f64>, Point3<f64>)> {
+    let mut it = points.into_iter();
+    let first = *it.next()?;
+    Some(it.fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))))
 }

@@ -8,8 +8,10 @@
 //! component is positive, axis 2 = axis 0 × axis 1. Middle plane i passes through the centre
 //! with normal `axes[i]` (`docs/conventions.md`).
 
+use super::mesh::bounds_of;
 use super::polygon::{convex_hull_2d, plane_basis};
 use nalgebra::{Matrix3, Point2, Point3, Rotation3, Unit, Vector3};
+use std::borrow::Cow;
 
 /// An oriented bounding box.
 #[derive(Debug, Clone, PartialEq)]
@@ -120,15 +122,10 @@ fn box_for_normal(points: &[Point3<f64>], n: &Vector3<f64>) -> Matrix3<f64> {
 pub const SEARCH_POINTS: usize = 20_000;
 
 /// One point per occupied grid cell, the grid halved until at most [`SEARCH_POINTS`] remain.
-fn coreset(points: &[Point3<f64>]) -> Vec<Point3<f64>> {
-    if points.len() <= SEARCH_POINTS {
-        return points.to_vec();
-    }
-    let (mut lo, mut hi) = (points[0], points[0]);
-    for p in points {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
+fn coreset(points: &[Point3<f64>]) -> Cow<'_, [Point3<f64>]> {
+    let Some((lo, hi)) = bounds_of(points).filter(|_| points.len() > SEARCH_POINTS) else {
+        return Cow::Borrowed(points);
+    };
     let diag = (hi - lo).norm().max(f64::MIN_POSITIVE);
     let mut cells = 512.0;
     loop {
@@ -140,7 +137,7 @@ fn coreset(points: &[Point3<f64>]) -> Vec<Point3<f64>> {
             .copied()
             .collect();
         if kept.len() <= SEARCH_POINTS || cells <= 8.0 {
-            return kept;
+            return Cow::Owned(kept);
         }
         cells *= 0.5;
     }

@@ -138,11 +138,13 @@ impl ObjectModel {
         if input_vertices == 0 {
             return Err(MeshError::invalid(file, "the file holds no vertices"));
         }
+        // The extent the unit is detected from and checked against, over the used vertices.
+        let used_diagonal = mesh.used_diagonal();
         let (units, unit_source) = match (opts.units, format_units) {
             (Some(u), _) => (u, UnitSource::Given),
             (None, Some(u)) => (u, UnitSource::Format),
             (None, None) => {
-                let d = mesh.used_diagonal();
+                let d = used_diagonal;
                 let u = Units::detect(d);
                 if u != Units::M {
                     warnings.push(format!(
@@ -155,7 +157,7 @@ impl ObjectModel {
             }
         };
         mesh.scale(units.scale());
-        check_extent(&mesh, file, units)?;
+        check_extent(&mesh, used_diagonal * units.scale(), file, units)?;
         let cleanup = clean(&mut mesh);
         if input_triangles > 0 && mesh.triangles.is_empty() {
             return Err(MeshError::invalid(
@@ -192,21 +194,15 @@ impl ObjectModel {
 /// grasps is this large, so a bigger one is a stray vertex or a unit mistake.
 pub const MAX_EXTENT: f64 = 1000.0;
 
-/// Refuses an object whose used vertices span more than [`MAX_EXTENT`] (or overflow), naming the
-/// vertex farthest out; the clean-up would otherwise call every triangle degenerate.
-fn check_extent(mesh: &Mesh, file: &Path, units: Units) -> Result<(), MeshError> {
-    let d = mesh.used_diagonal();
-    if d.is_finite() && d <= MAX_EXTENT {
+/// Refuses an object whose used vertices span `diagonal` metres, more than [`MAX_EXTENT`] (or
+/// overflow), naming the vertex farthest out; the clean-up would otherwise call every triangle
+/// degenerate.
+fn check_extent(mesh: &Mesh, diagonal: f64, file: &Path, units: Units) -> Result<(), MeshError> {
+    if diagonal.is_finite() && diagonal <= MAX_EXTENT {
         return Ok(());
     }
-    let used: Vec<usize> = if mesh.triangles.is_empty() {
-        (0..mesh.positions.len()).collect()
-    } else {
-        mesh.triangles.iter().flatten().map(|&v| v as usize).collect()
-    };
-    let far = used
-        .into_iter()
-        .filter_map(|i| mesh.positions.get(i).map(|p| (i, p)))
+    let far = mesh
+        .used_points()
         .max_by(|a, b| a.1.coords.amax().total_cmp(&b.1.coords.amax()))
         .map(|(i, p)| {
             format!("; vertex number {} of the file is at ({:e}, {:e}, {:e}) m", i + 1, p.x, p.y, p.z)
@@ -215,7 +211,7 @@ fn check_extent(mesh: &Mesh, file: &Path, units: Units) -> Result<(), MeshError>
     Err(MeshError::invalid(
         file,
         format!(
-            "the object spans {d:e} m read in {} (more than {MAX_EXTENT} m){far}: a stray vertex, or the wrong --units",
+            "the object spans {diagonal:e} m read in {} (more than {MAX_EXTENT} m){far}: a stray vertex, or the wrong --units",
             units.name()
         ),
     ))

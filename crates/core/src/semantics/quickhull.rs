@@ -13,6 +13,7 @@
 //! O(n log n) in practice (parry's quickhull clears an n-sized buffer on every step, which made
 //! a million-point hull take minutes).
 
+use super::mesh::bounds_of;
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use robust::{Coord3D, orient3d};
@@ -188,11 +189,7 @@ pub(crate) fn quickhull(input: &[Point3<f64>]) -> Result<Output, QuickhullError>
     if input.len() < 4 || input.len() >= u32::MAX as usize {
         return Err(QuickhullError::Degenerate);
     }
-    let (mut lo, mut hi) = (input[0], input[0]);
-    for q in input {
-        lo = lo.inf(q);
-        hi = hi.sup(q);
-    }
+    let (lo, hi) = bounds_of(input).ok_or(QuickhullError::Degenerate)?;
     // The points in Morton (Z-curve) order, so that a face's conflict list, and the points a
     // step moves, lie close together in memory as in space.
     let order = morton_order(input, &lo, &hi);
@@ -260,6 +257,8 @@ fn hull_of(p: &[Point3<f64>], diag: f64) -> Result<Output, QuickhullError> {
     let mut horizon: Vec<(u32, u32, u32)> = Vec::new(); // (from, to, face beyond)
     let mut stack: Vec<u32> = Vec::new();
     let mut orphans: Vec<u32> = Vec::new();
+    let mut start: HashMap<u32, u32> = HashMap::default();
+    let mut new_faces: Vec<u32> = Vec::new();
     while let Some(f) = work.pop() {
         let f = f as usize;
         if !h.faces[f].alive || h.faces[f].head == NONE {
@@ -299,9 +298,8 @@ fn hull_of(p: &[Point3<f64>], diag: f64) -> Result<Output, QuickhullError> {
             }
         }
         // A cone of new faces on the horizon, which must be one simple cycle.
-        let mut start: HashMap<u32, u32> =
-            HashMap::with_capacity_and_hasher(horizon.len(), Default::default());
-        let mut new_faces: Vec<u32> = Vec::with_capacity(horizon.len());
+        start.clear();
+        new_faces.clear();
         for &(from, to, beyond) in &horizon {
             let nf = h.push_face([from, to, eye]);
             if start.insert(from, nf).is_some() {

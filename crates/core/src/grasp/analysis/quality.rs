@@ -103,7 +103,7 @@ fn joggled(w: &[Vector6<f64>], merge: f64, jog: f64) -> Vec<Vector6<f64>> {
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     w.iter()
-        .filter(|p| seen.insert(p.map(|x| (x / cell).round() as i64).as_slice().to_vec()))
+        .filter(|p| seen.insert(std::array::from_fn::<i64, 6, _>(|i| (p[i] / cell).round() as i64)))
         .map(|p| p.map(|x| x + step * next()))
         .collect()
 }
