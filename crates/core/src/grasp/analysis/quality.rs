@@ -110,7 +110,7 @@ fn joggled(w: &[Vector6<f64>], merge: f64, jog: f64) -> Vec<Vector6<f64>> {
 
 /// Q1 without a full hull (see the module docs). A numerically degenerate facet makes it start
 /// again from another initial simplex; after three starts it tries joggled copies
-/// ([`with_joggle`]), and only then gives up with [`Degenerate`].
+/// (`with_joggle`), and only then gives up with [`Degenerate`].
 pub fn epsilon(w: &[Vector6<f64>]) -> Result<Quality, Degenerate> {
     with_joggle(w, epsilon_of)
 }
@@ -192,7 +192,7 @@ fn det6(cols: [Vector6<f64>; 6]) -> f64 {
 
 /// Volume of the convex hull of the wrenches: the partial hull grown by every point outside
 /// it (so the full hull), its facets coned from an interior point; 0 when the wrenches span
-/// fewer than 6 dimensions. Degenerate sets are joggled ([`with_joggle`]) before it errs.
+/// fewer than 6 dimensions. Degenerate sets are joggled (`with_joggle`) before it errs.
 pub fn hull_volume(w: &[Vector6<f64>]) -> Result<f64, Degenerate> {
     with_joggle(w, hull_volume_of)
 }

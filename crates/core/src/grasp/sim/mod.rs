@@ -8,7 +8,8 @@
 //! failure reason where there is one, and the counts (queries, iterations, distance queries,
 //! time). Conventions: `docs/conventions.md` (closing rule, contacts, counting).
 //!
-//! Layout: [`object`] and [`scene`] build the static geometry, [`body`] the hand's convex
+//! Layout: [`object`] and [`scene`] build the static geometry (on [`simplify`]'s collision
+//! surface, checked by [`within`]'s grid), [`body`] the hand's convex
 //! pieces and reach bounds, [`motion`] the motions and their speed bounds, [`advance`] the
 //! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`] by
 //! [`gjk`] on vertex sets or parry), [`cast`] the same query by parry's nonlinear shape cast
@@ -33,8 +34,10 @@ pub mod planar;
 mod proof;
 pub mod proxy;
 pub mod scene;
+pub mod simplify;
 pub mod simulate;
 pub mod toc;
+pub mod within;
 
 pub use body::HandBody;
 pub use contacts::SimContact;

@@ -1,8 +1,9 @@
 //! The object as the simulation sees it: its triangles, and a conservative cover of convex
 //! pieces for the early advancement iterations.
 //!
-//! In: a [`Mesh`] in the object frame (metres, outward winding). Out: [`ObjectShape`]: the
-//! triangles with bounding spheres and outward normals, clusters of nearby triangles (by
+//! In: a [`Mesh`] in the object frame (metres, outward winding), as its collision surface
+//! ([`super::simplify`]: a scan over 65,536 triangles simplified within τ). Out:
+//! [`ObjectShape`]: the triangles with bounding spheres and outward normals, clusters of nearby triangles (by
 //! recursive median splits) each with the convex hull of its vertices, and a parry `TriMesh`
 //! for exact checks. A cluster's hull contains its triangles, so the distance to the hull
 //! never exceeds the distance to them: advancing on hulls is conservative, and the triangles
@@ -12,6 +13,7 @@ use super::SimError;
 use super::climb::Graph;
 use super::convert;
 use super::gjk;
+use super::simplify::collision_surface;
 use crate::semantics::Mesh;
 use crate::semantics::hull::ConvexHull;
 use crate::semantics::obb::oriented_bounding_box;
@@ -90,54 +92,71 @@ pub const GROUP_SIZE: usize = 32;
 pub const MAX_CLUSTERS: usize = 256;
 
 impl ObjectShape {
-    /// Builds the collision geometry of `mesh`; degenerate triangles are skipped.
+    /// Builds the collision geometry of `mesh` on its [`collision_surface`] (a scan of more
+    /// than [`SIMPLIFY_ABOVE`](super::simplify::SIMPLIFY_ABOVE) triangles simplified within
+    /// 0.06 mm); degenerate triangles are skipped.
     pub fn new(mesh: &Mesh) -> Result<ObjectShape, SimError> {
-        if mesh.positions.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
-            return Err(SimError::Input("the object mesh has non-finite vertex coordinates".into()));
-        }
-        let mut triangles = Vec::new();
-        let mut normals = Vec::new();
-        let mut spheres = Vec::new();
-        let mut indices = Vec::new();
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            let n = mesh.area_vector(t);
-            let len = n.norm();
-            if len < 1e-14 {
-                continue;
-            }
-            let pts = mesh.triangle_points(t);
-            triangles.push(Triangle::new(
-                convert::point(&pts[0]),
-                convert::point(&pts[1]),
-                convert::point(&pts[2]),
-            ));
-            normals.push(n / len);
-            spheres.push(Sphere::around(pts.iter()));
-            indices.push(*tri);
-        }
-        if triangles.is_empty() {
-            return Err(SimError::Input("the object mesh has no triangle with an area".into()));
-        }
-        let vertices: Vec<Vector> = mesh.positions.iter().map(convert::point).collect();
-        let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
-            .map_err(|e| SimError::Input(format!("the object mesh cannot be indexed: {e:?}")))?;
-        let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-        // The clusters are the leaves of the median split, built on all cores.
-        let mut sizes = Vec::new();
-        let size = CLUSTER_SIZE.max(triangles.len() / MAX_CLUSTERS);
-        split(&spheres, &mut order, size, &mut |tris| sizes.push(tris.len()));
-        let mut leaves: Vec<&mut [u32]> = Vec::with_capacity(sizes.len());
-        let mut rest = order.as_mut_slice();
-        for n in sizes {
-            let (leaf, tail) = rest.split_at_mut(n);
-            leaves.push(leaf);
-            rest = tail;
-        }
-        let clusters: Vec<Cluster> =
-            leaves.into_par_iter().map(|tris| cluster(&triangles, &normals, &spheres, tris)).collect();
-        let sphere = Sphere::around(mesh.positions.iter());
-        Ok(ObjectShape { triangles, normals, spheres, clusters, trimesh, sphere })
+        check_finite(mesh)?;
+        ObjectShape::exact(&collision_surface(mesh))
     }
+
+    /// Builds the collision geometry of `mesh` as it is, however fine.
+    pub fn exact(mesh: &Mesh) -> Result<ObjectShape, SimError> {
+        check_finite(mesh)?;
+        build(mesh)
+    }
+}
+
+fn check_finite(mesh: &Mesh) -> Result<(), SimError> {
+    if mesh.positions.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
+        return Err(SimError::Input("the object mesh has non-finite vertex coordinates".into()));
+    }
+    Ok(())
+}
+
+fn build(mesh: &Mesh) -> Result<ObjectShape, SimError> {
+    let mut triangles = Vec::new();
+    let mut normals = Vec::new();
+    let mut spheres = Vec::new();
+    let mut indices = Vec::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let n = mesh.area_vector(t);
+        let len = n.norm();
+        if len < 1e-14 {
+            continue;
+        }
+        let pts = mesh.triangle_points(t);
+        triangles.push(Triangle::new(
+            convert::point(&pts[0]),
+            convert::point(&pts[1]),
+            convert::point(&pts[2]),
+        ));
+        normals.push(n / len);
+        spheres.push(Sphere::around(pts.iter()));
+        indices.push(*tri);
+    }
+    if triangles.is_empty() {
+        return Err(SimError::Input("the object mesh has no triangle with an area".into()));
+    }
+    let vertices: Vec<Vector> = mesh.positions.iter().map(convert::point).collect();
+    let trimesh = TriMesh::with_flags(vertices, indices, TriMeshFlags::ORIENTED)
+        .map_err(|e| SimError::Input(format!("the object mesh cannot be indexed: {e:?}")))?;
+    let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
+    // The clusters are the leaves of the median split, built on all cores.
+    let mut sizes = Vec::new();
+    let size = CLUSTER_SIZE.max(triangles.len() / MAX_CLUSTERS);
+    split(&spheres, &mut order, size, &mut |tris| sizes.push(tris.len()));
+    let mut leaves: Vec<&mut [u32]> = Vec::with_capacity(sizes.len());
+    let mut rest = order.as_mut_slice();
+    for n in sizes {
+        let (leaf, tail) = rest.split_at_mut(n);
+        leaves.push(leaf);
+        rest = tail;
+    }
+    let clusters: Vec<Cluster> =
+        leaves.into_par_iter().map(|tris| cluster(&triangles, &normals, &spheres, tris)).collect();
+    let sphere = Sphere::around(mesh.positions.iter());
+    Ok(ObjectShape { triangles, normals, spheres, clusters, trimesh, sphere })
 }
 
 impl ObjectShape {
