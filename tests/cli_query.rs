@@ -1,4 +1,5 @@
-//! `semgrasp query`: poses, scenes and tasks from the command line, and clear errors.
+//! `semgrasp query`: resting poses on their table, the whole motion checked, grips for the
+//! world gravity, tasks as data, `--explain`, and clear errors.
 #![allow(
     clippy::unwrap_used,
     clippy::panic,
@@ -6,11 +7,159 @@
     reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
 )]
 
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion};
+use semgrasp_core::grasp::hand::kinematics::link_poses;
+use semgrasp_core::grasp::hand::{Hand, builtin};
 use serde_json::Value;
 
 #[path = "common/cli.rs"]
 mod cli;
 use cli::run;
+
+fn pose(v: &Value) -> Isometry3<f64> {
+    let m: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
+    let r = Matrix3::from_fn(|i, j| m[i][j]);
+    Isometry3::from_parts(
+        Translation3::new(m[0][3], m[1][3], m[2][3]),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+    )
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+/// Brute force, independent of the query's shape casts and closing samples: the lowest world z
+/// of the hand's hull vertices and of points spread over its hull edges, at the grasp, at 40
+/// steps of the approach (preshape) and at 100 steps of the closing (palm at the grasp).
+fn lowest(hand: &Hand, g: &Value) -> [f64; 3] {
+    let (palm, start) = (pose(&g["palm_pose"]), pose(&g["start_palm_pose"]));
+    let (q, q0) = (floats(&g["dofs"]), floats(&g["start_dofs"]));
+    let low = |palm: &Isometry3<f64>, q: &[f64]| {
+        let root = palm * hand.palm.inverse();
+        let poses = link_poses(hand, q);
+        let mut z = f64::INFINITY;
+        for (l, link) in hand.links.iter().enumerate() {
+            for hull in &link.convex {
+                for (i, a) in hull.iter().enumerate() {
+                    let b = hull[(i * 7 + 3) % hull.len()];
+                    for t in [0.0, 0.25, 0.5, 0.75] {
+                        let p = Point3::from(a.coords * (1.0 - t) + b.coords * t);
+                        z = z.min((root * (poses[l] * p)).z);
+                    }
+                }
+            }
+        }
+        z
+    };
+    let approach = (0..=40)
+        .map(|k| {
+            let t = f64::from(k) / 40.0;
+            let tr = start.translation.vector * (1.0 - t) + palm.translation.vector * t;
+            low(&Isometry3::from_parts(Translation3::from(tr), palm.rotation), &q0)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let closing = (0..=100)
+        .map(|k| {
+            let t = f64::from(k) / 100.0;
+            let qt: Vec<f64> = q0.iter().zip(&q).map(|(a, b)| a + (b - a) * t).collect();
+            low(&palm, &qt)
+        })
+        .fold(f64::INFINITY, f64::min);
+    [low(&palm, &q), approach, closing]
+}
+
+#[test]
+fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it() {
+    let dir = std::env::temp_dir().join(format!("semgrasp-cli-query-table-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let db = dir.join("q.db");
+    let dbs = db.to_str().unwrap();
+    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
+    let (code, _, err) =
+        run(&["plan", "--db", dbs, "--object", "can", "--candidates", "300", "--stable-planes"]);
+    assert_eq!(code, 0, "{err}");
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
+    let q = |extra: &[&str]| {
+        let mut a =
+            vec!["query", "--db", dbs, "--object", "can", "--scene", empty.to_str().unwrap(), "--json"];
+        a.extend_from_slice(extra);
+        let (code, out, err) = run(&a);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<Value>(&out).unwrap()
+    };
+    let hand = builtin::load("sah_right", &Default::default()).unwrap();
+    let planes = serde_json::from_str::<Value>(&run(&["db", "export", "can", "--db", dbs]).1).unwrap()["properties"]
+        ["stable_planes"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert!(planes >= 3, "the can has its side and two ends: {planes}");
+    let (mut answered, mut checked_rejections) = (0, 0);
+    for k in 0..planes {
+        let table_z = 0.8;
+        let v = q(&["--pose", &format!("stable:{k}:0.3@0.5,0.2,{table_z}"), "--limit", "1000", "--explain"]);
+        let stored = v["stored"].as_u64().unwrap() as usize;
+        let (ans, rej) = (v["grasps"].as_array().unwrap(), v["rejected"].as_array().unwrap());
+        assert_eq!(ans.len() + rej.len(), stored, "plane {k}: with --explain every grasp is told");
+        for g in ans {
+            assert_eq!(g["hand"], "sah_right");
+            let low = lowest(&hand, g);
+            for (phase, z) in ["grasp", "approach", "closing"].iter().zip(low) {
+                assert!(
+                    z >= table_z,
+                    "plane {k} rank {}: the hand is {:.2} mm into the table at the {phase}",
+                    g["rank"],
+                    (table_z - z) * 1e3
+                );
+            }
+        }
+        // The rejections are real: the phase named comes within the clearance (0.1 mm; the
+        // closing samples add at most 1 mm) of the table, up to the brute force's sampling.
+        for r in rej {
+            let why = (r["reason"].as_str(), r["obstacle"].as_str());
+            assert!(why == (Some("blocked"), Some("table")) || why.0 == Some("grip"), "{r}");
+        }
+        let turned: Vec<usize> = rej.iter().map(|r| r["rank"].as_u64().unwrap() as usize).collect();
+        let all = q(&[
+            "--pose",
+            &format!("stable:{k}:0.3@0.5,0.2,{table_z}"),
+            "--limit",
+            "1000",
+            "--no-table",
+            "--explain",
+        ]);
+        let free = all["grasps"].as_array().unwrap();
+        // With no table and no obstacle only the grip under this pose's gravity turns grasps
+        // down, and those are turned down with the table too.
+        for r in all["rejected"].as_array().unwrap() {
+            assert_eq!(r["reason"], "grip", "{r}");
+            assert!(!ans.iter().any(|g| g["rank"] == r["rank"]), "{r}");
+        }
+        for g in free.iter().filter(|g| turned.contains(&(g["rank"].as_u64().unwrap() as usize))) {
+            let r = rej.iter().find(|r| r["rank"] == g["rank"]).unwrap();
+            let i = ["grasp", "approach", "closing"].iter().position(|p| r["phase"] == *p).unwrap();
+            let z = lowest(&hand, g)[i];
+            assert!(
+                z <= table_z + 1.5e-3,
+                "plane {k} rank {}: rejected at the {} but {:.2} mm above",
+                g["rank"],
+                r["phase"],
+                (z - table_z) * 1e3
+            );
+            checked_rejections += 1;
+        }
+        assert_eq!(free.len() + all["rejected"].as_array().unwrap().len(), stored);
+        answered += ans.len();
+    }
+    assert!(
+        answered > 0 && checked_rejections > 0,
+        "{answered} answered, {checked_rejections} rejections checked"
+    );
+}
 
 #[test]
 fn query_answers_from_the_database_and_rejects_bad_input() {
@@ -29,8 +178,7 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     )
     .unwrap();
     assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
-    let (code, _, err) =
-        run(&["plan", "--db", dbs, "--object", "can", "--candidates", "200", "--stable-planes"]);
+    let (code, _, err) = run(&["plan", "--db", dbs, "--object", "can", "--candidates", "200"]);
     assert_eq!(code, 0, "{err}");
     let empty = dir.join("empty.json");
     std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
@@ -40,22 +188,59 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
         a.extend_from_slice(extra);
         run(&a)
     };
-    let (code, out, err) = q(&["--pose", "stable:0@0.5,0.2,0.8", "--limit", "1000"]);
+    let identity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
+    let (code, out, err) = q(&["--pose", identity, "--limit", "1000"]);
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    let all = v["grasps"].as_array().unwrap().len();
-    assert_eq!(all, v["stored"].as_u64().unwrap() as usize, "no obstacle: every grasp answers");
-    // The world palm pose is the stored one moved by the pose; sorted by epsilon.
-    let eps: Vec<f64> =
-        v["grasps"].as_array().unwrap().iter().map(|g| g["epsilon"].as_f64().unwrap()).collect();
-    assert!(eps.windows(2).all(|w| w[0] >= w[1]));
-    // Forces hold the weight under world gravity: they sum to +m·g·z (up).
-    let g0 = &v["grasps"][0];
-    let fz: f64 = g0["forces"].as_array().unwrap().iter().map(|f| f[2].as_f64().unwrap()).sum();
-    assert!(fz > 0.0, "forces push up: {fz}");
-    // A 4×4 identity pose is accepted; a bad one is an error naming the option.
-    let (code, _, _) = q(&["--pose", "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]"]);
-    assert_eq!(code, 0);
+    let ans = v["grasps"].as_array().unwrap();
+    assert_eq!(
+        ans.len(),
+        v["stored"].as_u64().unwrap() as usize,
+        "no obstacle, the plan's gravity: every grasp answers"
+    );
+    let eps: Vec<f64> = ans.iter().map(|g| g["epsilon"].as_f64().unwrap()).collect();
+    assert!(eps.windows(2).all(|w| w[0] >= w[1]), "sorted by epsilon");
+    // With the plan's own gravity (object −z) the recomputed grip is the stored one.
+    let export: Value = serde_json::from_str(&run(&["db", "export", "can", "--db", dbs]).1).unwrap();
+    let mass = export["mass"].as_f64().unwrap();
+    for g in ans {
+        let s = export["grasps"].as_array().unwrap().iter().find(|s| s["rank"] == g["rank"]).unwrap();
+        for key in ["torques", "theta_ref"] {
+            for (a, b) in floats(&g[key]).iter().zip(floats(&s[key])) {
+                assert!(
+                    (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
+                    "rank {} {key}: {a} vs stored {b}",
+                    g["rank"]
+                );
+            }
+        }
+    }
+    // Turned on its side (resting on plane 0, no table), gravity is along another object axis:
+    // forces, torques and θ_ref are those of the new gravity. The forces hold the weight: they
+    // sum to m·g up.
+    let (code, out, err) = q(&["--pose", "stable:0@0.5,0.2,0.8", "--no-table", "--limit", "1000"]);
+    assert_eq!(code, 0, "{err}");
+    let side: Value = serde_json::from_str(&out).unwrap();
+    let mut differ = 0;
+    for g in side["grasps"].as_array().unwrap() {
+        let sum = g["forces"].as_array().unwrap().iter().fold([0.0; 3], |mut s, f| {
+            for (k, x) in floats(f).iter().enumerate() {
+                s[k] += x;
+            }
+            s
+        });
+        let w = mass * 9.81;
+        assert!(
+            (sum[2] - w).abs() < 0.02 * w && sum[0].hypot(sum[1]) < 0.02 * w,
+            "rank {}: Σf = {sum:?}, weight {w}",
+            g["rank"]
+        );
+        let s = export["grasps"].as_array().unwrap().iter().find(|s| s["rank"] == g["rank"]).unwrap();
+        differ += usize::from(
+            floats(&g["torques"]).iter().zip(floats(&s["torques"])).any(|(a, b)| (a - b).abs() > 1e-4),
+        );
+    }
+    assert!(differ > 0, "the torques of the side pose are the stored ones: not recomputed");
     let (code, _, err) = q(&["--pose", "[[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]"]);
     assert_eq!(code, 1);
     assert!(err.contains("--pose"), "{err}");
@@ -100,31 +285,62 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     ]);
     assert_eq!(code, 1);
     assert!(err.contains("nothing"), "{err}");
-    // A task that avoids the lid's tag answers fewer grasps (the primitive must-touch was not
-    // planned under: these grasps were planned before the annotation existed).
+    // A task that avoids the lid's tag answers fewer grasps (the primitive is must-touch: the
+    // plan below is made under it, so every grasp touches the opening).
     let (code, _, err) = run(&["db", "remove", "can", "--db", dbs]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(
-        run(&[
-            "db",
-            "add",
-            mesh.to_str().unwrap(),
-            "--db",
-            dbs,
-            "--name",
-            "can",
-            "--annotations",
-            lid.to_str().unwrap()
-        ])
-        .0,
-        0
-    );
+    let (code, _, err) = run(&[
+        "db",
+        "add",
+        mesh.to_str().unwrap(),
+        "--db",
+        dbs,
+        "--name",
+        "can",
+        "--annotations",
+        lid.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
     let (code, _, err) = run(&["plan", "--db", dbs, "--object", "can", "--candidates", "200"]);
     assert_eq!(code, 0, "{err}");
-    let (_, out, _) = q(&["--pose", "stable:0@0,0,0", "--limit", "1000"]);
-    let with: usize = serde_json::from_str::<Value>(&out).unwrap()["grasps"].as_array().unwrap().len();
-    let (_, out, _) = q(&["--pose", "stable:0@0,0,0", "--limit", "1000", "--task", "pour"]);
-    let pour: usize = serde_json::from_str::<Value>(&out).unwrap()["grasps"].as_array().unwrap().len();
-    assert!(with > 0 && pour < with, "pour keeps {pour} of {with} (all touch the opening: none may remain)");
-    assert_eq!(pour, 0, "every grasp touches the must-touch opening, so pouring allows none");
+    let count = |extra: &[&str]| {
+        let mut a = vec!["--pose", identity, "--limit", "1000"];
+        a.extend_from_slice(extra);
+        let (code, out, err) = q(&a);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<Value>(&out).unwrap()["grasps"].as_array().unwrap().len()
+    };
+    let with = count(&[]);
+    assert!(with > 0);
+    assert_eq!(
+        count(&["--task", "pour"]),
+        0,
+        "every grasp touches the must-touch opening, so pouring allows none"
+    );
+    // Tasks as data: a file's task touching the opening keeps them all; the database's own
+    // tasks can be replaced, and a broken file is an error naming it.
+    let tasks = dir.join("tasks.json");
+    std::fs::write(
+        &tasks,
+        r#"{"tasks": [{"name": "open", "touch": ["opening"]}, {"name": "pick", "touch": ["body"]}]}"#,
+    )
+    .unwrap();
+    let ts = tasks.to_str().unwrap();
+    assert_eq!(count(&["--tasks", ts, "--task", "open"]), with);
+    let (code, _, err) = q(&["--pose", identity, "--tasks", ts, "--task", "pick"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("body") && err.contains("no primitive"), "{err}");
+    let (code, _, err) = q(&["--pose", identity, "--tasks", ts, "--task", "pour"]);
+    assert_eq!(code, 1, "the file replaces the database's tasks");
+    assert!(err.contains("known: open, pick"), "{err}");
+    let (code, out, err) = run(&["db", "tasks", "--db", dbs]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("pour: avoid [opening]") && out.contains("handover: avoid [handle]"), "{out}");
+    std::fs::write(&tasks, r#"{"tasks": [{"name": "pour", "avoid": []}]}"#).unwrap();
+    assert_eq!(run(&["db", "tasks", "--db", dbs, "--set", ts]).0, 0);
+    assert_eq!(count(&["--task", "pour"]), with, "pour no longer avoids the opening");
+    std::fs::write(&tasks, r#"{"tasks": [{"name": "pour", "avoid": ["x"], "touch": ["x"]}]}"#).unwrap();
+    let (code, _, err) = run(&["db", "tasks", "--db", dbs, "--set", ts]);
+    assert_eq!(code, 1);
+    assert!(err.contains("tasks.json") && err.contains("both avoids and touches"), "{err}");
 }

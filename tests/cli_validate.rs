@@ -108,8 +108,10 @@ fn validate_db_stores_the_verdicts_and_query_validated_keeps_the_passing_grasps(
             "can",
             "--scene",
             empty.to_str().unwrap(),
+            // The plan's own pose (gravity along the object's −z) and no table: the filter
+            // alone decides.
             "--pose",
-            "stable:0@0,0,0",
+            "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]",
             "--limit",
             "100",
             "--json",

@@ -322,13 +322,16 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
     let q = Query {
         pose: Isometry3::identity(),
         obstacles: std::slice::from_ref(&wall),
+        table: None,
         avoid: Vec::new(),
+        touch: Vec::new(),
         place: None,
         regrasp: None,
         hand: None,
         side: None,
         limit: usize::MAX,
         validated: false,
+        explain: false,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: m.properties.mass,
         center_of_mass: c,
@@ -338,8 +341,8 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
     let kept: std::collections::HashSet<usize> =
         answer(&q, &grasps, &[(hand.clone(), body)]).iter().map(|a| a.rank).collect();
     // Brute force: dense points of every link hull (vertices and many convex combinations) at
-    // the grasp, at the start, and at 40 steps of the approach; the distance of the nearest
-    // to the wall box.
+    // the grasp, at the start, at 40 steps of the approach and 20 of the closing; the distance
+    // of the nearest to the wall box.
     let mut seed = 12345u64;
     let mut rnd = || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -353,16 +356,22 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
     let mut removed = 0;
     for g in &grasps {
         let mut nearest = f64::INFINITY;
-        let configs: Vec<(Isometry3<f64>, &[f64])> = std::iter::once((g.palm_pose, g.dofs.as_slice()))
+        let configs: Vec<(Isometry3<f64>, Vec<f64>)> = std::iter::once((g.palm_pose, g.dofs.clone()))
             .chain((0..=40).map(|k| {
                 let t = f64::from(k) / 40.0;
                 let tr = g.start_pose.translation.vector * (1.0 - t) + g.palm_pose.translation.vector * t;
-                (Isometry3::from_parts(Translation3::from(tr), g.palm_pose.rotation), g.start_dofs.as_slice())
+                (Isometry3::from_parts(Translation3::from(tr), g.palm_pose.rotation), g.start_dofs.clone())
+            }))
+            // The fingers closing, the palm at the grasp.
+            .chain((0..=20).map(|k| {
+                let t = f64::from(k) / 20.0;
+                let q = g.start_dofs.iter().zip(&g.dofs).map(|(a, b)| a + (b - a) * t).collect();
+                (g.palm_pose, q)
             }))
             .collect();
         for (palm, q) in configs {
             let root = palm * hand.palm.inverse();
-            let poses = link_poses(&hand, q);
+            let poses = link_poses(&hand, &q);
             for (l, link) in hand.links.iter().enumerate() {
                 for hull in &link.convex {
                     if hull.is_empty() {
@@ -410,7 +419,7 @@ fn the_committed_first_schema_file_opens_and_reads() {
     let dir = temp("v1");
     let copy = dir.join("v1.db");
     std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/store_v1.db"), &copy).unwrap();
-    let store = Store::open(&copy).unwrap();
+    let mut store = Store::open(&copy).unwrap();
     assert_eq!(store.integrity_check().unwrap(), "ok");
     let o = store.object("cube").unwrap();
     assert_eq!((o.mesh.positions.len(), o.mesh.triangles.len()), (8, 12));
@@ -428,6 +437,16 @@ fn the_committed_first_schema_file_opens_and_reads() {
     assert_eq!(hand.name, "sah_right");
     assert_eq!((hand.fingers.len(), hand.preshapes.len()), (4, 6), "the sidecar came back with the URDF");
     assert_eq!(o.superquadrics.as_ref().unwrap().parts.len(), 1);
+    // Version 3 seeded the tasks with the project's three; they can be replaced and removed.
+    let mut tasks = store.tasks().unwrap();
+    let mut defaults = semgrasp_core::grasp::query::tasks::defaults();
+    defaults.sort_by(|a, b| a.name.cmp(&b.name));
+    assert_eq!(tasks, defaults);
+    tasks[0].touch = vec!["body".into()];
+    store.set_tasks(&tasks[..1]).unwrap();
+    assert_eq!(store.tasks().unwrap()[0].touch, vec!["body".to_string()]);
+    assert!(store.remove_task(&tasks[0].name).unwrap() && !store.remove_task("none").unwrap());
+    assert_eq!(store.tasks().unwrap().len(), 2);
 }
 
 #[test]

@@ -64,6 +64,22 @@ pub enum DbCommand {
         #[arg(long, value_enum, default_value = "json")]
         format: Format,
     },
+    /// List the tasks `query --task` knows; `--set FILE` adds or replaces those of a task file,
+    /// `--remove NAME` removes one.
+    Tasks {
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+        /// A task file, `{"tasks": [{"name", "avoid": [tags], "touch": [tags]}]}`.
+        #[arg(long)]
+        set: Option<PathBuf>,
+        /// Tasks to remove.
+        #[arg(long, value_delimiter = ',')]
+        remove: Vec<String>,
+        /// Print JSON (a task file).
+        #[arg(long)]
+        json: bool,
+    },
     /// Remove an object with its annotations and grasps.
     Remove {
         /// Its name.
@@ -239,6 +255,28 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
                 d.parts.len(),
                 prims.len()
             );
+        }
+        DbCommand::Tasks { db, set, remove, json } => {
+            // The file is read and checked before the database is opened.
+            let new = set.as_ref().map(|p| super::query::load_tasks(p)).transpose()?;
+            let mut store = if new.is_some() || !remove.is_empty() { open(db)? } else { open_read(db)? };
+            if let Some(t) = &new {
+                store.set_tasks(t).with_context(|| format!("setting the tasks in {}", db.display()))?;
+            }
+            for name in remove {
+                if !store.remove_task(name)? {
+                    bail!("database {}: no task {name:?} to remove", db.display());
+                }
+            }
+            let tasks = store.tasks()?;
+            if *json {
+                let file = semgrasp_core::grasp::query::tasks::TaskFile { tasks };
+                println!("{}", serde_json::to_string_pretty(&file)?);
+            } else {
+                for t in &tasks {
+                    println!("{}: avoid [{}], touch [{}]", t.name, t.avoid.join(", "), t.touch.join(", "));
+                }
+            }
         }
         DbCommand::List { db, json } => {
             let store = open_read(db)?;

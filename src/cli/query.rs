@@ -1,16 +1,19 @@
 //! `semgrasp query --db DB --object NAME --pose POSE --scene SCENE.json [--task TAG]
-//! [--avoid-tags T,...] [--hand H] [--side S] [--limit K] [--place POSE2] [--regrasp K,L]
-//! [--json]`: the robot's run-time question.
+//! [--tasks FILE] [--avoid-tags T,...] [--hand H] [--side S] [--limit K] [--place POSE2]
+//! [--regrasp K,L] [--no-table] [--explain] [--json]`: the robot's run-time question.
 //!
-//! In: the database, the object's pose in the world, world obstacles, the task. Out: the stored
-//! grasps that are free of the obstacles (and of the primitives the task avoids), best first,
-//! with world-frame palm poses and forces for world gravity.
+//! In: the database, the object's pose in the world (a resting pose brings its table), world
+//! obstacles, the task (from the database's `tasks` or a task file). Out: the stored grasps
+//! whose approach, closing and grasp stay clear of the obstacles (and of the primitives the task
+//! avoids, touching those it touches) and whose grip holds under world gravity, best first, with
+//! world-frame palm poses, forces, torques and θ_ref; with `--explain`, why the others were not.
 
 use super::hand::matrix;
 use anyhow::{Context, bail};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::analysis::contact::friction;
-use semgrasp_core::grasp::query::{Query, answer};
+use semgrasp_core::grasp::query::tasks::{Task, TaskFile, validate};
+use semgrasp_core::grasp::query::{Query, Reason, answer_explained};
 use semgrasp_core::grasp::sim::{HandBody, Obstacle};
 use semgrasp_core::semantics::annotation::PoseJson;
 use semgrasp_core::semantics::primitive::PrimitiveShape;
@@ -26,15 +29,21 @@ pub struct QueryArgs {
     /// The object's name.
     #[arg(long)]
     pub object: String,
-    /// `stable:K[:YAW]@X,Y,Z` or a row-major 4×4 JSON matrix (object → world).
+    /// `stable:K[:YAW]@X,Y,Z` (resting on plane K on a table at height Z) or a row-major 4×4
+    /// JSON matrix (object → world).
     #[arg(long)]
     pub pose: String,
     /// World obstacles, `{"obstacles": [{"name", "shape", "pose"}]}`.
     #[arg(long)]
     pub scene: PathBuf,
-    /// A task: `pour` avoids `opening`, `handover` avoids `handle`, `place` avoids `fragile`.
+    /// A task from the database's `tasks` (or `--tasks`): by default `pour` avoids `opening`,
+    /// `handover` avoids `handle`, `place` avoids `fragile`.
     #[arg(long)]
     pub task: Option<String>,
+    /// A task file, `{"tasks": [{"name", "avoid": [tags], "touch": [tags]}]}`, used instead of
+    /// the database's tasks.
+    #[arg(long)]
+    pub tasks: Option<PathBuf>,
     /// More primitive tags to avoid.
     #[arg(long, value_delimiter = ',')]
     pub avoid_tags: Vec<String>,
@@ -56,14 +65,37 @@ pub struct QueryArgs {
     /// Only grasps valid on both stable planes K and L, `K,L`.
     #[arg(long, value_delimiter = ',', num_args = 1)]
     pub regrasp: Option<Vec<usize>>,
+    /// No table under a `stable:` pose (the object held up, or the table already in the scene).
+    #[arg(long)]
+    pub no_table: bool,
+    /// Say why each grasp not answered was turned down (every grasp is checked).
+    #[arg(long)]
+    pub explain: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
 }
 
-/// The documented task → tags map.
-pub const TASKS: &[(&str, &[&str])] =
-    &[("pour", &["opening"]), ("handover", &["handle"]), ("place", &["fragile"])];
+/// Reads and checks a task file.
+pub fn load_tasks(path: &std::path::Path) -> anyhow::Result<Vec<Task>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the task file", path.display()))?;
+    let f: TaskFile = serde_json::from_str(&text).with_context(|| {
+        format!("{}: not a task file {{\"tasks\": [{{\"name\", \"avoid\", \"touch\"}}]}}", path.display())
+    })?;
+    validate(&f.tasks).with_context(|| format!("{}: tasks", path.display()))?;
+    Ok(f.tasks)
+}
+
+/// A parsed pose and, for a resting pose, its table (a world point on it and its normal, the
+/// object → table direction: world −z).
+#[derive(Debug, Clone, Copy)]
+pub struct Placed {
+    /// Object → world.
+    pub pose: Isometry3<f64>,
+    /// The table of a `stable:` pose.
+    pub table: Option<(Point3<f64>, Vector3<f64>)>,
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -80,7 +112,7 @@ struct SceneJson {
 }
 
 /// Parses a pose: `stable:K[:YAW]@X,Y,Z` (the conventions' resting pose) or a 4×4 JSON matrix.
-pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Isometry3<f64>> {
+pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Placed> {
     if let Some(rest) = text.strip_prefix("stable:") {
         let (plane, at) = rest.split_once('@').context("a stable pose is stable:K[:YAW]@X,Y,Z")?;
         let (k, yaw) = match plane.split_once(':') {
@@ -103,8 +135,12 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Isometry3<f64>
         let r1 = UnitQuaternion::rotation_between(&n, &down)
             .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
         let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw) * r1;
-        let t = Vector3::from(xyz.as_slice().try_into().unwrap_or([0.0; 3])) - r * Vector3::from(p.point);
-        return Ok(Isometry3::from_parts(Translation3::from(t), r));
+        let at = Vector3::from(xyz.as_slice().try_into().unwrap_or([0.0; 3]));
+        let t = at - r * Vector3::from(p.point);
+        return Ok(Placed {
+            pose: Isometry3::from_parts(Translation3::from(t), r),
+            table: Some((at.into(), down)),
+        });
     }
     let m: [[f64; 4]; 4] =
         serde_json::from_str(text).context("a pose is stable:K[:YAW]@X,Y,Z or a 4×4 JSON matrix")?;
@@ -116,47 +152,52 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Isometry3<f64>
     if (rot.transpose() * rot - Matrix3::identity()).norm() > 1e-6 || rot.determinant() < 0.0 {
         bail!("the 4×4 pose's rotation is not a rotation");
     }
-    Ok(Isometry3::from_parts(
+    let pose = Isometry3::from_parts(
         Translation3::new(m[0][3], m[1][3], m[2][3]),
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
-    ))
+    );
+    Ok(Placed { pose, table: None })
 }
 
 pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
     let store = Store::open_read_only(&args.db).with_context(|| format!("database {}", args.db.display()))?;
     let o = store.object(&args.object)?;
-    let pose = parse_pose(&args.pose, &o).context("--pose")?;
+    let at = parse_pose(&args.pose, &o).context("--pose")?;
     let place = args.place.as_ref().map(|p| parse_pose(p, &o)).transpose().context("--place")?;
-    let text = std::fs::read_to_string(&args.scene)
-        .with_context(|| format!("{}: cannot read the scene", args.scene.display()))?;
-    let scene: SceneJson = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{}: not a scene {{\"obstacles\": [{{\"name\", \"shape\", \"pose\"}}]}}",
-            args.scene.display()
-        )
-    })?;
-    let obstacles: Vec<Obstacle> = scene
-        .obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, ob)| {
-            let p = ob.pose.to_isometry().map_err(anyhow::Error::from);
-            p.and_then(|p| Obstacle::primitive(&ob.name, &ob.shape, &p).map_err(anyhow::Error::from))
-                .with_context(|| format!("obstacles[{i}] ({:?})", ob.name))
-        })
-        .collect::<anyhow::Result<_>>()
-        .with_context(|| format!("{}: obstacles", args.scene.display()))?;
-    let mut tags = args.avoid_tags.clone();
+    let table = |p: &Placed, what: &str| -> anyhow::Result<Option<Obstacle>> {
+        match p.table.filter(|_| !args.no_table) {
+            Some((point, normal)) => Ok(Some(Obstacle::half_space(what, point, normal)?)),
+            None => Ok(None),
+        }
+    };
+    let obstacles = read_scene(&args.scene)?;
+    let tasks = match &args.tasks {
+        Some(p) => load_tasks(p)?,
+        None => store.tasks()?,
+    };
+    let mut avoid_tags = args.avoid_tags.clone();
+    let mut touch_tags = Vec::new();
     if let Some(t) = &args.task {
-        let Some((_, avoid)) = TASKS.iter().find(|(n, _)| n == t) else {
-            bail!(
-                "unknown --task {t:?} (known: {})",
-                TASKS.iter().map(|t| t.0).collect::<Vec<_>>().join(", ")
-            );
+        let Some(task) = tasks.iter().find(|k| k.name == *t) else {
+            let known: Vec<&str> = tasks.iter().map(|t| t.name.as_str()).collect();
+            bail!("unknown --task {t:?} (known: {})", known.join(", "));
         };
-        tags.extend(avoid.iter().map(|s| s.to_string()));
+        avoid_tags.extend(task.avoid.iter().cloned());
+        touch_tags.extend(task.touch.iter().cloned());
     }
-    let avoid = o.annotations.iter().filter(|a| tags.contains(&a.tag)).collect();
+    let avoid = o.annotations.iter().filter(|a| avoid_tags.contains(&a.tag)).collect();
+    let mut touch = Vec::new();
+    for tag in touch_tags {
+        let prims: Vec<_> = o.annotations.iter().filter(|a| a.tag == tag).collect();
+        if prims.is_empty() {
+            bail!(
+                "--task {}: it touches the tag {tag:?}, but object {} has no primitive tagged so",
+                args.task.as_deref().unwrap_or_default(),
+                o.name
+            );
+        }
+        touch.push((tag, prims));
+    }
     let Some((_, grasps)) = store.grasps(&args.object)? else {
         bail!("object {} has not been planned (run semgrasp plan --db)", args.object);
     };
@@ -182,50 +223,108 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         }
         Some(other) => bail!("--regrasp needs two stable planes K,L, not {}", other.len()),
     };
+    let place = match &place {
+        Some(p) => Some((p.pose, table(p, "place table")?)),
+        None => None,
+    };
     let q = Query {
-        pose,
+        pose: at.pose,
         obstacles: &obstacles,
+        table: table(&at, "table")?,
         avoid,
+        touch,
         place,
         regrasp,
         hand: args.hand.clone(),
         side: args.side,
         limit: args.limit,
         validated: args.validated,
+        explain: args.explain,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         mass: o.mass,
         center_of_mass: o.properties.center_of_mass.into(),
         friction: mu,
         threshold: 1e-4,
     };
-    let answers = answer(&q, &grasps, &hands);
-    let out: Vec<serde_json::Value> = answers
+    let result = answer_explained(&q, &grasps, &hands);
+    let out: Vec<serde_json::Value> = result
+        .answers
         .iter()
         .map(|a| {
             let g = &grasps[a.rank];
             serde_json::json!({
                 "rank": a.rank, "hand": g.hand, "side": g.side, "preshape": g.preshape, "epsilon": g.epsilon,
                 "palm_pose": matrix(&a.palm_pose), "start_palm_pose": matrix(&a.start_pose),
-                "approach": <[f64; 3]>::from(pose.rotation * g.approach), "dofs": g.dofs, "start_dofs": g.start_dofs,
-                "theta_ref": g.theta_ref, "forces": a.forces,
+                "approach": <[f64; 3]>::from(at.pose.rotation * g.approach), "dofs": g.dofs, "start_dofs": g.start_dofs,
+                "theta_ref": a.theta_ref, "torques": a.torques, "forces": a.forces,
+                "resisted_force": a.resisted_force, "resisted_torque": a.resisted_torque,
             })
         })
         .collect();
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(
-                &serde_json::json!({"object": o.name, "stored": grasps.len(), "grasps": out})
-            )?
-        );
+        let mut v = serde_json::json!({
+            "object": o.name, "stored": grasps.len(), "grasps": out,
+            "phases_ms": {"select": ms(result.phases.select), "task": ms(result.phases.avoid),
+                "clear": ms(result.phases.clear), "grip": ms(result.phases.grip)},
+        });
+        if args.explain {
+            v["rejected"] = serde_json::to_value(&result.rejected)?;
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("{}: {} of {} stored grasps are free", o.name, answers.len().min(args.limit), grasps.len());
-        for a in &answers {
+        println!("{}: {} of {} stored grasps answer", o.name, result.answers.len(), grasps.len());
+        for a in &result.answers {
             let g = &grasps[a.rank];
             println!("  rank {} {} {} epsilon {:.4}", a.rank, g.hand, g.preshape, g.epsilon);
         }
+        if args.explain {
+            println!("turned down: {}", result.rejected.len());
+            for r in &result.rejected {
+                println!("  rank {}: {}", r.rank, describe(&r.reason));
+            }
+        }
     }
     Ok(())
+}
+
+/// A reason in words.
+fn describe(r: &Reason) -> String {
+    match r {
+        Reason::Filter { filter } => format!("filtered out ({filter})"),
+        Reason::NoHand => "its hand is not in the database".into(),
+        Reason::Touch { tag } => format!("no contact on a primitive tagged {tag:?}"),
+        Reason::Avoid { primitive, phase: None } => {
+            format!("a contact lies in {primitive:?}, which the task avoids")
+        }
+        Reason::Avoid { primitive, phase: Some(p) } => {
+            format!("{p:?} comes near {primitive:?}, which the task avoids")
+        }
+        Reason::Blocked { obstacle, phase } => format!("{phase:?} blocked by {obstacle:?}"),
+        Reason::Place { obstacle, phase } => format!("{phase:?} at the place blocked by {obstacle:?}"),
+        Reason::Limit => "clear, but --limit better grasps answered first".into(),
+        Reason::Grip { error } => format!("no grip under world gravity: {error}"),
+    }
+}
+
+/// The scene file's obstacles (world frame).
+fn read_scene(path: &std::path::Path) -> anyhow::Result<Vec<Obstacle>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the scene", path.display()))?;
+    let scene: SceneJson = serde_json::from_str(&text).with_context(|| {
+        format!("{}: not a scene {{\"obstacles\": [{{\"name\", \"shape\", \"pose\"}}]}}", path.display())
+    })?;
+    scene
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, ob)| {
+            let p = ob.pose.to_isometry().map_err(anyhow::Error::from);
+            p.and_then(|p| Obstacle::primitive(&ob.name, &ob.shape, &p).map_err(anyhow::Error::from))
+                .with_context(|| format!("obstacles[{i}] ({:?})", ob.name))
+        })
+        .collect::<anyhow::Result<_>>()
+        .with_context(|| format!("{}: obstacles", path.display()))
 }
 
 /// The error for a stable plane index the object does not have.

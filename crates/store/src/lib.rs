@@ -11,6 +11,7 @@ pub mod grasps;
 pub mod objects;
 pub mod record;
 pub mod schema;
+pub mod tasks;
 
 pub use grasps::{StoredGrasp, StoredRun};
 pub use objects::{ObjectRecord, ObjectSummary};

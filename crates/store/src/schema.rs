@@ -11,7 +11,7 @@ use rusqlite::Connection;
 pub const APPLICATION_ID: i32 = 0x5347_5250;
 
 /// The schema version this build writes.
-pub const VERSION: i32 = 2;
+pub const VERSION: i32 = 3;
 
 /// Version 1.
 const V1: &str = r#"
@@ -118,8 +118,22 @@ ALTER TABLE grasps ADD COLUMN rest TEXT;
 ALTER TABLE grasps ADD COLUMN validation TEXT;
 "#;
 
+/// Version 3: tasks as data (`semgrasp query --task`): name → JSON arrays of the primitive
+/// tags to avoid and to touch, with the three the project ships.
+const V3: &str = r#"
+CREATE TABLE tasks (
+    name TEXT PRIMARY KEY,
+    avoid TEXT NOT NULL,
+    touch TEXT NOT NULL
+) STRICT;
+INSERT INTO tasks (name, avoid, touch) VALUES
+    ('pour', '["opening"]', '[]'),
+    ('handover', '["handle"]', '[]'),
+    ('place', '["fragile"]', '[]');
+"#;
+
 /// Migrations: `MIGRATIONS[i]` takes version `i` to `i + 1`.
-const MIGRATIONS: &[&str] = &[V1, V2];
+const MIGRATIONS: &[&str] = &[V1, V2, V3];
 
 /// Checks the file and brings it to [`VERSION`] in one transaction.
 pub fn prepare(conn: &mut Connection) -> Result<(), StoreError> {

@@ -11,22 +11,34 @@ use crate::grasp::analysis::torques::gravity_torques;
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::{link_poses, point_jacobian};
 use crate::grasp::sim::SimulatedGrasp;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Isometry3, Point3};
 
 /// The hand at the grasp: each contact's linear Jacobian in the object frame, K, the effort
 /// limits and the gravity torques.
 pub fn grip_hand(hand: &Hand, sim: &SimulatedGrasp, gravity: &nalgebra::Vector3<f64>) -> GripHand {
-    let root = sim.palm_pose * hand.palm.inverse();
+    let contacts: Vec<(usize, Point3<f64>)> = sim.contacts.iter().map(|c| (c.link, c.point)).collect();
+    grip_hand_at(hand, &sim.palm_pose, &sim.dofs, &contacts, gravity)
+}
+
+/// [`grip_hand`] for the palm at `palm_pose` (object frame), DOFs `dofs`, contacts as (link,
+/// point in the object frame) and gravity in the object frame.
+pub fn grip_hand_at(
+    hand: &Hand,
+    palm_pose: &Isometry3<f64>,
+    dofs: &[f64],
+    contacts: &[(usize, Point3<f64>)],
+    gravity: &nalgebra::Vector3<f64>,
+) -> GripHand {
+    let root = palm_pose * hand.palm.inverse();
     let inv = root.inverse();
-    let poses = link_poses(hand, &sim.dofs);
+    let poses = link_poses(hand, dofs);
     let n = hand.dofs.len();
-    let jacobians = sim
-        .contacts
+    let r = root.rotation.to_rotation_matrix();
+    let jacobians = contacts
         .iter()
-        .map(|c| {
-            let full = point_jacobian(hand, &poses, c.link, &(inv * c.point));
+        .map(|(link, point)| {
+            let full = point_jacobian(hand, &poses, *link, &(inv * point));
             let lin: DMatrix<f64> = full.rows(0, 3).into_owned();
-            let r = root.rotation.to_rotation_matrix();
             DMatrix::from_fn(3, n, |i, k| (0..3).map(|a| r[(i, a)] * lin[(a, k)]).sum())
         })
         .collect();
@@ -34,7 +46,7 @@ pub fn grip_hand(hand: &Hand, sim: &SimulatedGrasp, gravity: &nalgebra::Vector3<
         jacobians,
         stiffness: hand.dofs.iter().map(|d| d.stiffness).collect(),
         effort: hand.dofs.iter().map(|d| d.effort).collect(),
-        gravity_torque: gravity_torques(hand, &sim.dofs, &(inv.rotation * gravity)),
+        gravity_torque: gravity_torques(hand, dofs, &(inv.rotation * gravity)),
     }
 }
 
