@@ -207,7 +207,7 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     let mut h = harness(app);
     let mut settings = h.state().app.doc().settings.clone();
     settings.candidates = 160;
-    h.state_mut().app.push(Action::SetSettings(settings));
+    h.state_mut().app.push(Action::SetSettings(settings.clone()));
     step_until(&mut h, "the first run", |a| a.run().state == RunState::Done && a.run().generation >= 2);
     h.state_mut().app.push(Action::SaveToStore(db.clone()));
     h.step();
@@ -218,6 +218,23 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     h.step();
     let reader = Store::open_read_only(&db).unwrap();
     assert_eq!(reader.annotations(&name).unwrap(), vec![lid.clone()]);
+    // The saved run records every planner parameter and the fingerprint `plan --db` computes.
+    let (run, _) = reader.grasps(&name).unwrap().unwrap();
+    let mut params = run.params.clone();
+    let fingerprint = params.as_object_mut().unwrap().remove("fingerprint").unwrap();
+    assert_eq!(params, semgrasp_store::fingerprint::run_params(&settings.options()));
+    assert_eq!(params["candidates"], 160);
+    let hashes: Vec<String> = h
+        .state()
+        .app
+        .hands()
+        .hands
+        .iter()
+        .map(|x| semgrasp_store::fingerprint::hand_hash(&x.hand).unwrap())
+        .collect();
+    let source = reader.object_source_hash(&name).unwrap();
+    let stamped = semgrasp_store::fingerprint::stamp(params, &source, &run.constraints, &hashes);
+    assert_eq!(stamped["fingerprint"], fingerprint);
     step_until(&mut h, "the run with the lid", |a| a.run().state == RunState::Done);
     let shown: Vec<(u64, u64)> = h
         .state()

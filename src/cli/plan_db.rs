@@ -20,8 +20,9 @@ use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
 use semgrasp_core::semantics::annotation;
 use semgrasp_core::semantics::obb::Plane;
 use semgrasp_core::semantics::stable::{PlaneKind, StablePlane};
-use semgrasp_store::grasps::{NewRun, hand_files};
-use semgrasp_store::{ObjectRecord, Store, codec, now};
+use semgrasp_store::fingerprint::{hand_hash, run_params, stamp};
+use semgrasp_store::grasps::NewRun;
+use semgrasp_store::{ObjectRecord, Store, now};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::Arc;
@@ -74,19 +75,6 @@ fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
     })
 }
 
-fn params_json(opts: &PlanOptions) -> serde_json::Value {
-    serde_json::json!({
-        "candidates": opts.candidates, "preshapes": opts.preshapes, "rolls": opts.rolls,
-        "standoff": opts.standoff, "max_grasps": opts.max_grasps, "min_epsilon": opts.min_epsilon,
-        "friction": opts.friction, "default_material": opts.default_material, "cone_edges": opts.cone_edges,
-        "mass": opts.mass, "gravity": [opts.gravity.x, opts.gravity.y, opts.gravity.z], "seed": opts.seed,
-        "disturbance": opts.disturbance, "cone_margin": opts.cone_margin, "rank": opts.rank,
-        "stable_planes": opts.stable_planes, "bimanual": opts.bimanual,
-        "dedup": [opts.dedup.position, opts.dedup.angle, opts.dedup.dofs],
-        "threshold": opts.sim.threshold,
-    })
-}
-
 /// Runs the batch.
 pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> anyhow::Result<()> {
     let mut store = Store::open(db).with_context(|| format!("database {}", db.display()))?;
@@ -95,14 +83,7 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
         (None, true) => store.objects()?.into_iter().map(|o| o.name).collect(),
         _ => bail!("with --db, name one --object or give --all"),
     };
-    let hand_hashes: Vec<String> = hands
-        .iter()
-        .map(|h| {
-            let files = hand_files(h)?;
-            let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
-            Ok(codec::hash(&parts))
-        })
-        .collect::<Result<_, semgrasp_store::StoreError>>()?;
+    let hand_hashes: Vec<String> = hands.iter().map(hand_hash).collect::<Result<_, _>>()?;
     let plan_hands: Vec<PlanHand> = hands.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
     let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
     if let Some(t) = args.threads {
@@ -121,17 +102,9 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
     for (k, name) in names.iter().enumerate() {
         let o = store.object(name)?;
         let constraints = annotation::to_json(&o.annotations);
-        let mut params = params_json(&opts);
-        let fingerprint = codec::hash(&[
-            o.source_hash.as_bytes(),
-            constraints.to_string().as_bytes(),
-            params.to_string().as_bytes(),
-            hand_hashes.join(",").as_bytes(),
-            env!("CARGO_PKG_VERSION").as_bytes(),
-        ]);
-        params["fingerprint"] = fingerprint.clone().into();
+        let params = stamp(run_params(&opts), &o.source_hash, &constraints, &hand_hashes);
         let current =
-            store.grasps(name)?.is_some_and(|(r, _)| r.params["fingerprint"] == fingerprint.as_str());
+            store.grasps(name)?.is_some_and(|(r, _)| r.params["fingerprint"] == params["fingerprint"]);
         if current {
             skipped += 1;
             if let Some(b) = &bar {

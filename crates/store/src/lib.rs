@@ -7,6 +7,7 @@
 //! file is an error before anything is written.
 
 pub mod codec;
+pub mod fingerprint;
 pub mod grasps;
 pub mod objects;
 pub mod record;

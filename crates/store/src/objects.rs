@@ -144,6 +144,14 @@ impl Store {
             .ok_or_else(|| StoreError::NoObject(name.to_string()))
     }
 
+    /// The content hash of the object's source file (as `db add` stored it).
+    pub fn object_source_hash(&self, name: &str) -> Result<String, StoreError> {
+        self.conn
+            .query_row("SELECT source_hash FROM objects WHERE name = ?1", [name], |r| r.get(0))
+            .optional()?
+            .ok_or_else(|| StoreError::NoObject(name.to_string()))
+    }
+
     /// Every object, by name.
     pub fn objects(&self) -> Result<Vec<ObjectSummary>, StoreError> {
         let mut st = self.conn.prepare(

@@ -65,18 +65,44 @@ impl App {
 
     pub(super) fn save_grasps(&mut self) {
         let (Some(link), Some(result)) = (&mut self.store, &self.run.result) else { return };
+        // Every planner parameter and the fingerprint `plan --db` gives the same run; the
+        // teacher's own stable planes are planning input too.
+        let hands: Vec<&semgrasp_core::grasp::hand::Hand> =
+            self.hands.hands.iter().map(|h| h.hand.as_ref()).collect();
+        let constraints = semgrasp_core::semantics::annotation::to_json(&self.doc.annotations);
+        let mut params = semgrasp_store::fingerprint::run_params(&self.doc.settings.options());
+        if !self.doc.planes.is_empty() {
+            params["manual_planes"] = self
+                .doc
+                .planes
+                .iter()
+                .map(|p| serde_json::json!({"normal": <[f64; 3]>::from(p.normal), "point": <[f64; 3]>::from(p.point)}))
+                .collect();
+        }
+        let stamped = link.store.object_source_hash(&self.object.name).and_then(|source| {
+            let hashes = hands
+                .iter()
+                .map(|h| semgrasp_store::fingerprint::hand_hash(h))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(semgrasp_store::fingerprint::stamp(params, &source, &constraints, &hashes))
+        });
+        let params = match stamped {
+            Ok(p) => p,
+            Err(e) => {
+                self.status = format!("{}: grasps not saved: {e}", link.path.display());
+                return;
+            }
+        };
         let run = semgrasp_store::grasps::NewRun {
-            params: serde_json::json!({ "candidates": self.doc.settings.candidates, "max_grasps": self.doc.settings.max_grasps }),
+            params,
             seed: self.doc.settings.options().seed,
-            constraints: semgrasp_core::semantics::annotation::to_json(&self.doc.annotations),
+            constraints,
             started: semgrasp_store::now(),
             seconds: result.seconds,
             candidates: result.candidates,
             force_closure: result.force_closure,
             stats: serde_json::json!({ "kept": result.grasps.len() }),
         };
-        let hands: Vec<&semgrasp_core::grasp::hand::Hand> =
-            self.hands.hands.iter().map(|h| h.hand.as_ref()).collect();
         if let Err(e) = link.store.replace_grasps(&self.object.name, &run, &hands, &result.grasps) {
             self.status = format!("{}: grasps not saved: {e}", link.path.display());
         }
