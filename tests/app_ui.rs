@@ -309,3 +309,45 @@ fn dragging_the_gizmo_moves_the_selected_primitive_with_the_cursor_in_one_undo_s
     h.run_steps(2);
     assert_eq!(h.state().app.doc().annotations, vec![block]);
 }
+
+#[test]
+fn bimanual_planning_uses_the_middle_plane_the_teacher_chose() {
+    let object = LoadedObject::open(None).unwrap();
+    let planes = object.model.properties.middle_planes.clone();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = harness(app);
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.candidates = 600;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    // The checkbox turns bimanual planning on, on middle plane 0 at first.
+    h.get_by_role_and_label(egui::accesskit::Role::CheckBox, "bimanual on middle plane").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().app.doc().settings.bimanual, Some(0));
+    // Middle plane 1 (across the box's middle axis), as the combo box sets it.
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.bimanual = Some(1);
+    let before = h.state().app.run().generation;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    step_until(&mut h, "the bimanual run", |a| {
+        a.run().generation > before && a.run().state == RunState::Done
+    });
+    let grasps = &h.state().app.run().grasps;
+    let r = h.state().app.run().result.as_ref().map(|r| (r.candidates, r.force_closure));
+    assert!(!grasps.is_empty(), "a bimanual set on middle plane 1: {r:?}, {:?}", h.state().app.run().state);
+    // Every contact lies on its grasp's half of plane 1 (a right hand: the negative half).
+    let p = &planes[1];
+    for g in grasps {
+        let half = g.half.unwrap_or_else(|| panic!("grasp {} has no half", g.id));
+        for c in &g.contacts {
+            let s = (c.point - p.point).dot(&p.normal);
+            let on = match half {
+                semgrasp_core::grasp::planner::Half::Positive => s > -1e-6,
+                semgrasp_core::grasp::planner::Half::Negative => s < 1e-6,
+            };
+            assert!(on, "grasp {} contact {:.1} mm on the wrong side of middle plane 1", g.id, s * 1e3);
+        }
+    }
+}

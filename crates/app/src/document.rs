@@ -33,8 +33,8 @@ pub struct PlanSettings {
     pub friction: Option<f64>,
     /// Tables under every stable plane.
     pub stable_planes: bool,
-    /// Bimanual on middle plane 0.
-    pub bimanual: bool,
+    /// Bimanual on this middle plane (0–2: across the box's longest, middle, shortest axis).
+    pub bimanual: Option<usize>,
     /// Candidates per hand.
     pub candidates: usize,
     /// Grasps kept per hand and side.
@@ -49,7 +49,7 @@ impl Default for PlanSettings {
             preshapes: Vec::new(),
             friction: None,
             stable_planes: false,
-            bimanual: false,
+            bimanual: None,
             candidates: 600,
             max_grasps: 100,
         }
@@ -65,7 +65,7 @@ impl PlanSettings {
             preshapes: self.preshapes.clone(),
             friction: self.friction,
             stable_planes: self.stable_planes,
-            bimanual: self.bimanual.then_some(0),
+            bimanual: self.bimanual.map(|i| i.min(2)),
             // Small chunks: the first grasps reach the viewport after 16 candidates, not 64
             // (the set is the same for any chunk size: it is merged in candidate order).
             chunk: 16,
@@ -194,7 +194,7 @@ mod tests {
         let mut b = a.clone();
         b.settings.candidates = 10;
         let mut c = b.clone();
-        c.settings.bimanual = true;
+        c.settings.bimanual = Some(1);
         h.record(a.clone());
         h.record(b.clone());
         assert_eq!(h.undo(&c), Some(b.clone()));

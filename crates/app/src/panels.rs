@@ -293,7 +293,23 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
                 st.friction = custom.then_some(mu);
             });
             ui.checkbox(&mut st.stable_planes, "tables under stable planes");
-            ui.checkbox(&mut st.bimanual, "bimanual (middle plane 0)");
+            ui.horizontal(|ui| {
+                let mut on = st.bimanual.is_some();
+                let check = ui.checkbox(&mut on, "bimanual on middle plane");
+                let mut k = st.bimanual.unwrap_or(0);
+                ui.add_enabled_ui(on, |ui| {
+                    egui::ComboBox::from_id_salt("bimanual plane")
+                        .selected_text(k.to_string())
+                        .show_ui(ui, |ui| {
+                            for (i, axis) in ["longest", "middle", "shortest"].iter().enumerate() {
+                                ui.selectable_value(&mut k, i, format!("{i} (across the {axis} axis)"));
+                            }
+                        })
+                        .response
+                        .labelled_by(check.id);
+                });
+                st.bimanual = on.then_some(k);
+            });
             ui.horizontal(|ui| {
                 let l = ui.label("candidates");
                 ui.add(egui::DragValue::new(&mut st.candidates).range(16..=20000)).labelled_by(l.id);
