@@ -351,3 +351,30 @@ fn bimanual_planning_uses_the_middle_plane_the_teacher_chose() {
         }
     }
 }
+
+#[test]
+fn with_tables_under_the_stable_planes_the_status_counts_the_grasps_of_each_plane() {
+    let object = LoadedObject::open(None).unwrap();
+    let planes = object.model.properties.stable_planes.len();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = harness(app);
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.candidates = 300;
+    settings.stable_planes = true;
+    let before = h.state().app.run().generation;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    step_until(&mut h, "the run on the tables", |a| {
+        a.run().generation > before && a.run().state == RunState::Done
+    });
+    h.step();
+    let grasps = h.state().app.run().grasps.clone();
+    let counts: Vec<usize> =
+        (0..planes).map(|k| grasps.iter().filter(|g| g.stable_planes.contains(&k)).count()).collect();
+    assert!(counts.iter().sum::<usize>() > 0, "{counts:?}");
+    let want = format!(
+        "grasps per stable plane: {}",
+        counts.iter().enumerate().map(|(k, n)| format!("{k}: {n}")).collect::<Vec<_>>().join(" · ")
+    );
+    h.get_by_label(&want);
+}

@@ -343,6 +343,20 @@ fn run_status(s: &mut AppUi, ui: &mut egui::Ui) {
     if let Some(t) = r.first_grasp {
         ui.label(format!("first grasp {:.0} ms after the edit; {} runs cancelled", t * 1e3, r.cancelled));
     }
+    if s.app.doc().settings.stable_planes {
+        ui.label(per_plane(&r.grasps, s.app.stable_planes().len()));
+    }
+}
+
+/// "grasps per stable plane: 0: 12 · 1: 3 · ...": how many grasps are feasible on each.
+pub fn per_plane(
+    grasps: &[std::sync::Arc<semgrasp_core::grasp::planner::PlannedGrasp>],
+    planes: usize,
+) -> String {
+    let counts: Vec<String> = (0..planes)
+        .map(|k| format!("{k}: {}", grasps.iter().filter(|g| g.stable_planes.contains(&k)).count()))
+        .collect();
+    format!("grasps per stable plane: {}", counts.join(" · "))
 }
 
 fn grasps(s: &mut AppUi, ui: &mut egui::Ui) {
