@@ -115,6 +115,8 @@ pub struct Prepared {
     pub root: Isometry3<f64>,
     /// The sphere's radius.
     pub radius: f64,
+    /// Per piece: the most any point of it moves over the closing ([`sweep`]).
+    pub swept: Vec<f64>,
 }
 
 /// Prepares `g` for [`check`].
@@ -128,7 +130,7 @@ pub fn prepare(hand: &Hand, body: &HandBody, g: &StoredGrasp) -> Prepared {
         .zip(&pieces)
         .map(|(geom, p)| (p * geom.sphere.center - center).norm() + geom.sphere.radius)
         .fold(0.0, f64::max);
-    Prepared { pieces, root, radius }
+    Prepared { pieces, root, radius, swept: sweep(hand, body, g) }
 }
 
 /// Checks the grasp's motion against `obstacles`: see the module docs. `prepared` is
@@ -160,7 +162,7 @@ pub fn check(
         }
     }
     approach(hand, body, g, pose, &obstacles, tol)?;
-    closing(hand, body, g, &root, (center, radius), &obstacles, tol)
+    closing(hand, body, g, prepared, pose, &obstacles, tol)
 }
 
 fn approach(
@@ -232,21 +234,27 @@ fn closing(
     hand: &Hand,
     body: &HandBody,
     g: &StoredGrasp,
-    root: &Isometry3<f64>,
-    (center, radius): (Point3<f64>, f64),
+    prepared: &Prepared,
+    pose: &Isometry3<f64>,
     obstacles: &[Ob],
     tol: f64,
 ) -> Result<(), Blocked> {
-    let swept = sweep(hand, body, g);
+    let swept = &prepared.swept;
     let most = swept.iter().copied().fold(0.0, f64::max);
     if most == 0.0 {
         return Ok(());
     }
+    let root = pose * prepared.root;
+    let center = Point3::from(root.translation.vector);
+    let reach = prepared.radius + most;
+    let near_hand: Vec<&Ob> = obstacles.iter().filter(|o| near(o, &center, reach, tol)).collect();
+    if near_hand.is_empty() {
+        return Ok(());
+    }
     // Per obstacle, the pieces whose whole sweep (about where they are at the grasp) reaches it.
-    let at_grasp = piece_poses(hand, body, root, &g.dofs);
-    let near: Vec<(&Ob, Vec<usize>)> = obstacles
-        .iter()
-        .filter(|o| near(o, &center, radius + most, tol))
+    let at_grasp: Vec<Isometry3<f64>> = prepared.pieces.iter().map(|p| pose * p).collect();
+    let near: Vec<(&Ob, Vec<usize>)> = near_hand
+        .into_iter()
         .map(|o| {
             let pieces = (0..body.geoms.len())
                 .filter(|&k| {
@@ -263,7 +271,7 @@ fn closing(
     }
     let at = |t: f64| -> Vec<Isometry3<f64>> {
         let q: Vec<f64> = g.start_dofs.iter().zip(&g.dofs).map(|(a, b)| a + (b - a) * t).collect();
-        piece_poses(hand, body, root, &q)
+        piece_poses(hand, body, &root, &q)
     };
     // Piece k at `t`, its path covered for ±h: within τ + S_k h of `o`.
     let hits = |poses: &[Isometry3<f64>], h: f64, o: &Ob, pieces: &[usize]| {
