@@ -97,37 +97,39 @@ fn bench(c: &mut Criterion) {
     let set = GraspSet::new(&stored, &loaded);
     let layouts: Vec<Vec<Obstacle>> = (0..4).map(layout).collect();
     let planes = &m.properties.stable_planes;
-    let query = |pose: Isometry3<f64>, obstacles: &[Obstacle], table: Option<Obstacle>, set: &GraspSet| {
-        let q = Query {
-            pose,
-            obstacles,
-            table,
-            avoid: Vec::new(),
-            touch: Vec::new(),
-            place: None,
-            regrasp: None,
-            hand: None,
-            side: None,
-            validated: false,
-            limit: 10,
-            explain: false,
-            gravity: Vector3::new(0.0, 0.0, -9.81),
-            mass: m.properties.mass,
-            center_of_mass: m.properties.center_of_mass,
-            friction: 0.8,
-            threshold: 1e-4,
+    let query =
+        |pose: Isometry3<f64>, obstacles: &[Obstacle], table: Option<Obstacle>, k: usize, set: &GraspSet| {
+            let q = Query {
+                pose,
+                obstacles,
+                plane: table.as_ref().map(|_| k),
+                table,
+                avoid: Vec::new(),
+                touch: Vec::new(),
+                place: None,
+                regrasp: None,
+                hand: None,
+                side: None,
+                validated: false,
+                limit: 10,
+                explain: false,
+                gravity: Vector3::new(0.0, 0.0, -9.81),
+                mass: m.properties.mass,
+                center_of_mass: m.properties.center_of_mass,
+                friction: 0.8,
+                threshold: 1e-4,
+            };
+            let t = Instant::now();
+            let a = answer_set(&q, set);
+            (t.elapsed(), a)
         };
-        let t = Instant::now();
-        let a = answer_set(&q, set);
-        (t.elapsed(), a)
-    };
     let table = || Some(Obstacle::half_space("table", Point3::origin(), -Vector3::z()).unwrap());
     if let Some(n) = std::env::var("SEMGRASP_QUERY_LOOP").ok().and_then(|v| v.parse::<usize>().ok()) {
         // For a profiler: the warm queries over and over, then stop.
         for _ in 0..n {
-            for p in planes {
+            for (k, p) in planes.iter().enumerate() {
                 let pose = resting(Vector3::from(p.normal), Point3::from(p.point), 2.1);
-                black_box(query(pose, &layouts[3], table(), &set));
+                black_box(query(pose, &layouts[3], table(), k, &set));
             }
         }
         return;
@@ -136,14 +138,14 @@ fn bench(c: &mut Criterion) {
     let (mut phases, mut answers, mut tried) = (Phases::default(), 0, 0);
     let mut reasons = std::collections::BTreeMap::new();
     for round in 0..3 {
-        for p in planes {
+        for (k, p) in planes.iter().enumerate() {
             for y in 0..4 {
                 let pose = resting(Vector3::from(p.normal), Point3::from(p.point), f64::from(y) * 0.7);
                 for obstacles in &layouts {
                     // Cold: a set loaded for this query alone (as `semgrasp query` does).
-                    let (t, a) = query(pose, obstacles, table(), &GraspSet::new(&stored, &loaded));
-                    let (tw, aw) = query(pose, obstacles, table(), &set);
-                    let (tb, _) = query(pose, &[], None, &GraspSet::new(&stored, &loaded));
+                    let (t, a) = query(pose, obstacles, table(), k, &GraspSet::new(&stored, &loaded));
+                    let (tw, aw) = query(pose, obstacles, table(), k, &set);
+                    let (tb, _) = query(pose, &[], None, k, &GraspSet::new(&stored, &loaded));
                     if round == 0 {
                         continue;
                     }
@@ -223,7 +225,7 @@ fn bench(c: &mut Criterion) {
     let p = &planes[0];
     let pose = resting(Vector3::from(p.normal), Point3::from(p.point), 0.0);
     c.bench_function("query/1000_grasps_20_obstacles_table_plane0", |b| {
-        b.iter(|| black_box(query(pose, &layouts[0], table(), &GraspSet::new(&stored, &loaded))))
+        b.iter(|| black_box(query(pose, &layouts[0], table(), 0, &GraspSet::new(&stored, &loaded))))
     });
 }
 

@@ -66,7 +66,10 @@ fn bench(c: &mut Criterion) {
             })
             .collect(),
         friction: result.friction.first().copied().unwrap_or(0.5),
+        stable_planes: &model.properties.stable_planes,
         stable_plane: None,
+        middle_planes: &model.properties.middle_planes,
+        arrows: Vec::new(),
         selected_primitive: None,
         show: Show { cones: true, ..Show::default() },
     };

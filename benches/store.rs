@@ -83,6 +83,7 @@ fn bench(c: &mut Criterion) {
         pose: Isometry3::identity(),
         obstacles: &obstacles,
         table: None,
+        plane: None,
         avoid: Vec::new(),
         touch: Vec::new(),
         place: None,

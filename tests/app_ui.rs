@@ -150,7 +150,8 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
         Point3::new(-RADIUS, 0.01, 0.02),
         Point3::new(-RADIUS, 0.0, 0.07),
     ];
-    let plane = ManualPlane::from_points(picked, &props.hull.vertices, &props.center_of_mass).unwrap();
+    let plane =
+        ManualPlane::from_points("by hand 1", picked, &props.hull.vertices, &props.center_of_mass).unwrap();
     assert!((plane.normal + nalgebra::Vector3::x()).norm() < 1e-9, "outward: −x");
     let hull_min = props.hull.vertices.iter().map(|v| v.x).fold(f64::INFINITY, f64::min);
     assert!((plane.point.x - hull_min).abs() < 1e-12, "the plane supports the hull");
@@ -161,7 +162,7 @@ fn a_stable_plane_modelled_from_three_points_is_used_by_the_planner_like_a_compu
     h.state_mut().app.push(Action::AddPlane(plane.clone()));
     h.step();
     assert_eq!(h.state().app.stable_planes().len(), computed + 1);
-    h.get_by_label(&format!("plane {computed}: by hand"));
+    h.get_by_label(&format!("plane {computed}: by hand 1 (by hand)"));
     step_until(&mut h, "the run with the manual plane", |a| a.run().state == RunState::Done);
     let app = &h.state().app;
     let on_it: Vec<&Arc<PlannedGrasp>> =
@@ -218,6 +219,33 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     h.step();
     let reader = Store::open_read_only(&db).unwrap();
     assert_eq!(reader.annotations(&name).unwrap(), vec![lid.clone()]);
+    // The teacher's stable planes too: one made by hand (the can on its side, across the
+    // rolling family) and the most probable computed plane tilted by 5° in the panel's terms.
+    let props = &model.properties;
+    let side = semgrasp_core::semantics::manual_plane::ManualPlane::supporting(
+        "on its side",
+        nalgebra::Vector3::new(0.3, 1.0, 0.0),
+        &props.hull.vertices,
+        &props.center_of_mass,
+    )
+    .unwrap();
+    h.state_mut().app.push(Action::AddPlane(side.clone()));
+    let (tilt, azimuth) = semgrasp_app::plane_panel::angles(&props.stable_planes[0].normal);
+    let tilted = semgrasp_app::plane_panel::normal(tilt + 5.0, azimuth);
+    h.state_mut().app.push(Action::SetPlaneNormal(0, tilted));
+    h.step();
+    let planes = h.state().app.doc().planes.clone();
+    assert_eq!(planes.len(), 2);
+    assert_eq!((planes[1].replaces, planes[1].name.as_str()), (Some(0), "edit of plane 0"));
+    assert!((planes[1].normal - tilted).norm() < 1e-12);
+    let all = h.state().app.stable_planes();
+    assert_eq!(all.len(), props.stable_planes.len() + 1, "the edit replaces plane 0 in place");
+    assert!(
+        (all[0].normal - tilted).norm() < 1e-12 && all[0].probability == props.stable_planes[0].probability
+    );
+    let beyond = props.hull.vertices.iter().map(|v| tilted.dot(&(v - all[0].point))).fold(f64::MIN, f64::max);
+    assert!(beyond.abs() < 1e-9, "the tilted plane supports the hull ({beyond:e})");
+    assert_eq!(reader.manual_planes(&name).unwrap(), planes, "stored as they change");
     // The saved run records every planner parameter and the fingerprint `plan --db` computes.
     let (run, _) = reader.grasps(&name).unwrap().unwrap();
     let mut params = run.params.clone();
@@ -256,6 +284,7 @@ fn saved_to_a_database_annotations_are_written_as_they_change_and_reopening_rest
     let mut app = App::new(object, Arc::new(|| {})).unwrap();
     app.attach(StoreLink { path: db.clone(), store }, annotations);
     assert_eq!(app.doc().annotations, vec![lid]);
+    assert_eq!(app.doc().planes, planes, "the stable planes came back");
     assert_eq!(app.run().state, RunState::Done);
     let restored: Vec<(u64, u64)> =
         app.run().grasps.iter().map(|g| (g.palm_pose.translation.x.to_bits(), g.epsilon.to_bits())).collect();
@@ -350,6 +379,56 @@ fn bimanual_planning_uses_the_middle_plane_the_teacher_chose() {
             assert!(on, "grasp {} contact {:.1} mm on the wrong side of middle plane 1", g.id, s * 1e3);
         }
     }
+    // The teacher moves a middle plane (0 of the bleach bottle, big enough for a hand on either
+    // half) into the right hand's half, past the twentieth of the contacts found on the box's own
+    // plane: the new run keeps every contact behind the moved plane (a planner still on the box's
+    // plane would give the old set back, those nearest contacts included).
+    let path = semgrasp_testdata::require("objects/ycb_021_bleach_cleanser/textured.obj");
+    h.state_mut().app.push(Action::Open(path));
+    h.step();
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.candidates = 300;
+    settings.bimanual = Some(0);
+    let before = h.state().app.run().generation;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    step_until(&mut h, "the run on the bottle", |a| {
+        a.run().generation > before && a.run().state == RunState::Done
+    });
+    let p = h.state().app.object().model.properties.middle_planes[0].clone();
+    let grasps = &h.state().app.run().grasps;
+    let mut depth: Vec<f64> =
+        grasps.iter().flat_map(|g| g.contacts.iter().map(|c| (c.point - p.point).dot(&p.normal))).collect();
+    depth.sort_by(f64::total_cmp);
+    assert!(depth.len() > 20, "{} contacts on the bottle's right half", depth.len());
+    let q = depth[depth.len() * 19 / 20];
+    let moved = semgrasp_core::semantics::obb::Plane { point: p.point + p.normal * q, normal: p.normal };
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.middle_planes[0] = Some(moved.clone());
+    let before = h.state().app.run().generation;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    step_until(&mut h, "the run on the moved plane", |a| {
+        a.run().generation > before && a.run().state == RunState::Done
+    });
+    assert_eq!(h.state().app.middle_planes()[0], moved);
+    let grasps = &h.state().app.run().grasps;
+    assert!(
+        !grasps.is_empty(),
+        "no grasp behind the moved plane (q {q}): {:?}",
+        h.state().app.run().result.as_ref().map(|r| (r.candidates, r.force_closure, &r.stats.rejections))
+    );
+    for g in grasps {
+        for c in &g.contacts {
+            let s = (c.point - moved.point).dot(&moved.normal);
+            assert!(
+                s < 1e-6,
+                "grasp {} contact {:.1} mm on the wrong side of the moved plane",
+                g.id,
+                s * 1e3
+            );
+        }
+    }
 }
 
 #[test]
@@ -377,4 +456,71 @@ fn with_tables_under_the_stable_planes_the_status_counts_the_grasps_of_each_plan
         counts.iter().enumerate().map(|(k, n)| format!("{k}: {n}")).collect::<Vec<_>>().join(" · ")
     );
     h.get_by_label(&want);
+}
+
+#[test]
+fn a_bimanual_pair_is_drawn_as_two_hands_and_a_regrasp_as_the_object_on_both_planes() {
+    use semgrasp_app::viewport::build_scene;
+    use semgrasp_view::PickTarget;
+    // The bleach bottle: big enough for a hand on each half of its middle plane 0.
+    let path = semgrasp_testdata::require("objects/ycb_021_bleach_cleanser/textured.obj");
+    let object = LoadedObject::open(Some(&path)).unwrap();
+    let app = App::new(object, Arc::new(|| {})).unwrap();
+    let mut h = harness(app);
+    let mut settings = h.state().app.doc().settings.clone();
+    settings.candidates = 300;
+    settings.side = semgrasp_app::document::SideChoice::Both;
+    settings.bimanual = Some(0);
+    h.state_mut().app.push(Action::SetSettings(settings.clone()));
+    h.step();
+    step_until(&mut h, "the bimanual run", |a| a.run().state == RunState::Done && a.run().generation >= 2);
+    let grasps = h.state().app.run().grasps.clone();
+    let (i, g) =
+        grasps.iter().enumerate().find(|(_, g)| !g.bimanual_pairs.is_empty()).expect("a bimanual pair");
+    let j = g.bimanual_pairs[0];
+    assert_ne!(grasps[j].half, g.half, "partners grasp opposite halves");
+    h.state_mut().app.push(Action::SelectGrasp(Some(i)));
+    h.step();
+    let (scene, _) = build_scene(&h.state().app, None);
+    let hands = |scene: &semgrasp_render::RenderScene, k: usize| {
+        scene.instances.iter().filter(|x| x.pick == PickTarget::Grasp(k).id()).count()
+    };
+    assert!(hands(&scene, i) > 0 && hands(&scene, j) > 0, "grasp {i} and its partner {j} are both drawn");
+
+    // Regrasps (on the cracker box: its grasps are often feasible on two faces): tables under the
+    // stable planes; a grasp feasible on planes K and L, the object standing on K: the object on
+    // L is drawn beside it, its plane L turned down onto the table.
+    let path = semgrasp_testdata::require("objects/ycb_003_cracker_box/textured.obj");
+    h.state_mut().app.push(Action::Open(path));
+    h.step();
+    settings.side = semgrasp_app::document::SideChoice::Right;
+    settings.bimanual = None;
+    settings.stable_planes = true;
+    settings.candidates = 600;
+    h.state_mut().app.push(Action::SetSettings(settings));
+    h.step();
+    step_until(&mut h, "the run with tables", |a| {
+        a.run().state == RunState::Done && a.run().grasps.iter().all(|g| g.half.is_none())
+    });
+    let grasps = h.state().app.run().grasps.clone();
+    let (i, g) = grasps.iter().enumerate().find(|(_, g)| !g.regrasp_pairs.is_empty()).expect("a regrasp");
+    let [k, l] = g.regrasp_pairs[0];
+    h.state_mut().app.push(Action::SelectGrasp(Some(i)));
+    h.state_mut().app.push(Action::ShowStablePlane(Some(k)));
+    h.step();
+    let planes = h.state().app.stable_planes();
+    let (scene, _) = build_scene(&h.state().app, None);
+    let objects: Vec<_> = scene.instances.iter().filter(|x| x.pick == PickTarget::Object.id()).collect();
+    assert_eq!(objects.len(), 2, "the object on plane {k} and, beside it, on plane {l}");
+    let m = objects[1].transform.cast::<f64>();
+    let down = m.transform_vector(&planes[l].normal);
+    assert!((down - planes[k].normal).norm() < 1e-5, "plane {l} is turned onto plane {k}'s table: {down}");
+    let at = m.transform_point(&planes[l].point);
+    let d = (at - planes[k].point).dot(&planes[k].normal);
+    assert!(d.abs() < 1e-5, "the copy rests on the same table ({:.3} mm off)", d * 1e3);
+    assert!(hands(&scene, i) >= 2, "the same hand on both");
+    h.state_mut().app.push(Action::ShowStablePlane(None));
+    h.step();
+    let (scene, _) = build_scene(&h.state().app, None);
+    assert_eq!(scene.instances.iter().filter(|x| x.pick == PickTarget::Object.id()).count(), 1);
 }

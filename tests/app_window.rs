@@ -1,6 +1,8 @@
 //! The app in a real window under Xvfb: started with no arguments on the default object, it
 //! draws its first grasps; a screenshot of the X screen (xwd) then shows the textured mug, the
-//! hand at a grasp and the grasps' approach lines, not a blank or error window.
+//! hand at a grasp and the grasps' approach arrows, not a blank or error window. Then a planned
+//! YCB mug opened from a database, standing on its most probable plane with the stable planes
+//! shown: the viewport's screenshot is a golden (tolerance policy: `docs/rendering.md`).
 //! The test command installs `xvfb` and `x11-apps`; under `CI` their absence fails the test.
 #![allow(
     clippy::unwrap_used,
@@ -9,6 +11,9 @@
     missing_docs,
     reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
 )]
+
+#[path = "common/snapshot.rs"]
+mod snapshot;
 
 use semgrasp_render::srgb_to_linear;
 use std::io::{BufRead, BufReader};
@@ -57,52 +62,95 @@ fn lit(p: [u8; 3], c: [u8; 3]) -> bool {
     })
 }
 
+/// An X server of its own for the test, stopped (and its lock and socket removed) on drop.
+struct Xvfb {
+    child: std::process::Child,
+    number: u32,
+    display: String,
+}
+
+impl Xvfb {
+    /// None (after saying why) where Xvfb or xwd is missing and not under CI.
+    fn start() -> Option<Xvfb> {
+        if !have("Xvfb") || !have("xwd") {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "Xvfb and xwd are needed under CI (packages xvfb, x11-apps)"
+            );
+            eprintln!("skipping: Xvfb or xwd missing");
+            return None;
+        }
+        // A display no other server holds: a killed Xvfb leaves its lock and socket behind, and a
+        // new one on that number would fail while the stale socket made it look started.
+        let free = |n: u32| {
+            !std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
+                && !std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        };
+        // Tests of this binary run side by side: each takes its own range.
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let mine = NEXT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let first_try = 90 + (std::process::id() % 100) * 4 + mine;
+        let number = (first_try..first_try + 400).find(|&n| free(n)).expect("a free X display number");
+        let display = format!(":{number}");
+        let mut child = Command::new("Xvfb")
+            .args([display.as_str(), "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let socket = format!("/tmp/.X11-unix/X{number}");
+        let t = Instant::now();
+        while !std::path::Path::new(&socket).exists() {
+            assert!(t.elapsed() < Duration::from_secs(20), "Xvfb did not start");
+            assert!(child.try_wait().ok().flatten().is_none(), "Xvfb exited on display {display}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Some(Xvfb { child, number, display })
+    }
+
+    /// The screen as (width, height, RGB pixels).
+    fn shot(&self) -> (u32, u32, Vec<[u8; 3]>) {
+        let shot =
+            Command::new("xwd").args(["-root", "-silent", "-display", &self.display]).output().unwrap();
+        assert!(shot.status.success());
+        parse_xwd(&shot.stdout)
+    }
+
+    /// The app on this display with `args`, and its stdout's lines.
+    fn app(&self, args: &[&str]) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+        let mut app = Command::new(env!("CARGO_BIN_EXE_semgrasp"))
+            .args(args)
+            .env("DISPLAY", &self.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let stdout = app.stdout.take().unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                let _ = tx.send(line);
+            }
+        });
+        (app, rx)
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        // Killed, it cannot remove its lock and socket: do it for it.
+        let _ = std::fs::remove_file(format!("/tmp/.X{}-lock", self.number));
+        let _ = std::fs::remove_file(format!("/tmp/.X11-unix/X{}", self.number));
+    }
+}
+
 #[test]
 fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
-    if !have("Xvfb") || !have("xwd") {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "Xvfb and xwd are needed under CI (packages xvfb, x11-apps)"
-        );
-        eprintln!("skipping: Xvfb or xwd missing");
-        return;
-    }
-    // A display no other server holds: a killed Xvfb leaves its lock and socket behind, and a
-    // new one on that number would fail while the stale socket made it look started.
-    let free = |n: u32| {
-        !std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
-            && !std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-    };
-    let first_try = 90 + std::process::id() % 100;
-    let number = (first_try..first_try + 400).find(|&n| free(n)).expect("a free X display number");
-    let display = format!(":{number}");
-    let mut xvfb = Command::new("Xvfb")
-        .args([display.as_str(), "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
-    let t = Instant::now();
-    while !std::path::Path::new(&socket).exists() {
-        assert!(t.elapsed() < Duration::from_secs(20), "Xvfb did not start");
-        assert!(xvfb.try_wait().ok().flatten().is_none(), "Xvfb exited on display {display}");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let mut app = Command::new(env!("CARGO_BIN_EXE_semgrasp"))
-        .env("DISPLAY", &display)
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = app.stdout.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
+    let Some(x) = Xvfb::start() else { return };
+    let (mut app, rx) = x.app(&[]);
     let first = rx.recv_timeout(Duration::from_secs(120));
     // The default mug's label: its blue band and red dots, lit.
     let model = semgrasp_core::semantics::default_object::default_model(&Default::default()).unwrap();
@@ -123,19 +171,23 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     // A few more frames, then screenshots. The hand drawn is the best grasp so far, which
     // changes while the planner runs; one of them may hide the label, so up to six shots
     // 0.7 s apart are taken and the first that shows label, hand and approach lines counts.
+    let arrow_colours: Vec<[u8; 3]> =
+        (25..=50).map(|k| semgrasp_view::palette::quality_srgb(f64::from(k) / 50.0)).collect();
     let mut seen = Vec::new();
     for _ in 0..6 {
         std::thread::sleep(Duration::from_millis(700));
-        let shot = Command::new("xwd").args(["-root", "-silent", "-display", &display]).output().unwrap();
-        assert!(shot.status.success());
-        let (w, h, px) = parse_xwd(&shot.stdout);
+        let (w, h, px) = x.shot();
         assert_eq!((w, h), (1400, 900));
         let mut colours: Vec<[u8; 3]> = px.clone();
         colours.sort_unstable();
         colours.dedup();
         let label = px.iter().filter(|p| saturated.iter().any(|c| lit(**p, *c))).count();
         let hand = px.iter().filter(|p| lit(**p, [165, 170, 180]) || lit(**p, [120, 150, 220])).count();
-        let approach = px.iter().filter(|p| (0..3).all(|k| p[k].abs_diff([60, 110, 200][k]) <= 12)).count();
+        // Approach arrows: the quality scale's green half (the best grasps' arrows).
+        let approach = px
+            .iter()
+            .filter(|p| arrow_colours.iter().any(|c| (0..3).all(|k| p[k].abs_diff(c[k]) <= 12)))
+            .count();
         seen.push((colours.len(), label, hand, approach));
         if colours.len() > 500 && label > 3000 && hand > 3000 && approach > 30 {
             break;
@@ -143,11 +195,7 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     }
     let _ = app.kill();
     let _ = app.wait();
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
-    // Killed, it cannot remove its lock and socket: do it for it.
-    let _ = std::fs::remove_file(format!("/tmp/.X{number}-lock"));
-    let _ = std::fs::remove_file(&socket);
+    drop(x);
     let first = first.expect("the app printed nothing within 120 s");
     assert!(first.starts_with("first grasps drawn"), "{first}");
     let &(colours, label, hand, approach) = seen.last().unwrap();
@@ -155,5 +203,56 @@ fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     assert!(colours > 500, "only {colours} colours: a blank window; {shots}");
     assert!(label > 3000, "{label} pixels of the mug's label colours {saturated:?}; {shots}");
     assert!(hand > 3000, "{hand} pixels of the hand; {shots}");
-    assert!(approach > 30, "{approach} pixels of approach lines; {shots}");
+    assert!(approach > 30, "{approach} pixels of approach arrows; {shots}");
+}
+
+#[test]
+fn the_real_window_on_a_planned_mug_standing_on_its_plane_matches_its_golden() {
+    let Some(x) = Xvfb::start() else { return };
+    // The run comes from a database, so the screen does not depend on the planner's timing.
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-window-golden");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let db = dir.join("mug.db");
+    let dbs = db.to_str().unwrap();
+    let mesh = semgrasp_testdata::require("objects/ycb_025_mug/textured.obj");
+    let semgrasp = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_semgrasp")).args(args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    };
+    semgrasp(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "mug"]);
+    semgrasp(&[
+        "plan",
+        "--db",
+        dbs,
+        "--object",
+        "mug",
+        "--candidates",
+        "300",
+        "--stable-planes",
+        "--seed",
+        "3",
+    ]);
+    let show = "stable-planes,primitives,contacts,approaches,grid";
+    let (mut app, rx) = x.app(&["open", "--db", dbs, "--name", "mug", "--show", show, "--stand", "2"]);
+    let first = rx.recv_timeout(Duration::from_secs(120));
+    // The first frame is drawn; a few more settle egui's layout.
+    std::thread::sleep(Duration::from_millis(1500));
+    let (w, _, px) = x.shot();
+    let _ = app.kill();
+    let _ = app.wait();
+    drop(x);
+    let first = first.expect("the app printed nothing within 120 s");
+    let rect: Vec<u32> = first
+        .rsplit_once("viewport ")
+        .map(|(_, r)| r.split(' ').map(|v| v.parse().unwrap()).collect())
+        .unwrap_or_else(|| panic!("no viewport rect in {first:?}"));
+    let [x0, y0, vw, vh] = rect[..] else { panic!("{first}") };
+    assert!(vw > 400 && vh > 300, "{first}");
+    let img = image::RgbaImage::from_fn(vw, vh, |i, j| {
+        let p = px[((y0 + j) * w + x0 + i) as usize];
+        image::Rgba([p[0], p[1], p[2], 255])
+    });
+    snapshot::assert_snapshot("app_window_mug_stand", &img);
+    let _ = std::fs::remove_dir_all(&dir);
 }

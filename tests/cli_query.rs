@@ -7,67 +7,15 @@
     reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
 )]
 
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion};
-use semgrasp_core::grasp::hand::kinematics::link_poses;
-use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::grasp::hand::builtin;
 use serde_json::Value;
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "common/motion.rs"]
+mod motion;
 use cli::run;
-
-fn pose(v: &Value) -> Isometry3<f64> {
-    let m: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
-    let r = Matrix3::from_fn(|i, j| m[i][j]);
-    Isometry3::from_parts(
-        Translation3::new(m[0][3], m[1][3], m[2][3]),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
-    )
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-/// Brute force, independent of the query's shape casts and closing samples: the lowest world z
-/// of the hand's hull vertices and of points spread over its hull edges, at the grasp, at 40
-/// steps of the approach (preshape) and at 100 steps of the closing (palm at the grasp).
-fn lowest(hand: &Hand, g: &Value) -> [f64; 3] {
-    let (palm, start) = (pose(&g["palm_pose"]), pose(&g["start_palm_pose"]));
-    let (q, q0) = (floats(&g["dofs"]), floats(&g["start_dofs"]));
-    let low = |palm: &Isometry3<f64>, q: &[f64]| {
-        let root = palm * hand.palm.inverse();
-        let poses = link_poses(hand, q);
-        let mut z = f64::INFINITY;
-        for (l, link) in hand.links.iter().enumerate() {
-            for hull in &link.convex {
-                for (i, a) in hull.iter().enumerate() {
-                    let b = hull[(i * 7 + 3) % hull.len()];
-                    for t in [0.0, 0.25, 0.5, 0.75] {
-                        let p = Point3::from(a.coords * (1.0 - t) + b.coords * t);
-                        z = z.min((root * (poses[l] * p)).z);
-                    }
-                }
-            }
-        }
-        z
-    };
-    let approach = (0..=40)
-        .map(|k| {
-            let t = f64::from(k) / 40.0;
-            let tr = start.translation.vector * (1.0 - t) + palm.translation.vector * t;
-            low(&Isometry3::from_parts(Translation3::from(tr), palm.rotation), &q0)
-        })
-        .fold(f64::INFINITY, f64::min);
-    let closing = (0..=100)
-        .map(|k| {
-            let t = f64::from(k) / 100.0;
-            let qt: Vec<f64> = q0.iter().zip(&q).map(|(a, b)| a + (b - a) * t).collect();
-            low(&palm, &qt)
-        })
-        .fold(f64::INFINITY, f64::min);
-    [low(&palm, &q), approach, closing]
-}
+use motion::{floats, lowest};
 
 #[test]
 fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it() {
@@ -98,14 +46,44 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
         .unwrap()
         .len();
     assert!(planes >= 3, "the can has its side and two ends: {planes}");
-    let (mut answered, mut checked_rejections) = (0, 0);
+    let stored_grasps = serde_json::from_str::<Value>(&run(&["db", "export", "can", "--db", dbs]).1).unwrap()
+        ["grasps"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let feasible_on = |rank: &Value, k: usize| {
+        let g = stored_grasps.iter().find(|g| g["rank"] == *rank).unwrap();
+        g["stable_planes"].as_array().unwrap().contains(&serde_json::json!(k))
+    };
+    let ranks = |v: &Value, key: &str| -> Vec<u64> {
+        v[key].as_array().unwrap().iter().map(|g| g["rank"].as_u64().unwrap()).collect()
+    };
+    let (mut answered, mut checked_rejections, mut filtered) = (0, 0, 0);
     for k in 0..planes {
         let table_z = 0.8;
-        let v = q(&["--pose", &format!("stable:{k}:0.3@0.5,0.2,{table_z}"), "--limit", "1000", "--explain"]);
+        let pose = format!("stable:{k}:0.3@0.5,0.2,{table_z}");
+        let v = q(&["--pose", &pose, "--limit", "1000", "--explain"]);
         let stored = v["stored"].as_u64().unwrap() as usize;
         let (ans, rej) = (v["grasps"].as_array().unwrap(), v["rejected"].as_array().unwrap());
         assert_eq!(ans.len() + rej.len(), stored, "plane {k}: with --explain every grasp is told");
-        for g in ans {
+        // The same table as a slab in the scene (no resting plane: every grasp checked on it).
+        let slab = dir.join(format!("slab{k}.json"));
+        std::fs::write(
+            &slab,
+            serde_json::json!({"obstacles": [{"name": "slab", "shape": {"type": "box", "half_extents": [5, 5, 0.5]},
+                "pose": {"translation": [0, 0, table_z - 0.5], "rotation": [1, 0, 0, 0]}}]})
+            .to_string(),
+        )
+        .unwrap();
+        let on_slab = {
+            let a = ["query", "--db", dbs, "--object", "can", "--scene", slab.to_str().unwrap(), "--json"];
+            let mut a = a.to_vec();
+            a.extend_from_slice(&["--pose", &pose, "--limit", "1000", "--explain", "--no-table"]);
+            let (code, out, err) = run(&a);
+            assert_eq!(code, 0, "{err}");
+            serde_json::from_str::<Value>(&out).unwrap()
+        };
+        for g in ans.iter().chain(on_slab["grasps"].as_array().unwrap()) {
             assert_eq!(g["hand"], "sah_right");
             let low = lowest(&hand, g);
             for (phase, z) in ["grasp", "approach", "closing"].iter().zip(low) {
@@ -117,21 +95,30 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
                 );
             }
         }
-        // The rejections are real: the phase named comes within the clearance (0.1 mm; the
-        // closing samples add at most 1 mm) of the table, up to the brute force's sampling.
+        // Resting on plane K, only grasps the planner found feasible on it are checked: the
+        // answers are the slab's answers feasible on K.
         for r in rej {
             let why = (r["reason"].as_str(), r["obstacle"].as_str());
+            if why.0 == Some("filter") {
+                assert_eq!(r["filter"], "plane", "{r}");
+                assert!(!feasible_on(&r["rank"], k), "{r}: turned down as infeasible on {k}, but it is");
+                filtered += 1;
+                continue;
+            }
             assert!(why == (Some("blocked"), Some("table")) || why.0 == Some("grip"), "{r}");
         }
-        let turned: Vec<usize> = rej.iter().map(|r| r["rank"].as_u64().unwrap() as usize).collect();
-        let all = q(&[
-            "--pose",
-            &format!("stable:{k}:0.3@0.5,0.2,{table_z}"),
-            "--limit",
-            "1000",
-            "--no-table",
-            "--explain",
-        ]);
+        let on_k: Vec<u64> =
+            ranks(&on_slab, "grasps").into_iter().filter(|r| feasible_on(&serde_json::json!(r), k)).collect();
+        assert_eq!(ranks(&v, "grasps"), on_k, "plane {k}");
+        // The rejections are real: the phase named comes within the clearance (0.1 mm; the
+        // closing samples add at most 1 mm) of the table, up to the brute force's sampling.
+        let slab_rej = on_slab["rejected"].as_array().unwrap();
+        for r in slab_rej {
+            let why = (r["reason"].as_str(), r["obstacle"].as_str());
+            assert!(why == (Some("blocked"), Some("slab")) || why.0 == Some("grip"), "{r}");
+        }
+        let turned: Vec<usize> = slab_rej.iter().map(|r| r["rank"].as_u64().unwrap() as usize).collect();
+        let all = q(&["--pose", &pose, "--limit", "1000", "--no-table", "--explain"]);
         let free = all["grasps"].as_array().unwrap();
         // With no table and no obstacle only the grip under this pose's gravity turns grasps
         // down, and those are turned down with the table too.
@@ -140,7 +127,7 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
             assert!(!ans.iter().any(|g| g["rank"] == r["rank"]), "{r}");
         }
         for g in free.iter().filter(|g| turned.contains(&(g["rank"].as_u64().unwrap() as usize))) {
-            let r = rej.iter().find(|r| r["rank"] == g["rank"]).unwrap();
+            let r = slab_rej.iter().find(|r| r["rank"] == g["rank"]).unwrap();
             let i = ["grasp", "approach", "closing"].iter().position(|p| r["phase"] == *p).unwrap();
             let z = lowest(&hand, g)[i];
             assert!(
@@ -156,8 +143,8 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
         answered += ans.len();
     }
     assert!(
-        answered > 0 && checked_rejections > 0,
-        "{answered} answered, {checked_rejections} rejections checked"
+        answered > 0 && checked_rejections > 0 && filtered > 0,
+        "{answered} answered, {checked_rejections} rejections checked, {filtered} infeasible on their plane"
     );
 }
 

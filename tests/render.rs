@@ -191,25 +191,50 @@ fn plane_quads(scene: &RenderScene) -> Vec<(Matrix4<f32>, [f32; 4])> {
 }
 
 #[test]
-fn cracker_box_stable_planes_blend_over_the_background() {
+fn cracker_box_stable_planes_leave_the_box_visible_and_its_table_blends_under_it() {
     let Some(ctx) = context() else { return };
     let mut r = Renderer::new(&ctx);
     let p = prepare(ycb("ycb_003_cracker_box"));
-    let v = view(&p, Show { stable_planes: true, ..Show::none() });
+    let mut v = view(&p, Show { stable_planes: true, ..Show::none() });
+    v.stable_plane = Some(0);
     let assets = Assets::default();
     let camera = frame(&v, &assets, View::Iso, W as f32 / H as f32);
     let scene = compose(&v, &assets);
     let img = shoot(&ctx, &mut r, &scene, &camera);
     assert_snapshot("cracker_box_stable_planes", &img);
-    let quads = plane_quads(&scene);
-    assert_eq!(quads.len(), p.model.properties.stable_planes.len());
+    // The plane stood on is a table (the shared quad); every other plane a contact patch.
+    let planes: Vec<_> = scene
+        .instances
+        .iter()
+        .filter(|i| matches!(PickTarget::from_id(i.pick), Some(PickTarget::StablePlane(_))))
+        .collect();
+    assert_eq!(planes.len(), p.model.properties.stable_planes.len());
+    let tables: Vec<(Matrix4<f32>, [f32; 4])> = planes
+        .iter()
+        .filter(|i| std::sync::Arc::ptr_eq(&i.mesh, &assets.quad))
+        .map(|i| (i.transform, i.colour))
+        .collect();
+    assert_eq!(tables.len(), 1);
+    assert_eq!(planes[0].pick, PickTarget::StablePlane(0).id());
     let object = coverage(&p.mesh, &Matrix4::identity(), &camera, W, H);
-    let checked = check_plane_pixels(&img, &camera, &quads, &object);
-    assert!(checked > 100, "{checked} single-plane pixels checked");
-    // The box's print has large flat colours: a strict texture check on it without the planes.
+    let checked = check_plane_pixels(&img, &camera, &tables, &object);
+    assert!(checked > 100, "{checked} table pixels checked");
+    // The box stays visible: nine in ten of its pixels are as they are without the planes (the
+    // planes drawn as large quads through the faces fogged all of them).
     let bare = compose(&view(&p, Show::none()), &assets);
-    let img = shoot(&ctx, &mut r, &bare, &camera);
-    check_texture(&p, &camera, &img, 8, 10);
+    let plain = shoot(&ctx, &mut r, &bare, &camera);
+    let (mut on, mut same) = (0, 0);
+    for y in 0..H {
+        for x in 0..W {
+            if object[(y * W + x) as usize] {
+                on += 1;
+                same += usize::from(level_diff(rgb(&img, x, y), rgb(&plain, x, y)) <= 8);
+            }
+        }
+    }
+    assert!(same * 10 >= on * 9, "only {same} of the box's {on} pixels are unchanged by the planes");
+    // The box's print has large flat colours: a strict texture check on it without the planes.
+    check_texture(&p, &camera, &plain, 8, 10);
 }
 
 #[test]

@@ -323,6 +323,7 @@ fn a_wall_beside_the_can_removes_exactly_the_grasps_whose_hand_would_hit_it() {
         pose: Isometry3::identity(),
         obstacles: std::slice::from_ref(&wall),
         table: None,
+        plane: None,
         avoid: Vec::new(),
         touch: Vec::new(),
         place: None,

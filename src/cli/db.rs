@@ -192,9 +192,11 @@ fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
 fn export(
     o: &ObjectRecord,
     grasps: Option<&(semgrasp_store::StoredRun, Vec<StoredGrasp>)>,
-) -> serde_json::Value {
+) -> anyhow::Result<serde_json::Value> {
     let m = &o.mesh;
-    serde_json::json!({
+    // The planes the grasps' `stable_planes` index: computed, edits in place, then new ones.
+    let planes = o.stable_planes()?;
+    Ok(serde_json::json!({
         "name": o.name,
         "source": o.source,
         "source_hash": o.source_hash,
@@ -214,13 +216,18 @@ fn export(
         "properties": o.properties,
         "superquadrics": o.superquadrics,
         "annotations": annotation::to_json(&o.annotations)["primitives"],
+        "manual_planes": annotation::file_to_json(&[], &o.manual_planes)
+            .get("stable_planes")
+            .cloned()
+            .unwrap_or_else(|| serde_json::json!([])),
+        "stable_planes": planes,
         "run": grasps.map(|(r, _)| serde_json::json!({
             "params": r.params, "seed": r.seed, "version": r.version, "constraints": r.constraints,
             "started": r.started, "seconds": r.seconds, "candidates": r.candidates,
             "force_closure": r.force_closure, "stats": r.stats,
         })),
         "grasps": grasps.map_or_else(Vec::new, |(_, g)| g.iter().map(grasp_json).collect::<Vec<_>>()),
-    })
+    }))
 }
 
 pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
@@ -236,9 +243,12 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
             if let Some(m) = material {
                 model.material = Some(m.clone());
             }
-            let prims = match annotations {
-                Some(p) => annotation::load(p)?,
-                None => Vec::new(),
+            let (prims, planes) = match annotations {
+                Some(p) => {
+                    let f = annotation::load(p)?;
+                    (f.primitives, super::planes::checked(&f.planes, &model, p)?)
+                }
+                None => (Vec::new(), Vec::new()),
             };
             let d = decompose_mesh(&model.mesh, &DecomposeOptions::default())
                 .with_context(|| format!("decomposing {} into superquadrics", mesh.display()))?;
@@ -247,11 +257,17 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
             store
                 .add_object(&name, &model, mesh, Some(&d), &prims)
                 .with_context(|| format!("adding {} to {}", mesh.display(), db.display()))?;
+            if !planes.is_empty() {
+                store
+                    .set_manual_planes(&name, &planes)
+                    .with_context(|| format!("adding the stable planes of {name} to {}", db.display()))?;
+            }
             println!(
-                "added {name}: {} triangles, {:.3} kg, {} stable planes, {} superquadrics, {} annotations",
+                "added {name}: {} triangles, {:.3} kg, {} stable planes ({} by hand), {} superquadrics, {} annotations",
                 model.mesh.triangles.len(),
                 model.properties.mass,
-                model.properties.stable_planes.len(),
+                model.properties.stable_planes.len() + planes.iter().filter(|p| p.replaces.is_none()).count(),
+                planes.len(),
                 d.parts.len(),
                 prims.len()
             );
@@ -318,8 +334,9 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
                 o.texture.as_ref().map_or("none".into(), |(n, b)| format!("{n} ({} bytes)", b.len()))
             );
             println!(
-                "  {} stable planes, {} superquadrics",
-                o.properties.stable_planes.len(),
+                "  {} stable planes ({} by hand), {} superquadrics",
+                o.stable_planes()?.len(),
+                o.manual_planes.len(),
                 o.superquadrics.as_ref().map_or(0, |d| d.parts.len())
             );
             for a in &o.annotations {
@@ -341,7 +358,7 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
             let store = open_read(db)?;
             let o = store.object(name)?;
             let g = store.grasps(name)?;
-            println!("{}", serde_json::to_string_pretty(&export(&o, g.as_ref()))?);
+            println!("{}", serde_json::to_string_pretty(&export(&o, g.as_ref())?)?);
         }
         DbCommand::Remove { name, db } => {
             let mut store = open(db)?;

@@ -8,6 +8,7 @@ mod inspect;
 mod open;
 mod plan;
 mod plan_db;
+mod planes;
 mod query;
 mod render;
 mod simulate;
@@ -111,7 +112,7 @@ pub fn run() -> ExitCode {
         // The main job: the app on the embedded mug where there is a display, else the
         // headless report on the same object.
         None if semgrasp_app::shell::has_display() => {
-            open::run_open(&open::OpenArgs { object: None, db: None, name: None })
+            open::run_open(&open::OpenArgs { object: None, db: None, name: None, show: None, stand: None })
         }
         None => inspect::run(&inspect::InspectArgs::default_object()),
     };

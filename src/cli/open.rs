@@ -18,6 +18,13 @@ pub struct OpenArgs {
     /// The object's name in `--db`.
     #[arg(long)]
     pub name: Option<String>,
+    /// Overlays to start with, as `render --show` (default: primitives, contacts, approaches,
+    /// grid, axes).
+    #[arg(long)]
+    pub show: Option<String>,
+    /// Stand the object on this stable plane at the start (a table under it).
+    #[arg(long)]
+    pub stand: Option<usize>,
 }
 
 pub fn run_open(args: &OpenArgs) -> anyhow::Result<()> {
@@ -35,5 +42,12 @@ pub fn run_open(args: &OpenArgs) -> anyhow::Result<()> {
         (Some(db), Some(name)) => Some((db.clone(), name.clone())),
         _ => None,
     };
-    run(ShellOptions { object: args.object.clone(), store }).context("the modeling app")
+    let show = args
+        .show
+        .as_deref()
+        .map(semgrasp_view::Show::parse)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--show: {e}"))?;
+    run(ShellOptions { object: args.object.clone(), store, show, stand: args.stand })
+        .context("the modeling app")
 }

@@ -16,6 +16,7 @@ use semgrasp_core::grasp::planner::{
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
 use semgrasp_core::semantics::json::ContactJson;
+use semgrasp_core::semantics::manual_plane;
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -214,6 +215,9 @@ struct Report {
     seed: u64,
     cancelled: bool,
     stats: StatsJson,
+    /// The stable planes the grasps' `stable_planes` index (computed ones, the teacher's edits
+    /// in place, then the teacher's new ones).
+    stable_planes: Vec<super::planes::PlaneJson>,
     grasps: Vec<GraspJson>,
 }
 
@@ -317,6 +321,7 @@ fn report(
             decomposition_seconds,
             per_plane: r.stats.per_rest.iter().map(RestStatsJson::from).collect(),
         },
+        stable_planes: Vec::new(),
         grasps,
     }
 }
@@ -345,9 +350,13 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     }
     let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
     let (model, object) = super::load_object(args.object.as_deref(), &load)?;
-    let annotations: Vec<Annotation> = match &args.annotations {
-        Some(p) => annotation::load(p)?,
-        None => Vec::new(),
+    let file = match &args.annotations {
+        Some(p) => {
+            let mut f = annotation::load(p)?;
+            f.planes = super::planes::checked(&f.planes, &model, p)?;
+            f
+        }
+        None => annotation::AnnotationFile::default(),
     };
     let side = if args.bimanual { SideArg::Both } else { args.side };
     let hands: Vec<PlanHand> =
@@ -357,7 +366,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     if let Some(t) = args.threads.or(args.jobs) {
         pool = pool.num_threads(t);
     }
-    run_single(args, model, object, annotations, hands, opts, pool)
+    run_single(args, model, object, file, hands, opts, pool)
 }
 
 /// The planner options of the command line.
@@ -393,11 +402,12 @@ fn run_single(
     args: &PlanArgs,
     model: ObjectModel,
     object: String,
-    annotations: Vec<Annotation>,
+    file: annotation::AnnotationFile,
     hands: Vec<PlanHand>,
     opts: PlanOptions,
     pool: rayon::ThreadPoolBuilder,
 ) -> anyhow::Result<()> {
+    let annotations: Vec<Annotation> = file.primitives;
     let pool = pool.build().context("starting the planner threads")?;
     let bar = (!args.json && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(0);
@@ -410,6 +420,12 @@ fn run_single(
     let (result, plan_object) = pool.install(|| -> anyhow::Result<_> {
         let po = PlanObject::new(&object, &model, &DecomposeOptions::default())
             .with_context(|| format!("preparing {object}"))?;
+        let po = if file.planes.is_empty() {
+            po
+        } else {
+            let planes = manual_plane::effective(&model.properties.stable_planes, &file.planes)?;
+            po.with_stable_planes(planes)
+        };
         let problem =
             Problem { object: &po, hands: &hands, annotations: &annotations, options: opts.clone() };
         let r = plan(&problem, &CancelToken::new(), |e| {
@@ -427,6 +443,12 @@ fn run_single(
     let mass = args.mass.unwrap_or(model.properties.mass);
     let mut r = pool
         .install(|| report(&object, &model, &hands, &result, &opts, mass, plan_object.decomposition.seconds));
+    r.stable_planes = plan_object
+        .stable_planes
+        .iter()
+        .enumerate()
+        .map(|(k, s)| super::planes::PlaneJson::new(s, &file.planes, &model.properties.stable_planes, k))
+        .collect();
     if args.validate {
         let checks = pool.install(|| {
             super::validate::planned(

@@ -19,7 +19,7 @@ use semgrasp_core::grasp::sim::ObjectShape;
 use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
 use semgrasp_core::semantics::annotation;
 use semgrasp_core::semantics::obb::Plane;
-use semgrasp_core::semantics::stable::{PlaneKind, StablePlane};
+use semgrasp_core::semantics::stable::StablePlane;
 use semgrasp_store::fingerprint::{hand_hash, run_params, stamp};
 use semgrasp_store::grasps::NewRun;
 use semgrasp_store::{ObjectRecord, Store, now};
@@ -35,24 +35,12 @@ fn v3(v: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(v[0], v[1], v[2])
 }
 
-/// The planner's view of a stored object (its stored properties; the decomposition is
-/// recomputed, deterministically, from the stored mesh).
+/// The planner's view of a stored object (its stored properties, the teacher's stable planes
+/// included; the decomposition is recomputed, deterministically, from the stored mesh).
 fn plan_object(o: &ObjectRecord) -> anyhow::Result<PlanObject> {
     let p = &o.properties;
-    let stable_planes: Vec<StablePlane> = p
-        .stable_planes
-        .iter()
-        .map(|s| StablePlane {
-            kind: if s.kind == "rolling" { PlaneKind::Rolling } else { PlaneKind::Facet },
-            normal: v3(&s.normal),
-            point: p3(&s.point),
-            probability: s.probability,
-            margin: s.margin,
-            axis: s.axis.as_ref().map(v3),
-            members: s.members,
-            first_triangle: 0,
-        })
-        .collect();
+    let stable_planes: Vec<StablePlane> =
+        o.stable_planes()?.iter().map(semgrasp_store::planes::to_stable).collect();
     let middle: Vec<Plane> =
         p.middle_planes.iter().map(|m| Plane { point: p3(&m.point), normal: v3(&m.normal) }).collect();
     let middle_planes: [Plane; 3] = middle
@@ -101,7 +89,7 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
     let (mut planned, mut skipped) = (0, 0);
     for (k, name) in names.iter().enumerate() {
         let o = store.object(name)?;
-        let constraints = annotation::to_json(&o.annotations);
+        let constraints = annotation::file_to_json(&o.annotations, &o.manual_planes);
         let params = stamp(run_params(&opts), &o.source_hash, &constraints, &hand_hashes);
         let current =
             store.grasps(name)?.is_some_and(|(r, _)| r.params["fingerprint"] == params["fingerprint"]);

@@ -95,6 +95,8 @@ pub struct Placed {
     pub pose: Isometry3<f64>,
     /// The table of a `stable:` pose.
     pub table: Option<(Point3<f64>, Vector3<f64>)>,
+    /// The stable plane of a `stable:` pose.
+    pub plane: Option<usize>,
 }
 
 #[derive(Deserialize)]
@@ -128,7 +130,8 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Placed> {
         if xyz.len() != 3 || !yaw.is_finite() || xyz.iter().any(|v| !v.is_finite()) {
             bail!("a stable pose is stable:K[:YAW]@X,Y,Z with finite numbers");
         }
-        let planes = &o.properties.stable_planes;
+        // The teacher's edits and added planes count: the indices the grasps' planes use.
+        let planes = o.stable_planes()?;
         let p = planes.get(k).with_context(|| no_plane(&o.name, k, planes.len()))?;
         let n = Vector3::from(p.normal);
         let down = -Vector3::z();
@@ -140,6 +143,7 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Placed> {
         return Ok(Placed {
             pose: Isometry3::from_parts(Translation3::from(t), r),
             table: Some((at.into(), down)),
+            plane: Some(k),
         });
     }
     let m: [[f64; 4]; 4] =
@@ -156,7 +160,7 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> anyhow::Result<Placed> {
         Translation3::new(m[0][3], m[1][3], m[2][3]),
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
     );
-    Ok(Placed { pose, table: None })
+    Ok(Placed { pose, table: None, plane: None })
 }
 
 pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
@@ -213,7 +217,7 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
     let regrasp = match args.regrasp.as_deref() {
         None => None,
         Some(&[k, l]) => {
-            let n = o.properties.stable_planes.len();
+            let n = o.stable_planes()?.len();
             for p in [k, l] {
                 if p >= n {
                     bail!("--regrasp {k},{l}: {}", no_plane(&o.name, p, n));
@@ -231,6 +235,8 @@ pub fn run(args: &QueryArgs) -> anyhow::Result<()> {
         pose: at.pose,
         obstacles: &obstacles,
         table: table(&at, "table")?,
+        // Only grasps feasible on the plane the object rests on, when it rests on its table.
+        plane: at.plane.filter(|_| !args.no_table),
         avoid,
         touch,
         place,

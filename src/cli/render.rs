@@ -6,7 +6,7 @@
 
 use anyhow::{Context, bail};
 use clap::Args;
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
 use semgrasp_core::semantics::{LoadOptions, annotation};
@@ -42,7 +42,8 @@ pub struct RenderArgs {
     /// Image size, WxH.
     #[arg(long, default_value = "1280x720")]
     pub size: String,
-    /// Overlays: stable-planes,middle-planes,primitives,superquadrics,contacts,cones,grid,axes.
+    /// Overlays: stable-planes,middle-planes,primitives,superquadrics,contacts,cones,approaches,grid,axes
+    /// (approaches: an arrow per grasp of the plan's best 20, ending at its contacts, coloured by ε).
     #[arg(long, default_value = "primitives,contacts,grid,axes")]
     pub show: String,
 }
@@ -64,12 +65,29 @@ struct PlanGrasp {
     dofs: Vec<f64>,
     #[serde(default)]
     contacts: Vec<PlanContact>,
+    #[serde(default)]
+    approach: Option<[f64; 3]>,
+    #[serde(default)]
+    epsilon: f64,
 }
 
 #[derive(Debug, Deserialize)]
 struct PlanContact {
     point: [f64; 3],
     normal: [f64; 3],
+}
+
+/// The approach arrows of a plan's best grasps (its list is ranked).
+fn arrows(grasps: &[PlanGrasp]) -> Vec<semgrasp_view::Arrow> {
+    let top = &grasps[..grasps.len().min(20)];
+    let best = top.iter().map(|g| g.epsilon).fold(0.0, f64::max);
+    top.iter()
+        .filter_map(|g| {
+            let contacts: Vec<Vector3<f64>> = g.contacts.iter().map(|c| Vector3::from(c.point)).collect();
+            let palm = Vector3::new(g.palm_pose[0][3], g.palm_pose[1][3], g.palm_pose[2][3]);
+            semgrasp_view::Arrow::of(&contacts, palm, Vector3::from(g.approach?), g.epsilon, best)
+        })
+        .collect()
 }
 
 /// `WxH` to a size.
@@ -134,9 +152,17 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         bail!("--view {}: expected iso, front, side or top", args.view);
     };
     let show = Show::parse(&args.show).map_err(|e| anyhow::anyhow!("--show: {e}"))?;
-    let (model, name) = super::load_object(args.object.as_deref(), &LoadOptions::default())?;
+    let (mut model, name) = super::load_object(args.object.as_deref(), &LoadOptions::default())?;
     let annotations = match &args.annotations {
-        Some(p) => annotation::load(p)?,
+        Some(p) => {
+            let f = annotation::load(p)?;
+            // The teacher's stable planes are drawn (and indexed) as the planner uses them.
+            let planes = super::planes::checked(&f.planes, &model, p)?;
+            let props = &mut model.properties;
+            props.stable_planes =
+                semgrasp_core::semantics::manual_plane::effective(&props.stable_planes, &planes)?;
+            f.primitives
+        }
         None => Vec::new(),
     };
     let superquadrics = if show.superquadrics {
@@ -198,7 +224,21 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         superquadrics: &superquadrics,
         grasps: Vec::new(),
         friction: plan.as_ref().and_then(|p| p.friction.first().copied()).unwrap_or(0.5),
+        stable_planes: &model.properties.stable_planes,
         stable_plane: None,
+        middle_planes: &model.properties.middle_planes,
+        arrows: match &plan {
+            Some(p) if show.approaches => {
+                let shape = semgrasp_core::grasp::sim::ObjectShape::new(&model.mesh)
+                    .with_context(|| format!("the surface of {name}"))?;
+                let reach = model.mesh.diagonal();
+                arrows(&p.grasps)
+                    .into_iter()
+                    .map(|a| a.onto_surface(reach, |o, d, m| shape.ray_hit(o, d, m)))
+                    .collect()
+            }
+            _ => Vec::new(),
+        },
         selected_primitive: None,
         show,
     };

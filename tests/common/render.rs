@@ -134,7 +134,10 @@ pub fn view<'a>(p: &'a Prepared, show: Show) -> ObjectView<'a> {
         superquadrics: &[],
         grasps: Vec::new(),
         friction: 0.5,
+        stable_planes: &p.model.properties.stable_planes,
         stable_plane: None,
+        middle_planes: &p.model.properties.middle_planes,
+        arrows: Vec::new(),
         selected_primitive: None,
         show,
     }

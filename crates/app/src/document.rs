@@ -4,10 +4,9 @@
 //! pushes the previous document, so undo restores exactly what was there (and a replan of it
 //! gives exactly the grasps it had, the planner being deterministic for a seed).
 
-use nalgebra::{Point3, Vector3};
 use semgrasp_core::grasp::planner::PlanOptions;
 use semgrasp_core::semantics::annotation::Annotation;
-use semgrasp_core::semantics::stable::{PlaneKind, StablePlane};
+use semgrasp_core::semantics::obb::Plane;
 
 /// Which hands plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +34,8 @@ pub struct PlanSettings {
     pub stable_planes: bool,
     /// Bimanual on this middle plane (0–2: across the box's longest, middle, shortest axis).
     pub bimanual: Option<usize>,
+    /// Middle planes the teacher moved or turned (None: the bounding box's own).
+    pub middle_planes: [Option<Plane>; 3],
     /// Candidates per hand.
     pub candidates: usize,
     /// Grasps kept per hand and side.
@@ -50,6 +51,7 @@ impl Default for PlanSettings {
             friction: None,
             stable_planes: false,
             bimanual: None,
+            middle_planes: [None, None, None],
             candidates: 600,
             max_grasps: 100,
         }
@@ -74,48 +76,14 @@ impl PlanSettings {
     }
 }
 
-/// A stable plane the teacher modelled by hand; the planner uses it like a computed one.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ManualPlane {
-    /// Unit outward normal (from the object towards the table).
-    pub normal: Vector3<f64>,
-    /// The centre of mass projected onto the plane.
-    pub point: Point3<f64>,
-}
-
-impl ManualPlane {
-    /// The plane through three picked surface points, its normal turned away from the centre of
-    /// mass, then moved along the normal until it supports the hull (touches it, no vertex
-    /// beyond), as a table under the object would. None when the points are collinear.
-    pub fn from_points(p: [Point3<f64>; 3], hull: &[Point3<f64>], com: &Point3<f64>) -> Option<ManualPlane> {
-        let n = (p[1] - p[0]).cross(&(p[2] - p[0])).try_normalize(1e-12)?;
-        let n = if n.dot(&(p[0] - com)) < 0.0 { -n } else { n };
-        let support = hull.iter().map(|v| n.dot(&v.coords)).fold(n.dot(&p[0].coords), f64::max);
-        let point = com + n * (support - n.dot(&com.coords));
-        Some(ManualPlane { normal: n, point })
-    }
-
-    /// As the planner's stable plane (probability unknown: 0).
-    pub fn to_stable(&self) -> StablePlane {
-        StablePlane {
-            kind: PlaneKind::Facet,
-            normal: self.normal,
-            point: self.point,
-            probability: 0.0,
-            margin: 0.0,
-            axis: None,
-            members: 1,
-            first_triangle: u32::MAX,
-        }
-    }
-}
+pub use semgrasp_core::semantics::manual_plane::ManualPlane;
 
 /// What the teacher edits.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Document {
     /// Semantic primitives.
     pub annotations: Vec<Annotation>,
-    /// Stable planes modelled by hand.
+    /// Stable planes modelled by hand: edits of computed planes (`replaces`) and new ones.
     pub planes: Vec<ManualPlane>,
     /// Planner settings.
     pub settings: PlanSettings,
@@ -169,23 +137,6 @@ impl History {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_plane_from_three_points_supports_the_hull_and_faces_away_from_the_centre() {
-        // A unit cube's vertices; three points picked on its top face, slightly inside.
-        let hull: Vec<Point3<f64>> = (0..8)
-            .map(|k| Point3::new(f64::from(k & 1), f64::from((k >> 1) & 1), f64::from((k >> 2) & 1)))
-            .collect();
-        let com = Point3::new(0.5, 0.5, 0.5);
-        let picked = [Point3::new(0.1, 0.1, 0.98), Point3::new(0.9, 0.1, 0.98), Point3::new(0.1, 0.9, 0.98)];
-        let p = ManualPlane::from_points(picked, &hull, &com).unwrap();
-        assert!((p.normal - Vector3::z()).norm() < 1e-12);
-        assert!((p.point - Point3::new(0.5, 0.5, 1.0)).norm() < 1e-12);
-        // Picked the other way round: the same plane.
-        let q = ManualPlane::from_points([picked[0], picked[2], picked[1]], &hull, &com).unwrap();
-        assert_eq!(p, q);
-        assert!(ManualPlane::from_points([picked[0], picked[0], picked[1]], &hull, &com).is_none());
-    }
 
     #[test]
     fn undo_and_redo_walk_the_edits_back_and_forth() {

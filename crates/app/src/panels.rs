@@ -60,6 +60,8 @@ pub fn top_bar(s: &mut AppUi, ui: &mut egui::Ui) {
             ui.checkbox(&mut show.primitives, "primitives");
             ui.checkbox(&mut show.contacts, "contacts");
             ui.checkbox(&mut show.cones, "cones");
+            ui.checkbox(&mut show.approaches, "approaches");
+            ui.checkbox(&mut show.hands, "hands");
             ui.checkbox(&mut show.grid, "grid");
             if show != s.app.show() {
                 s.app.push(Action::SetShow(show));
@@ -89,34 +91,8 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
                 o.superquadrics.len()
             ));
             ui.separator();
-            ui.strong("Stable planes");
-            let mut stand = s.app.stable_plane();
-            ui.radio_value(&mut stand, None, "object frame");
-            let computed = p.stable_planes.len();
-            for (k, plane) in p.stable_planes.iter().enumerate() {
-                ui.radio_value(&mut stand, Some(k), format!("plane {k}: p = {:.3}", plane.probability));
-            }
-            let mut delete = None;
-            for j in 0..s.app.doc().planes.len() {
-                ui.horizontal(|ui| {
-                    ui.radio_value(
-                        &mut stand,
-                        Some(computed + j),
-                        format!("plane {}: by hand", computed + j),
-                    );
-                    if ui.small_button("delete").clicked() {
-                        delete = Some(j);
-                    }
-                });
-            }
-            if let Some(j) = delete {
-                s.app.push(Action::DeletePlane(j));
-            } else if stand != s.app.stable_plane() {
-                s.app.push(Action::ShowStablePlane(stand));
-            }
-            let picking = s.plane_points.is_some();
-            if ui.selectable_label(picking, "add a plane from 3 picked points").clicked() {
-                s.plane_points = if picking { None } else { Some(Vec::new()) };
+            if super::plane_panel::stable_planes(&mut s.app, ui, s.plane_points.is_some()) {
+                s.plane_points = if s.plane_points.is_some() { None } else { Some(Vec::new()) };
                 s.placing = None;
             }
             ui.separator();
@@ -310,6 +286,10 @@ pub fn right(s: &mut AppUi, ui: &mut egui::Ui) {
                 });
                 st.bimanual = on.then_some(k);
             });
+            if let Some(k) = st.bimanual {
+                let computed = s.app.object().model.properties.middle_planes[k.min(2)].clone();
+                super::plane_panel::middle_plane(ui, &mut st, k, &computed);
+            }
             ui.horizontal(|ui| {
                 let l = ui.label("candidates");
                 ui.add(egui::DragValue::new(&mut st.candidates).range(16..=20000)).labelled_by(l.id);

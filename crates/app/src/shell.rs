@@ -25,6 +25,10 @@ pub struct ShellOptions {
     pub object: Option<PathBuf>,
     /// An object database and the object's name in it.
     pub store: Option<(PathBuf, String)>,
+    /// Overlays to start with (None: the app's defaults).
+    pub show: Option<semgrasp_view::Show>,
+    /// The stable plane the object stands on at the start.
+    pub stand: Option<usize>,
 }
 
 /// Window errors.
@@ -146,6 +150,12 @@ impl Shell {
         if let Some((link, annotations)) = attach {
             app.attach(link, annotations);
         }
+        if let Some(show) = self.options.show {
+            app.push(Action::SetShow(show));
+        }
+        if let Some(k) = self.options.stand {
+            app.push(Action::ShowStablePlane(Some(k)));
+        }
         if let Some(g) = &gpu {
             app.push(Action::Report(format!("rendering on {}", g.describe())));
         }
@@ -170,11 +180,17 @@ impl Shell {
         );
         if !self.reported && !r.ui.app.run().grasps.is_empty() {
             self.reported = true;
+            // The viewport's rect in physical pixels, for screenshots of it.
+            let v = r.ui.viewport_rect.unwrap_or(egui::Rect::NOTHING) * output.pixels_per_point;
             println!(
-                "first grasps drawn: {} grasps, {:.0} ms after the edit, {:.1} s after start",
+                "first grasps drawn: {} grasps, {:.0} ms after the edit, {:.1} s after start; viewport {} {} {} {}",
                 r.ui.app.run().grasps.len(),
                 r.ui.app.run().first_grasp.unwrap_or(f64::NAN) * 1e3,
-                self.started.elapsed().as_secs_f64()
+                self.started.elapsed().as_secs_f64(),
+                v.min.x.round(),
+                v.min.y.round(),
+                v.width().round(),
+                v.height().round()
             );
         }
     }

@@ -8,6 +8,7 @@
 
 mod access;
 mod persist;
+mod planes;
 mod run;
 
 pub use run::{RunState, RunView};
@@ -34,8 +35,13 @@ pub enum Action {
     DeletePrimitive(usize),
     /// Add a stable plane modelled by hand.
     AddPlane(super::document::ManualPlane),
-    /// Delete manual plane `0`.
+    /// Delete manual plane `0` (an index into the document's planes; for an edit of a computed
+    /// plane, the computed one comes back).
     DeletePlane(usize),
+    /// Tilt stable plane `0` (an index into [`App::stable_planes`]) to outward normal `1`; it is
+    /// moved to support the hull. A computed plane is edited (a manual plane replaces it at its
+    /// index, keeping its probability), a manual one changes.
+    SetPlaneNormal(usize, nalgebra::Vector3<f64>),
     /// New planner settings.
     SetSettings(PlanSettings),
     /// Undo the last edit.
@@ -146,8 +152,13 @@ impl App {
         Ok(app)
     }
 
-    /// Attaches an object database holding this object, with its stored annotations.
+    /// Attaches an object database holding this object, with its stored annotations (and the
+    /// stable planes stored for it).
     pub fn attach(&mut self, link: StoreLink, annotations: Vec<Annotation>) {
+        match link.store.manual_planes(&self.object.name) {
+            Ok(planes) => self.doc.planes = planes,
+            Err(e) => self.status = format!("{}: stable planes not read: {e}", link.path.display()),
+        }
         self.store = Some(link);
         self.doc.annotations = annotations;
         self.history = History::default();
@@ -160,20 +171,33 @@ impl App {
         self.pending.push(action);
     }
 
-    /// Every stable plane: the computed ones, then the manual ones.
+    /// Every stable plane: the computed ones with the teacher's edits in place, then the
+    /// teacher's new ones (`manual_plane::effective`; the document only holds valid ones).
     pub fn stable_planes(&self) -> Vec<semgrasp_core::semantics::stable::StablePlane> {
-        let mut v = self.object.model.properties.stable_planes.clone();
-        v.extend(self.doc.planes.iter().map(|p| p.to_stable()));
-        v
+        let computed = &self.object.model.properties.stable_planes;
+        semgrasp_core::semantics::manual_plane::effective(computed, &self.doc.planes)
+            .unwrap_or_else(|_| computed.clone())
     }
 
-    /// The planner's object with the manual planes added to its stable planes.
+    /// The middle planes: the bounding box's, with the teacher's moved ones in their place.
+    pub fn middle_planes(&self) -> [semgrasp_core::semantics::obb::Plane; 3] {
+        let computed = &self.object.model.properties.middle_planes;
+        std::array::from_fn(|i| {
+            self.doc.settings.middle_planes[i].clone().unwrap_or_else(|| computed[i].clone())
+        })
+    }
+
+    /// The planner's object resting on [`App::stable_planes`], split by [`App::middle_planes`].
     fn plan_object(&self) -> Arc<semgrasp_core::grasp::planner::PlanObject> {
-        if self.doc.planes.is_empty() {
+        let moved = self.doc.settings.middle_planes.iter().any(Option::is_some);
+        if self.doc.planes.is_empty() && !moved {
             return self.object.plan.clone();
         }
         let mut o = (*self.object.plan).clone();
-        o.stable_planes = self.stable_planes();
+        if !self.doc.planes.is_empty() {
+            o = o.with_stable_planes(self.stable_planes());
+        }
+        o.middle_planes = self.middle_planes();
         Arc::new(o)
     }
 
@@ -224,10 +248,12 @@ impl App {
                 Err(e) => self.status = e.to_string(),
             }
         }
-        if let Some(link) = &mut self.store
-            && let Err(e) = link.store.set_annotations(&self.object.name, &self.doc.annotations)
-        {
-            self.status = format!("{}: annotations not saved: {e}", link.path.display());
+        if let Some(link) = &mut self.store {
+            if let Err(e) = link.store.set_annotations(&self.object.name, &self.doc.annotations) {
+                self.status = format!("{}: annotations not saved: {e}", link.path.display());
+            } else if let Err(e) = link.store.set_manual_planes(&self.object.name, &self.doc.planes) {
+                self.status = format!("{}: stable planes not saved: {e}", link.path.display());
+            }
         }
         self.replan();
     }
@@ -269,6 +295,7 @@ impl App {
                     d.planes.remove(k);
                 });
             }
+            Action::SetPlaneNormal(k, n) => self.set_plane_normal(k, n),
             Action::UpdatePrimitive(..) | Action::DeletePrimitive(_) | Action::DeletePlane(_) => {}
             Action::SetSettings(s) => self.edit_with(|d| d.settings = s),
             Action::Undo => {

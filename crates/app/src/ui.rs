@@ -230,7 +230,7 @@ impl AppUi {
                 app.push(Action::Zoom(scroll));
             }
         }
-        let scene = build_scene(app, self.gizmo.preview());
+        let (scene, labels) = build_scene(app, self.gizmo.preview());
         let size = [(rect.width() * ppp).round() as u32, (rect.height() * ppp).round() as u32];
         let Some(gpu) = self.gpu.as_mut() else {
             placeholder(ui, rect, "no GPU device", egui::Color32::GRAY);
@@ -253,6 +253,8 @@ impl AppUi {
         if app.selected_primitive().is_some() {
             ui.painter().with_clip_rect(rect).add(self.gizmo.shape());
         }
+        super::overlay::labels(ui, rect, &camera, &labels);
+        super::overlay::legend(ui, rect, app);
         if response.clicked()
             && !gizmo_has_pointer
             && let Some(pos) = response.interact_pointer_pos()
@@ -270,13 +272,16 @@ impl AppUi {
                 if points.len() == 3 {
                     let props = &app.object().model.properties;
                     let pts = [points[0], points[1], points[2]];
+                    let taken = |n: &str| app.doc().planes.iter().any(|p| p.name == n);
+                    let name = (1..).map(|i| format!("by hand {i}")).find(|n| !taken(n)).unwrap_or_default();
                     match super::document::ManualPlane::from_points(
+                        name,
                         pts,
                         &props.hull.vertices,
                         &props.center_of_mass,
                     ) {
-                        Some(plane) => app.push(Action::AddPlane(plane)),
-                        None => app.push(Action::Report("the three points are on one line: no plane".into())),
+                        Ok(plane) => app.push(Action::AddPlane(plane)),
+                        Err(e) => app.push(Action::Report(e.to_string())),
                     }
                     self.plane_points = None;
                 }

@@ -7,17 +7,22 @@
 
 use super::state::App;
 use nalgebra::{Unit, Vector3};
-use semgrasp_render::{Camera, Line, Pick, RenderContext, RenderError, RenderScene, Renderer, Target, srgb};
-use semgrasp_view::{GraspView, ObjectView, PickTarget, compose};
+use semgrasp_render::{Camera, Pick, RenderContext, RenderError, RenderScene, Renderer, Target};
+use semgrasp_view::{Arrow, ObjectView, PickTarget, PlaneLabel, compose_labelled};
 use std::sync::Arc;
 
+/// Approach arrows are drawn for this many of the best grasps.
+pub const ARROWS: usize = 20;
+
 /// Builds the app state's draw list (with `preview` standing in for a primitive being dragged):
-/// the object and overlays, the selected grasp's hand (or the
-/// best one), and every other grasp as its palm's approach line so streaming results show.
+/// the object and overlays, the selected grasp's hand (or the best one), and for the
+/// [`ARROWS`] best grasps (the list is ranked by ε) an approach arrow ending at the grasp's
+/// contacts, coloured by ε relative to the best (legend: [`legend`]). Also the stable planes'
+/// labels to write over it.
 pub fn build_scene(
     app: &App,
     preview: Option<(usize, &semgrasp_core::semantics::annotation::Annotation)>,
-) -> RenderScene {
+) -> (RenderScene, Vec<PlaneLabel>) {
     let o = &app.object();
     let mut annotations = std::borrow::Cow::Borrowed(&app.doc().annotations);
     if let Some((i, a)) = preview
@@ -25,6 +30,22 @@ pub fn build_scene(
     {
         annotations.to_mut()[i] = a.clone();
     }
+    let planes = app.stable_planes();
+    let middle = app.middle_planes();
+    let grasps = &app.run().grasps;
+    let top: Vec<usize> = visible(app).into_iter().take(ARROWS).collect();
+    let best = top.iter().map(|&i| grasps[i].epsilon).fold(0.0, f64::max);
+    let arrows = top
+        .iter()
+        .filter_map(|&i| {
+            let g = &grasps[i];
+            let contacts: Vec<Vector3<f64>> = g.contacts.iter().map(|c| c.point.coords).collect();
+            let reach = o.model.mesh.diagonal();
+            let shape = &o.plan.shape;
+            Arrow::of(&contacts, g.palm_pose.translation.vector, g.approach, g.epsilon, best)
+                .map(|a| a.onto_surface(reach, |p, d, max| shape.ray_hit(p, d, max)))
+        })
+        .collect();
     let mut view = ObjectView {
         model: &o.model,
         mesh: &o.mesh,
@@ -33,56 +54,56 @@ pub fn build_scene(
         superquadrics: &o.superquadrics,
         grasps: Vec::new(),
         friction: app.run().result.as_ref().and_then(|r| r.friction.first().copied()).unwrap_or(0.5),
+        stable_planes: &planes,
         stable_plane: app.stable_plane(),
+        middle_planes: &middle,
+        arrows,
         selected_primitive: app.selected_primitive(),
         show: app.show(),
     };
     if app.stable_plane().is_some() {
         view.show.stable_planes = true;
     }
-    let shown = app.selected_grasp().or(if app.run().grasps.is_empty() { None } else { Some(0) });
+    let shown = app.selected_grasp().or(top.first().copied());
     if let Some(i) = shown
-        && let Some(g) = app.run().grasps.get(i)
-        && let (Some(h), Some(m)) = (app.hands().hands.get(g.hand), app.hands().meshes.get(g.hand))
+        && let Some(g) = grasps.get(i)
     {
-        view.grasps.push(GraspView {
-            hand: &h.hand,
-            meshes: m,
-            palm_pose: g.palm_pose,
-            dofs: &g.dofs,
-            contacts: g.contacts.iter().map(|c| (c.point.coords.into(), c.normal.into())).collect(),
-            index: i,
-            selected: app.selected_grasp() == Some(i),
-        });
+        super::partners::push_hands(app, &mut view, i, g);
     }
-    let mut scene = compose(&view, app.assets());
-    // The teacher's own stable planes, after the computed ones (pick IDs continue their indices).
-    let computed = o.model.properties.stable_planes.len();
-    let half = (o.model.mesh.diagonal() * 0.5) as f32;
-    for (j, p) in app.doc().planes.iter().enumerate() {
-        let k = computed + j;
-        if view.show.stable_planes && app.stable_plane().is_none_or(|s| s == k) {
-            let point = [p.point.x as f32, p.point.y as f32, p.point.z as f32];
-            let colour = srgb(60, 170, 210, 0.3);
-            semgrasp_view::add_plane_quad(
-                &mut scene,
-                app.assets(),
-                point,
-                p.normal.cast(),
-                half,
-                colour,
-                PickTarget::StablePlane(k).id(),
-            );
-        }
+    let (mut scene, labels) = compose_labelled(&view, app.assets());
+    super::partners::add_regrasp_copy(app, &view, &mut scene);
+    (scene, labels)
+}
+
+/// The grasps the view shows, best first (indices into the run's list): all of them, or, with
+/// the object standing on a plane and the grasps tagged with their feasible planes (planned with
+/// tables), those feasible on it.
+pub fn visible(app: &App) -> Vec<usize> {
+    let grasps = &app.run().grasps;
+    let tagged = grasps.iter().any(|g| !g.stable_planes.is_empty());
+    let on = |g: &semgrasp_core::grasp::planner::PlannedGrasp| match app.stable_plane() {
+        Some(k) if tagged => g.stable_planes.contains(&k),
+        _ => true,
+    };
+    (0..grasps.len()).filter(|&i| on(&grasps[i])).collect()
+}
+
+/// The approach arrows' legend: (text, sRGB colour) from the worst to the best shown.
+pub fn legend(app: &App) -> Option<(String, Vec<[u8; 3]>)> {
+    let grasps = &app.run().grasps;
+    let top: Vec<usize> = visible(app).into_iter().take(ARROWS).collect();
+    if top.is_empty() || !app.show().approaches {
+        return None;
     }
-    let len = (o.model.mesh.diagonal() * 0.15) as f32;
-    let colour = srgb(60, 110, 200, 1.0);
-    for g in &app.run().grasps {
-        let p = g.palm_pose.translation.vector.cast::<f32>();
-        let a = g.approach.cast::<f32>();
-        scene.lines.push(Line { a: (p - a * len).into(), b: p.into(), colour });
-    }
-    scene
+    let n = top.len();
+    let best = top.iter().map(|&i| grasps[i].epsilon).fold(0.0, f64::max);
+    let tagged = grasps.iter().any(|g| !g.stable_planes.is_empty());
+    let on = match app.stable_plane() {
+        Some(k) if tagged => format!(" feasible on plane {k}"),
+        _ => String::new(),
+    };
+    let text = format!("approach of the {n} best grasps{on}: ε 0 … {best:.3}");
+    Some((text, (0..=8).map(|k| semgrasp_view::palette::quality_srgb(f64::from(k) / 8.0)).collect()))
 }
 
 /// GPU side of the viewport.

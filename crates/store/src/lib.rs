@@ -10,6 +10,7 @@ pub mod codec;
 pub mod fingerprint;
 pub mod grasps;
 pub mod objects;
+pub mod planes;
 pub mod record;
 pub mod schema;
 pub mod tasks;

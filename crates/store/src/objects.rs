@@ -60,6 +60,8 @@ pub struct ObjectRecord {
     pub superquadrics: Option<DecompositionRecord>,
     /// The teacher's primitives.
     pub annotations: Vec<Annotation>,
+    /// The teacher's stable planes (edits of computed ones and new ones).
+    pub manual_planes: Vec<semgrasp_core::semantics::manual_plane::ManualPlane>,
     /// Created and last changed (s since the epoch).
     pub created: f64,
     /// Last change.
@@ -246,6 +248,7 @@ impl Store {
                 .transpose()
                 .map_err(|e| corrupt("superquadrics", e))?,
             annotations: self.annotations(name)?,
+            manual_planes: self.manual_planes(name)?,
             created,
             updated,
         })

@@ -11,7 +11,7 @@ use rusqlite::Connection;
 pub const APPLICATION_ID: i32 = 0x5347_5250;
 
 /// The schema version this build writes.
-pub const VERSION: i32 = 3;
+pub const VERSION: i32 = 4;
 
 /// Version 1.
 const V1: &str = r#"
@@ -132,8 +132,24 @@ INSERT INTO tasks (name, avoid, touch) VALUES
     ('place', '["fragile"]', '[]');
 "#;
 
+/// Version 4: stable planes the teacher modelled by hand (new planes and edits of computed
+/// ones, `replaces` their index), in the annotation format's terms.
+const V4: &str = r#"
+CREATE TABLE manual_planes (
+    id INTEGER PRIMARY KEY,
+    object_id INTEGER NOT NULL REFERENCES objects(id) ON DELETE CASCADE,
+    name TEXT NOT NULL,
+    normal TEXT NOT NULL,
+    point TEXT NOT NULL,
+    probability REAL CHECK (probability IS NULL OR (probability >= 0 AND probability <= 1)),
+    replaces INTEGER CHECK (replaces IS NULL OR replaces >= 0),
+    created REAL NOT NULL,
+    UNIQUE (object_id, name)
+) STRICT;
+"#;
+
 /// Migrations: `MIGRATIONS[i]` takes version `i` to `i + 1`.
-const MIGRATIONS: &[&str] = &[V1, V2, V3];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4];
 
 /// Checks the file and brings it to [`VERSION`] in one transaction.
 pub fn prepare(conn: &mut Connection) -> Result<(), StoreError> {

@@ -7,19 +7,21 @@
 //! pick IDs. Meshes are made once in [`Assets`] and shared by `Arc`, so rebuilding the scene
 //! every frame re-uploads nothing.
 
+mod approach;
 mod compose;
 mod hand;
 mod object;
 mod overlays;
 mod primitives;
+mod stable;
 
-pub use compose::{GraspView, ObjectView, compose, frame};
+pub use approach::{Arrow, add_approach_arrows};
+pub use compose::{GraspView, ObjectView, compose, compose_labelled, frame};
 pub use hand::{HandMeshes, add_contacts, add_hand};
-pub use object::{
-    add_middle_planes, add_object, add_plane_quad, add_stable_planes, mesh_data, object_mesh, object_texture,
-};
-pub use overlays::{add_axes, add_grid, add_superquadrics};
+pub use object::{add_middle_planes, add_object, add_plane_quad, mesh_data, object_mesh, object_texture};
+pub use overlays::{add_axes, add_grid, add_grid_in_plane, add_superquadrics};
 pub use primitives::add_primitives;
+pub use stable::{PlaneLabel, add_stable_planes, contact_patch};
 
 use semgrasp_render::{MeshData, shapes};
 use std::sync::Arc;
@@ -36,9 +38,30 @@ pub mod palette {
     pub fn must_touch() -> [f32; 4] {
         srgb(40, 180, 90, 0.4)
     }
-    /// Stable planes: sRGB (70, 130, 230), alpha 0.3.
+    /// Stable planes' contact patches: sRGB (70, 130, 230), alpha 0.45.
     pub fn stable_plane() -> [f32; 4] {
-        srgb(70, 130, 230, 0.3)
+        srgb(70, 130, 230, 0.45)
+    }
+    /// The table under the plane the object stands on: sRGB (185, 160, 120), alpha 0.55.
+    pub fn table() -> [f32; 4] {
+        srgb(185, 160, 120, 0.55)
+    }
+    /// The quality scale of approach arrows, `t` in [0, 1]: red (worst shown) through amber to
+    /// green (best), linearly between sRGB (215, 50, 40), (240, 190, 30), (30, 160, 70).
+    pub fn quality(t: f64) -> [f32; 4] {
+        let [r, g, b] = quality_srgb(t);
+        srgb(r, g, b, 1.0)
+    }
+    /// [`quality`] as sRGB bytes (for a legend drawn by the UI).
+    pub fn quality_srgb(t: f64) -> [u8; 3] {
+        let t = t.clamp(0.0, 1.0);
+        let (a, b, s) = if t < 0.5 {
+            ([215.0, 50.0, 40.0], [240.0, 190.0, 30.0], t * 2.0)
+        } else {
+            ([240.0, 190.0, 30.0], [30.0, 160.0, 70.0], t * 2.0 - 1.0)
+        };
+        let c = |k: usize| (a[k] + (b[k] - a[k]) * s).round() as u8;
+        [c(0), c(1), c(2)]
     }
     /// Middle planes 0, 1, 2: amber, violet, teal, alpha 0.3.
     pub fn middle_plane(i: usize) -> [f32; 4] {
@@ -133,6 +156,11 @@ pub struct Show {
     pub contacts: bool,
     /// Friction cones.
     pub cones: bool,
+    /// Approach arrows of the best grasps.
+    pub approaches: bool,
+    /// Hands at their grasps (on unless the viewer hides them to see the object; `--show`
+    /// lists do not turn them off).
+    pub hands: bool,
     /// The ground grid.
     pub grid: bool,
     /// The frame axes.
@@ -148,6 +176,8 @@ impl Default for Show {
             superquadrics: false,
             contacts: true,
             cones: false,
+            approaches: true,
+            hands: true,
             grid: true,
             axes: true,
         }
@@ -164,13 +194,15 @@ impl Show {
             superquadrics: false,
             contacts: false,
             cones: false,
+            approaches: false,
+            hands: true,
             grid: false,
             axes: false,
         }
     }
 
     /// Parses a comma-separated list of `stable-planes`, `middle-planes`, `primitives`,
-    /// `superquadrics`, `contacts`, `cones`, `grid`, `axes` (only those are shown).
+    /// `superquadrics`, `contacts`, `cones`, `approaches`, `grid`, `axes` (only those are shown).
     pub fn parse(list: &str) -> Result<Show, String> {
         let mut s = Show::none();
         for item in list.split(',').map(str::trim).filter(|i| !i.is_empty()) {
@@ -181,12 +213,13 @@ impl Show {
                 "superquadrics" => s.superquadrics = true,
                 "contacts" => s.contacts = true,
                 "cones" => s.cones = true,
+                "approaches" => s.approaches = true,
                 "grid" => s.grid = true,
                 "axes" => s.axes = true,
                 other => {
                     return Err(format!(
                         "unknown overlay '{other}' (known: stable-planes, middle-planes, primitives, \
-                         superquadrics, contacts, cones, grid, axes)"
+                         superquadrics, contacts, cones, approaches, grid, axes)"
                     ));
                 }
             }

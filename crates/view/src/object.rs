@@ -1,10 +1,11 @@
-//! The object, its stable planes and its middle planes in the draw list.
+//! The object and its middle planes in the draw list (stable planes: `stable`).
 //!
 //! In: an [`ObjectModel`]. Out: the textured (or grey) object mesh as per-corner vertices,
 //! its texture, and translucent quads for the planes, each with its pick ID.
 
 use super::{Assets, PickTarget, palette};
 use nalgebra::{Matrix4, Rotation3, Vector3};
+use semgrasp_core::semantics::obb::Plane;
 use semgrasp_core::semantics::{Mesh, ObjectModel};
 use semgrasp_render::{Instance, MeshData, RenderScene, Shading, TextureData};
 use std::sync::Arc;
@@ -93,30 +94,17 @@ pub fn add_plane_quad(
     });
 }
 
-/// Adds every stable plane (or only `only`) as a square of side one object diagonal centred on
-/// the centre of mass's projection.
-pub fn add_stable_planes(scene: &mut RenderScene, assets: &Assets, model: &ObjectModel, only: Option<usize>) {
-    let half = (model.mesh.diagonal() * 0.5) as f32;
-    for (i, p) in model.properties.stable_planes.iter().enumerate() {
-        if only.is_some_and(|k| k != i) {
-            continue;
-        }
-        let point = [p.point.x as f32, p.point.y as f32, p.point.z as f32];
-        let pick = PickTarget::StablePlane(i).id();
-        add_plane_quad(scene, assets, point, p.normal.cast::<f32>(), half, palette::stable_plane(), pick);
-    }
-}
-
-/// Adds the three middle planes of the bounding box, each 1.25 times the box's extent.
-pub fn add_middle_planes(scene: &mut RenderScene, assets: &Assets, model: &ObjectModel) {
+/// Adds the three middle planes (`planes`: the bounding box's, or moved by the teacher), each
+/// 1.25 times the box's extent across it.
+pub fn add_middle_planes(scene: &mut RenderScene, assets: &Assets, model: &ObjectModel, planes: &[Plane]) {
     let obb = &model.properties.obb;
-    let c = obb.center.cast::<f32>();
-    for i in 0..3 {
+    for (i, p) in planes.iter().enumerate().take(3) {
         let (a, b) = ((i + 1) % 3, (i + 2) % 3);
         let half = [obb.half_extents[a] as f32 * 1.25, obb.half_extents[b] as f32 * 1.25];
+        let c = p.point.cast::<f32>();
         scene.instances.push(Instance {
             mesh: assets.quad.clone(),
-            transform: plane_transform([c.x, c.y, c.z], obb.axes[i].cast(), obb.axes[a].cast(), half),
+            transform: plane_transform([c.x, c.y, c.z], p.normal.cast(), obb.axes[a].cast(), half),
             colour: palette::middle_plane(i),
             texture: None,
             shading: Shading::Unlit,

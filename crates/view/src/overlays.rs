@@ -3,6 +3,7 @@
 //! In: sizes, superquadrics. Out: line segments in the draw list.
 
 use super::palette;
+use nalgebra::Vector3;
 use semgrasp_core::grasp::superquadric::Superquadric;
 use semgrasp_render::{Line, RenderScene, srgb};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -10,14 +11,29 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 /// A square grid in the plane z = `z`, centred at (cx, cy), of half size `half`, with lines
 /// every `step` (a grey line, the ones through the centre darker).
 pub fn add_grid(scene: &mut RenderScene, center: [f32; 2], z: f32, half: f32, step: f32) {
+    let c = Vector3::new(center[0], center[1], z);
+    add_grid_in_plane(scene, c, Vector3::x(), Vector3::y(), half, step);
+}
+
+/// [`add_grid`] in the plane through `center` spanned by the unit, orthogonal `u` and `v` (the
+/// table of a stable plane the object stands on).
+pub fn add_grid_in_plane(
+    scene: &mut RenderScene,
+    center: Vector3<f32>,
+    u: Vector3<f32>,
+    v: Vector3<f32>,
+    half: f32,
+    step: f32,
+) {
     let n = (half / step).floor() as i32;
     let (light, dark) = (srgb(200, 200, 205, 1.0), srgb(160, 160, 168, 1.0));
     for k in -n..=n {
         let o = k as f32 * step;
         let colour = if k == 0 { dark } else { light };
-        let (x, y) = (center[0] + o, center[1] + o);
-        scene.lines.push(Line { a: [x, center[1] - half, z], b: [x, center[1] + half, z], colour });
-        scene.lines.push(Line { a: [center[0] - half, y, z], b: [center[0] + half, y, z], colour });
+        let (a, b) = (center + u * o - v * half, center + u * o + v * half);
+        scene.lines.push(Line { a: a.into(), b: b.into(), colour });
+        let (a, b) = (center + v * o - u * half, center + v * o + u * half);
+        scene.lines.push(Line { a: a.into(), b: b.into(), colour });
     }
 }
 

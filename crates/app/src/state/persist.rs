@@ -26,6 +26,13 @@ impl App {
         match result {
             Ok((store, object, annotations)) => {
                 self.replace_object(object, annotations, None);
+                match store.manual_planes(name) {
+                    Ok(planes) => {
+                        self.doc.planes = planes;
+                        self.replan();
+                    }
+                    Err(e) => self.status = format!("{}: stable planes not read: {e}", path.display()),
+                }
                 self.store = Some(StoreLink { path, store });
                 self.restore_grasps();
             }
@@ -51,6 +58,7 @@ impl App {
             } else {
                 store.set_annotations(&self.object.name, &self.doc.annotations)?;
             }
+            store.set_manual_planes(&self.object.name, &self.doc.planes)?;
             self.store = Some(StoreLink { path: path.clone(), store });
             Ok(())
         })();
@@ -66,17 +74,21 @@ impl App {
     pub(super) fn save_grasps(&mut self) {
         let (Some(link), Some(result)) = (&mut self.store, &self.run.result) else { return };
         // Every planner parameter and the fingerprint `plan --db` gives the same run; the
-        // teacher's own stable planes are planning input too.
+        // teacher's own stable planes are planning input too (in the constraints, as there).
         let hands: Vec<&semgrasp_core::grasp::hand::Hand> =
             self.hands.hands.iter().map(|h| h.hand.as_ref()).collect();
-        let constraints = semgrasp_core::semantics::annotation::to_json(&self.doc.annotations);
+        let constraints =
+            semgrasp_core::semantics::annotation::file_to_json(&self.doc.annotations, &self.doc.planes);
         let mut params = semgrasp_store::fingerprint::run_params(&self.doc.settings.options());
-        if !self.doc.planes.is_empty() {
-            params["manual_planes"] = self
-                .doc
-                .planes
+        // Middle planes the teacher moved are planning input too.
+        let moved = &self.doc.settings.middle_planes;
+        if moved.iter().any(Option::is_some) {
+            params["middle_planes"] = moved
                 .iter()
-                .map(|p| serde_json::json!({"normal": <[f64; 3]>::from(p.normal), "point": <[f64; 3]>::from(p.point)}))
+                .map(|m| match m {
+                    Some(p) => serde_json::json!({"point": <[f64; 3]>::from(p.point), "normal": <[f64; 3]>::from(p.normal)}),
+                    None => serde_json::Value::Null,
+                })
                 .collect();
         }
         let stamped = link.store.object_source_hash(&self.object.name).and_then(|source| {

@@ -14,6 +14,7 @@ mod families;
 pub mod hull;
 pub mod io;
 pub mod json;
+pub mod manual_plane;
 pub mod mass;
 pub mod mesh;
 pub mod obb;

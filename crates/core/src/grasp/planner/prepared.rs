@@ -70,6 +70,15 @@ impl PlanObject {
             shape,
         })
     }
+
+    /// The same object resting on `planes` instead (the computed planes with the teacher's
+    /// edits and additions, [`crate::semantics::manual_plane::effective`]): its rests are
+    /// recomputed, so every plane gets its own runs and feasibility.
+    pub fn with_stable_planes(mut self, planes: Vec<StablePlane>) -> PlanObject {
+        self.rests = rests(&self.shape, self.center_of_mass, &planes);
+        self.stable_planes = planes;
+        self
+    }
 }
 
 /// A hand ready to plan with.

@@ -42,6 +42,9 @@ pub struct Query<'a> {
     pub obstacles: &'a [Obstacle],
     /// World obstacles of the pose only: the table the object rests on.
     pub table: Option<Obstacle>,
+    /// The stable plane the object rests on (on `table`): only grasps the planner found
+    /// feasible on it are checked (the others are turned down with filter `plane`).
+    pub plane: Option<usize>,
     /// The object's primitives whose tags are to be avoided (object frame).
     pub avoid: Vec<&'a Annotation>,
     /// Per tag a task touches: the object's primitives with it (object frame); some contact
@@ -287,6 +290,9 @@ fn filter(q: &Query, g: &StoredGrasp) -> Option<&'static str> {
         && !(g.stable_planes.contains(&k) && g.stable_planes.contains(&l))
     {
         return Some("regrasp");
+    }
+    if q.plane.is_some_and(|k| !g.stable_planes.contains(&k)) {
+        return Some("plane");
     }
     None
 }

@@ -207,6 +207,14 @@ impl ObjectShape {
         false
     }
 
+    /// Where the ray from `origin` along unit `dir` first meets the surface, as the distance
+    /// along it (within `max`); None when it misses.
+    pub fn ray_hit(&self, origin: &Point3<f64>, dir: &Vector3<f64>, max: f64) -> Option<f64> {
+        use parry3d_f64::query::{Ray, RayCast};
+        let ray = Ray::new(convert::point(origin), convert::vec(dir));
+        self.trimesh.cast_local_ray(&ray, max, false)
+    }
+
     /// Whether `p` lies inside the (closed, outward-wound) surface.
     pub fn contains(&self, p: &Point3<f64>) -> bool {
         let aabb = self.trimesh.local_aabb();
