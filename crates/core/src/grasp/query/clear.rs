@@ -66,14 +66,45 @@ fn plane(o: &Obstacle) -> Option<(Point3<f64>, Vector3<f64>)> {
     Some((convert::to_point(o.pose.translation), convert::to_vec(o.pose.rotation * h.normal)))
 }
 
-/// An obstacle with its plane, if it is a half-space.
+/// An obstacle with its plane, if it is a half-space, else its local bounding box (the world →
+/// obstacle transform, the box's corners): a sphere farther from the box than its radius plus
+/// the clearance cannot touch it, a test much tighter than the bounding sphere's for a long
+/// or flat obstacle.
 struct Ob<'a> {
     o: &'a Obstacle,
     plane: Option<(Point3<f64>, Vector3<f64>)>,
+    local: Option<(Isometry3<f64>, Vector3<f64>, Vector3<f64>)>,
+}
+
+/// Obstacles prepared for [`check_in`] once per query (their planes and bounding boxes).
+pub struct Scene<'a>(Vec<Ob<'a>>);
+
+impl<'a> Scene<'a> {
+    /// Prepares `obstacles`.
+    pub fn new(obstacles: &'a [Obstacle]) -> Scene<'a> {
+        Scene(obs(obstacles))
+    }
 }
 
 fn obs(obstacles: &[Obstacle]) -> Vec<Ob<'_>> {
-    obstacles.iter().map(|o| Ob { o, plane: plane(o) }).collect()
+    obstacles
+        .iter()
+        .map(|o| {
+            let plane = plane(o);
+            let local = plane.is_none().then(|| {
+                let b = o.shape.compute_local_aabb();
+                (convert::to_iso(&o.pose).inverse(), convert::to_vec(b.mins), convert::to_vec(b.maxs))
+            });
+            Ob { o, plane, local }
+        })
+        .collect()
+}
+
+/// Whether the sphere about `c` of radius `r` may come within `within` of `ob`'s bounding box.
+fn near_box(ob: &Ob, c: &Point3<f64>, r: f64, within: f64) -> bool {
+    let Some((inv, lo, hi)) = &ob.local else { return true };
+    let q = (inv * c).coords;
+    (q - q.sup(lo).inf(hi)).norm() <= r + within
 }
 
 /// Whether piece `k` at `at` is within `within` of `ob`.
@@ -87,7 +118,9 @@ fn touches(body: &HandBody, k: usize, at: &Isometry3<f64>, ob: &Ob, within: f64)
         }
         return geom.points.iter().any(|v| (at * v - p).dot(&n) <= within);
     }
-    if o.sphere.as_ref().is_some_and(|s| (s.center - c).norm() > s.radius + geom.sphere.radius + within) {
+    if o.sphere.as_ref().is_some_and(|s| (s.center - c).norm() > s.radius + geom.sphere.radius + within)
+        || !near_box(ob, &c, geom.sphere.radius, within)
+    {
         return false;
     }
     // GJK stops as soon as the pieces are known to be farther apart than `within`.
@@ -99,8 +132,10 @@ fn touches(body: &HandBody, k: usize, at: &Isometry3<f64>, ob: &Ob, within: f64)
 fn near(ob: &Ob, center: &Point3<f64>, radius: f64, within: f64) -> bool {
     match (ob.plane, &ob.o.sphere) {
         (Some((p, n)), _) => (center - p).dot(&n) <= radius + within,
-        (None, Some(s)) => (s.center - center).norm() <= s.radius + radius + within,
-        (None, None) => true,
+        (None, Some(s)) => {
+            (s.center - center).norm() <= s.radius + radius + within && near_box(ob, center, radius, within)
+        }
+        (None, None) => near_box(ob, center, radius, within),
     }
 }
 
@@ -144,15 +179,28 @@ pub fn check(
     obstacles: &[Obstacle],
     tol: f64,
 ) -> Result<(), Blocked> {
+    check_in(hand, body, g, prepared, pose, &Scene::new(obstacles), tol)
+}
+
+/// [`check`] against obstacles prepared once ([`Scene::new`]) for many grasps.
+pub fn check_in(
+    hand: &Hand,
+    body: &HandBody,
+    g: &StoredGrasp,
+    prepared: &Prepared,
+    pose: &Isometry3<f64>,
+    scene: &Scene,
+    tol: f64,
+) -> Result<(), Blocked> {
+    let obstacles = &scene.0;
     if obstacles.is_empty() {
         return Ok(());
     }
-    let obstacles = obs(obstacles);
     let root = pose * prepared.root;
     let center = Point3::from(root.translation.vector);
     let radius = prepared.radius;
     let mut at_grasp: Option<Vec<Isometry3<f64>>> = None;
-    for ob in &obstacles {
+    for ob in obstacles {
         if !near(ob, &center, radius, tol) {
             continue;
         }
@@ -161,8 +209,8 @@ pub fn check(
             return Err(Blocked { phase: Phase::Grasp, obstacle: ob.o.name.clone() });
         }
     }
-    approach(hand, body, g, pose, &obstacles, tol)?;
-    closing(hand, body, g, prepared, pose, &obstacles, tol)
+    approach(hand, body, g, pose, obstacles, tol)?;
+    closing(hand, body, g, prepared, pose, obstacles, tol)
 }
 
 fn approach(

@@ -152,13 +152,16 @@ pub fn answer_set(q: &Query, set: &GraspSet) -> Answers {
     let eps = |i: &usize| &set.grasps[*i];
     order.sort_by(|a, b| eps(b).epsilon.total_cmp(&eps(a).epsilon).then(eps(a).rank.cmp(&eps(b).rank)));
     out.phases.select = t.elapsed();
+    let (avoid_scene, clear_scene) = (clear::Scene::new(&avoid), clear::Scene::new(&scene));
+    let place_scene = place.as_ref().map(|(pose, o)| (*pose, clear::Scene::new(o)));
     let ctx = Context {
         q,
         set,
         avoid: &avoid,
+        avoid_scene: &avoid_scene,
         touch: &touch,
-        scene: &scene,
-        place: place.as_ref(),
+        scene: &clear_scene,
+        place: place_scene.as_ref(),
         g_obj: q.pose.rotation.inverse() * q.gravity,
     };
     // Clear checks in growing batches on all threads, in epsilon order; the grips (the dear
@@ -214,9 +217,10 @@ struct Context<'a> {
     q: &'a Query<'a>,
     set: &'a GraspSet<'a>,
     avoid: &'a [Obstacle],
+    avoid_scene: &'a clear::Scene<'a>,
     touch: &'a [(&'a String, Vec<Obstacle>)],
-    scene: &'a [Obstacle],
-    place: Option<&'a (&'a Isometry3<f64>, Vec<Obstacle>)>,
+    scene: &'a clear::Scene<'a>,
+    place: Option<&'a (&'a Isometry3<f64>, clear::Scene<'a>)>,
     g_obj: Vector3<f64>,
 }
 
@@ -229,16 +233,16 @@ impl Context<'_> {
         };
         let t = Instant::now();
         let avoided = untouched(g, self.touch, q.threshold)
-            .or_else(|| avoided(hand, body, g, prepared, self.avoid, q.threshold));
+            .or_else(|| avoided(hand, body, g, prepared, self.avoid, self.avoid_scene, q.threshold));
         let task = t.elapsed();
         if let Some(reason) = avoided {
             return (i, task, Duration::ZERO, Err(reason));
         }
         let t = Instant::now();
-        let r = clear::check(hand, body, g, prepared, &q.pose, self.scene, q.threshold)
+        let r = clear::check_in(hand, body, g, prepared, &q.pose, self.scene, q.threshold)
             .map_err(|b| Reason::Blocked { obstacle: b.obstacle, phase: b.phase })
             .and_then(|()| match self.place {
-                Some((pose, o)) => clear::check(hand, body, g, prepared, pose, o, q.threshold)
+                Some((pose, o)) => clear::check_in(hand, body, g, prepared, pose, o, q.threshold)
                     .map_err(|b| Reason::Place { obstacle: b.obstacle, phase: b.phase }),
                 None => Ok(()),
             });
@@ -319,6 +323,7 @@ fn avoided(
     g: &StoredGrasp,
     prepared: &clear::Prepared,
     avoid: &[Obstacle],
+    avoid_scene: &clear::Scene,
     tol: f64,
 ) -> Option<Reason> {
     for o in avoid {
@@ -329,7 +334,7 @@ fn avoided(
             return Some(Reason::Avoid { primitive: o.name.clone(), phase: None });
         }
     }
-    clear::check(hand, body, g, prepared, &Isometry3::identity(), avoid, tol)
+    clear::check_in(hand, body, g, prepared, &Isometry3::identity(), avoid_scene, tol)
         .err()
         .map(|b| Reason::Avoid { primitive: b.obstacle, phase: Some(b.phase) })
 }
