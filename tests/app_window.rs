@@ -116,10 +116,15 @@ impl Xvfb {
         parse_xwd(&shot.stdout)
     }
 
-    /// The app on this display with `args`, and its stdout's lines.
-    fn app(&self, args: &[&str]) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    /// The app on this display with `args` (in folder `cwd`), and its stdout's lines.
+    fn app(
+        &self,
+        args: &[&str],
+        cwd: &std::path::Path,
+    ) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
         let mut app = Command::new(env!("CARGO_BIN_EXE_semgrasp"))
             .args(args)
+            .current_dir(cwd)
             .env("DISPLAY", &self.display)
             .env_remove("WAYLAND_DISPLAY")
             .stdout(Stdio::piped())
@@ -150,7 +155,7 @@ impl Drop for Xvfb {
 #[test]
 fn the_app_window_shows_the_default_mug_and_its_first_grasps() {
     let Some(x) = Xvfb::start() else { return };
-    let (mut app, rx) = x.app(&[]);
+    let (mut app, rx) = x.app(&[], std::path::Path::new(env!("CARGO_MANIFEST_DIR")));
     let first = rx.recv_timeout(Duration::from_secs(120));
     // The default mug's label: its blue band and red dots, lit.
     let model = semgrasp_core::semantics::default_object::default_model(&Default::default()).unwrap();
@@ -234,7 +239,9 @@ fn the_real_window_on_a_planned_mug_standing_on_its_plane_matches_its_golden() {
         "3",
     ]);
     let show = "stable-planes,primitives,contacts,approaches,grid";
-    let (mut app, rx) = x.app(&["open", "--db", dbs, "--name", "mug", "--show", show, "--stand", "2"]);
+    // Opened by a relative path: the top bar shows "mug.db" on any machine.
+    let (mut app, rx) =
+        x.app(&["open", "--db", "mug.db", "--name", "mug", "--show", show, "--stand", "2"], &dir);
     let first = rx.recv_timeout(Duration::from_secs(120));
     // The first frame is drawn; a few more settle egui's layout.
     std::thread::sleep(Duration::from_millis(1500));
