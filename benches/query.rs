@@ -116,7 +116,7 @@ fn bench(c: &mut Criterion) {
                 gravity: Vector3::new(0.0, 0.0, -9.81),
                 mass: m.properties.mass,
                 center_of_mass: m.properties.center_of_mass,
-                friction: 0.8,
+                friction: r.friction[0],
                 threshold: 1e-4,
             };
             let t = Instant::now();

@@ -83,6 +83,15 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
             assert_eq!(code, 0, "{err}");
             serde_json::from_str::<Value>(&out).unwrap()
         };
+        // Resting on its plane, an answer's grip is the one the planner stored for that plane
+        // (`tests/store.rs` checks it against a fresh solve).
+        for g in ans {
+            let stored = stored_grasps.iter().find(|s| s["rank"] == g["rank"]).unwrap();
+            let pg = stored["plane_grips"].as_array().unwrap().iter().find(|p| p["plane"] == k);
+            let pg = pg.unwrap_or_else(|| panic!("rank {} has no grip for plane {k}", g["rank"]));
+            assert_eq!(g["theta_ref"], pg["theta_ref"], "rank {}", g["rank"]);
+            assert_eq!(g["torques"], pg["torques"], "rank {}", g["rank"]);
+        }
         for g in ans.iter().chain(on_slab["grasps"].as_array().unwrap()) {
             assert_eq!(g["hand"], "sah_right");
             let low = lowest(&hand, g);

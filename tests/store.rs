@@ -133,7 +133,42 @@ fn objects_and_grasps_round_trip_bit_exact_and_a_new_set_replaces_the_old() {
             assert_eq!(a.normal, b.normal);
             assert_eq!(a.link, hands[0].hand.links[b.link].name);
         }
+        assert_eq!(s.plane_grips, g.plane_grips, "plane grips come back bit for bit");
     }
+    // Each grip stored per feasible plane is the one the query solves for the object resting
+    // there (solved again here from the stored record: forces to 1 µN, θ_ref to 1e-9 rad).
+    let mut compared = 0;
+    for s in &got {
+        assert!(s.plane_grips.len() <= s.stable_planes.len());
+        for pg in &s.plane_grips {
+            assert!(s.stable_planes.contains(&pg.plane));
+            let n = po.stable_planes[pg.plane].normal.normalize();
+            assert!(
+                (nalgebra::Vector3::from(pg.gravity) - n * 9.81).norm() < 1e-12,
+                "gravity along the plane's normal"
+            );
+            let fresh = semgrasp_core::grasp::query::regrip::regrip(
+                &hands[0].hand,
+                s,
+                &nalgebra::Vector3::from(pg.gravity),
+                pg.mass,
+                nalgebra::Point3::from(pg.center_of_mass),
+                pg.friction,
+            )
+            .unwrap();
+            for (a, b) in fresh.grip.forces.iter().zip(&pg.forces) {
+                assert!(
+                    (nalgebra::Vector3::from(*a) - nalgebra::Vector3::from(*b)).norm() < 1e-6,
+                    "{a:?} vs {b:?}"
+                );
+            }
+            for (a, b) in fresh.theta_ref.iter().zip(&pg.theta_ref) {
+                assert!((a - b).abs() < 1e-9);
+            }
+            compared += 1;
+        }
+    }
+    assert!(compared > 5, "{compared} plane grips compared");
     // A second set replaces the first whole.
     store.replace_grasps("can", &run, &[&hands[0].hand], &r.grasps[..3]).unwrap();
     assert_eq!(store.grasps("can").unwrap().unwrap().1.len(), 3);

@@ -161,6 +161,7 @@ struct GraspJson<'a> {
     volume: f64,
     stable_planes: &'a [usize],
     regrasp_pairs: &'a [[usize; 2]],
+    plane_grips: &'a [semgrasp_core::grasp::planner::plane_grips::PlaneGrip],
 }
 
 fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
@@ -185,6 +186,7 @@ fn grasp_json(g: &StoredGrasp) -> GraspJson<'_> {
         volume: g.volume,
         stable_planes: &g.stable_planes,
         regrasp_pairs: &g.regrasp_pairs,
+        plane_grips: &g.plane_grips,
     }
 }
 

@@ -211,8 +211,9 @@ impl Store {
             let mut g_st = tx.prepare(
                 "INSERT INTO grasps (run_id, hand_id, rank, side, half, preshape, palm_pose, start_pose, start_dofs,
                  approach, dofs, theta_ref, torques, forces, epsilon, epsilon_upper, volume, stable_planes,
-                 regrasp_pairs, resisted_force, resisted_torque, planned_disturbance, rest) VALUES (?1, ?2, ?3,
-                 ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23)",
+                 regrasp_pairs, resisted_force, resisted_torque, planned_disturbance, rest, plane_grips) VALUES (?1,
+                 ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, ?23,
+                 ?24)",
             )?;
             let mut c_st = tx.prepare(
                 "INSERT INTO contacts (grasp_id, k, point, normal, link) VALUES (?1, ?2, ?3, ?4, ?5)",
@@ -248,6 +249,8 @@ impl Store {
                     g.resisted_torque,
                     g.planned_disturbance,
                     g.rest.map(|r| serde_json::json!([r.0, r.1]).to_string()),
+                    serde_json::to_string(&g.plane_grips)
+                        .map_err(|source| StoreError::Json { what: "a grasp's plane grips", source })?,
                 ])?;
                 let gid = tx.last_insert_rowid();
                 for (k, c) in g.contacts.iter().enumerate() {
@@ -335,7 +338,7 @@ impl Store {
             "SELECT g.id, g.rank, h.name, h.hash, g.side, g.half, g.preshape, g.palm_pose, g.start_pose,
              g.start_dofs, g.approach, g.dofs, g.theta_ref, g.torques, g.forces, g.epsilon, g.epsilon_upper,
              g.volume, g.stable_planes, g.regrasp_pairs, g.resisted_force, g.resisted_torque,
-             g.planned_disturbance, g.rest, g.validation
+             g.planned_disturbance, g.rest, g.validation, g.plane_grips
              FROM grasps g JOIN hands h ON g.hand_id = h.id WHERE g.run_id = ?1 ORDER BY g.rank",
         )?;
         let mut c_st =
@@ -414,6 +417,7 @@ impl Store {
                             .ok_or_else(|| corrupt("grasps.validation", "no hold/push verdict"))?,
                     ),
                 },
+                plane_grips: js(&row.get::<_, String>(25)?, "grasps.plane_grips")?,
             });
         }
         Ok(Some((run, out)))

@@ -11,7 +11,7 @@ use rusqlite::Connection;
 pub const APPLICATION_ID: i32 = 0x5347_5250;
 
 /// The schema version this build writes.
-pub const VERSION: i32 = 4;
+pub const VERSION: i32 = 5;
 
 /// Version 1.
 const V1: &str = r#"
@@ -148,8 +148,14 @@ CREATE TABLE manual_planes (
 ) STRICT;
 "#;
 
+/// Version 5: each grasp's grip per feasible stable plane, solved at plan time (JSON array of
+/// `PlaneGrip`; empty for grasps planned without tables, and for those migrated).
+const V5: &str = r#"
+ALTER TABLE grasps ADD COLUMN plane_grips TEXT NOT NULL DEFAULT '[]';
+"#;
+
 /// Migrations: `MIGRATIONS[i]` takes version `i` to `i + 1`.
-const MIGRATIONS: &[&str] = &[V1, V2, V3, V4];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5];
 
 /// Checks the file and brings it to [`VERSION`] in one transaction.
 pub fn prepare(conn: &mut Connection) -> Result<(), StoreError> {

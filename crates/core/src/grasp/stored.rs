@@ -5,6 +5,7 @@
 //! or the record answered by the robot's [`query`](super::query).
 
 use crate::grasp::hand::{Hand, Side};
+use crate::grasp::planner::plane_grips::PlaneGrip;
 use crate::grasp::planner::{Half, PlannedContact, PlannedGrasp};
 use nalgebra::{Isometry3, Point3, Vector3};
 
@@ -96,6 +97,8 @@ pub struct StoredGrasp {
     pub stable_planes: Vec<usize>,
     /// Regrasp pairs.
     pub regrasp_pairs: Vec<[usize; 2]>,
+    /// Its grip per feasible stable plane, solved at plan time.
+    pub plane_grips: Vec<PlaneGrip>,
 }
 
 impl StoredGrasp {
@@ -135,6 +138,7 @@ impl StoredGrasp {
             stable_planes: self.stable_planes.clone(),
             regrasp_pairs: self.regrasp_pairs.clone(),
             bimanual_pairs: Vec::new(),
+            plane_grips: self.plane_grips.clone(),
         })
     }
 }

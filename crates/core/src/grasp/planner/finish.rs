@@ -122,5 +122,6 @@ pub fn finish(
         stable_planes,
         regrasp_pairs,
         bimanual_pairs: Vec::new(),
+        plane_grips: Vec::new(),
     }
 }

@@ -16,6 +16,7 @@ pub mod candidates;
 pub mod evaluate;
 pub mod finish;
 pub mod grip;
+pub mod plane_grips;
 pub mod prepared;
 pub mod rests;
 pub mod run;
@@ -274,6 +275,9 @@ pub struct PlannedGrasp {
     pub regrasp_pairs: Vec<[usize; 2]>,
     /// Bimanual partners: indices into the final grasp list.
     pub bimanual_pairs: Vec<usize>,
+    /// Its grip for each stable plane it is feasible on (with tables under the stable planes;
+    /// [`plane_grips`]): what the robot's query answers for the object resting there.
+    pub plane_grips: Vec<plane_grips::PlaneGrip>,
 }
 
 /// What the sink hears.

@@ -294,6 +294,21 @@ pub fn plan(
                 .collect();
         }
     }
+    // With tables under the stable planes, each kept grasp's grip on every plane it is feasible
+    // on, for the robot's query.
+    if opts.stable_planes {
+        let hands: Vec<&crate::grasp::hand::Hand> = problem.hands.iter().map(|h| h.hand.as_ref()).collect();
+        let o = problem.object;
+        super::plane_grips::add_plane_grips(
+            &mut grasps,
+            &hands,
+            &o.stable_planes,
+            opts.gravity.norm(),
+            opts.mass.unwrap_or(o.mass),
+            o.center_of_mass,
+            &mu,
+        );
+    }
     for g in &grasps {
         let r = cands[index_of[&g.id]].1.run.rest;
         if let Some(rs) = r.and_then(|i| stats.per_rest.get_mut(i)) {

@@ -116,7 +116,9 @@ fn touches(body: &HandBody, k: usize, at: &Isometry3<f64>, ob: &Ob, within: f64)
         if (c - p).dot(&n) - geom.sphere.radius > within {
             return false;
         }
-        return geom.points.iter().any(|v| (at * v - p).dot(&n) <= within);
+        // (R v + t − p)·n = v·(Rᵀ n) + (t − p)·n: one dot product per vertex.
+        let (d, h) = (at.rotation.inverse() * n, (at.translation.vector - p.coords).dot(&n));
+        return geom.points.iter().any(|v| v.coords.dot(&d) + h <= within);
     }
     if o.sphere.as_ref().is_some_and(|s| (s.center - c).norm() > s.radius + geom.sphere.radius + within)
         || !near_box(ob, &c, geom.sphere.radius, within)

@@ -38,6 +38,7 @@ fn grasp(hand: &Hand) -> StoredGrasp {
         planned_disturbance: 0.0,
         rest: None,
         validation: None,
+        plane_grips: Vec::new(),
         stable_planes: Vec::new(),
         regrasp_pairs: Vec::new(),
     }

@@ -257,7 +257,9 @@ impl Context<'_> {
         let (w, c) = (self.g_obj, q.center_of_mass);
         let key = (i, [w.x, w.y, w.z, q.mass, c.x, c.y, c.z, q.friction].map(f64::to_bits));
         let cached = self.set.grips.lock().ok().and_then(|m| m.get(&key).cloned());
-        let r = cached.unwrap_or_else(|| {
+        // Resting on a plane the planner solved this grasp's grip for, with the same inputs.
+        let stored = || q.plane.and_then(|k| regrip::stored(g, k, &w, q.mass, &c, q.friction)).map(Ok);
+        let r = cached.or_else(stored).unwrap_or_else(|| {
             let r = regrip::regrip(hand, g, &w, q.mass, c, q.friction);
             if let Ok(mut m) = self.set.grips.lock() {
                 m.insert(key, r.clone());

@@ -5,13 +5,12 @@
 //!
 //! In: the hand, the stored grasp, gravity (object frame), mass, centre of mass, friction.
 //! Out: the [`Grip`] ([`crate::grasp::analysis::grip`], default settings for the weight:
-//! disturbance m·g, cone margin 0.2) and θ_ref = θ + K⁻¹τ, or why none exists.
+//! disturbance m·g, cone margin 0.2) and θ_ref = θ + K⁻¹τ, or why none exists; or the grip the
+//! planner stored for a resting plane ([`stored`]) when its inputs are the query's.
 
-use crate::grasp::analysis::Contact;
-use crate::grasp::analysis::grip::{Grip, GripError, GripOptions, GripProblem, grip};
-use crate::grasp::analysis::torques::impedance_reference;
+use crate::grasp::analysis::grip::{Grip, GripError};
 use crate::grasp::hand::Hand;
-use crate::grasp::planner::grip::grip_hand_at;
+use crate::grasp::planner::plane_grips::regrip_at;
 use crate::grasp::stored::StoredGrasp;
 use nalgebra::{Point3, Unit, Vector3};
 
@@ -33,24 +32,32 @@ pub fn regrip(
     center_of_mass: Point3<f64>,
     friction: f64,
 ) -> Result<Regrip, GripError> {
-    let mut links = Vec::with_capacity(g.contacts.len());
-    let mut contacts = Vec::with_capacity(g.contacts.len());
-    for c in &g.contacts {
-        let link = hand.link_index(&c.link).ok_or(GripError::Unbalanced)?;
-        let normal = Unit::try_new(c.normal, 1e-12).ok_or(GripError::Unbalanced)?;
-        links.push((link, c.point));
-        contacts.push(Contact { point: c.point, normal });
-    }
-    let gh = grip_hand_at(hand, &g.palm_pose, &g.dofs, &links, gravity);
-    let weight = gravity * mass;
-    let grip = grip(&GripProblem {
-        contacts: &contacts,
-        center_of_mass,
-        friction,
-        weight,
-        hand: &gh,
-        options: GripOptions::for_weight(weight.norm()),
-    })?;
-    let theta_ref = impedance_reference(hand, &g.dofs, &grip.torques);
+    let contacts = g
+        .contacts
+        .iter()
+        .map(|c| {
+            let link = hand.link_index(&c.link).ok_or(GripError::Unbalanced)?;
+            Ok((link, c.point, Unit::try_new(c.normal, 1e-12).ok_or(GripError::Unbalanced)?))
+        })
+        .collect::<Result<Vec<_>, GripError>>()?;
+    let (grip, theta_ref) =
+        regrip_at(hand, &g.palm_pose, &g.dofs, &contacts, gravity, mass, center_of_mass, friction)?;
     Ok(Regrip { grip, theta_ref })
+}
+
+/// The grip stored at plan time for the object resting on `plane`, when it was solved for the
+/// same inputs (gravity in the object frame, mass, friction, centre of mass).
+pub fn stored(
+    g: &StoredGrasp,
+    plane: usize,
+    gravity: &Vector3<f64>,
+    mass: f64,
+    center_of_mass: &Point3<f64>,
+    friction: f64,
+) -> Option<Regrip> {
+    let p = g
+        .plane_grips
+        .iter()
+        .find(|p| p.plane == plane && p.solved_for(gravity, mass, friction, center_of_mass))?;
+    Some(Regrip { grip: p.grip(), theta_ref: p.theta_ref.clone() })
 }
