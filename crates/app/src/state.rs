@@ -310,7 +310,19 @@ impl App {
             }
             Action::SelectPrimitive(i) => self.selected_primitive = i,
             Action::SelectGrasp(i) => self.selected_grasp = i.filter(|&i| i < self.run.grasps.len()),
-            Action::ShowStablePlane(k) => self.stable_plane = k.filter(|&k| k < self.stable_planes().len()),
+            Action::ShowStablePlane(k) => {
+                let n = self.stable_planes().len();
+                match k {
+                    Some(k) if k >= n => {
+                        self.status = format!(
+                            "{} has no stable plane {k}: its planes are 0 to {}",
+                            self.object.name,
+                            n.saturating_sub(1)
+                        );
+                    }
+                    _ => self.stable_plane = k,
+                }
+            }
             Action::SetShow(s) => self.show = s,
             Action::Frame => self.camera = OrbitCamera::framing(&self.object.model),
             Action::Orbit(dx, dy) => self.camera.orbit(dx, dy),
