@@ -174,7 +174,22 @@ fn manual_stable_planes_are_planned_stored_exported_and_queried() {
     assert_eq!(code, 1);
     assert!(err.contains(&format!("0 to {k_new}")), "{err}");
 
-    // Bad planes: named with the file; nothing is added.
+    // The object's annotation file comes back from the database, and a new one replaces it.
+    let (code, out, err) = run(&["db", "export", "can", "--db", dbs, "--format", "annotations"]);
+    assert_eq!(code, 0, "{err}");
+    let back = annotation::parse(&out, &dir.join("export.json")).unwrap();
+    assert_eq!(back.planes.iter().map(|p| p.name.as_str()).collect::<Vec<_>>(), ["leaning", "tilted"]);
+    let only = dir.join("only.json");
+    let mut one = file(support(&model, &lean));
+    one["stable_planes"].as_array_mut().unwrap().truncate(1);
+    std::fs::write(&only, one.to_string()).unwrap();
+    let (code, _, err) =
+        run(&["db", "annotate", "can", "--db", dbs, "--annotations", only.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(export()["manual_planes"].as_array().unwrap().len(), 1);
+    assert_eq!(export()["stable_planes"].as_array().unwrap().len(), k_new + 1);
+
+    // Bad planes: named with the file; nothing is added or changed.
     let off = support(&model, &lean) - lean * 0.005;
     std::fs::write(&ann, file(off).to_string()).unwrap();
     let (code, _, err) = run(&["plan", mesh_s, "--annotations", ann_s, "--candidates", "10"]);
@@ -183,6 +198,10 @@ fn manual_stable_planes_are_planned_stored_exported_and_queried() {
     let (code, _, err) = run(&["db", "add", mesh_s, "--db", dbs, "--name", "can2", "--annotations", ann_s]);
     assert_eq!(code, 1, "{err}");
     assert!(!run(&["db", "list", "--db", dbs]).1.contains("can2"));
+    let (code, _, err) = run(&["db", "annotate", "can", "--db", dbs, "--annotations", ann_s]);
+    assert_eq!(code, 1);
+    assert!(err.contains("planes.json") && err.contains("leaning"), "{err}");
+    assert_eq!(export()["manual_planes"].as_array().unwrap().len(), 1, "the stored planes are as they were");
     let mut bad = file(support(&model, &lean));
     bad["stable_planes"][1]["replaces"] = json!(99);
     std::fs::write(&ann, bad.to_string()).unwrap();

@@ -80,6 +80,17 @@ pub enum DbCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Replace an object's annotations (primitives and stable planes) with an annotation file's.
+    Annotate {
+        /// Its name.
+        name: String,
+        /// The database file.
+        #[arg(long)]
+        db: PathBuf,
+        /// The annotation file (`docs/cli.md`).
+        #[arg(long)]
+        annotations: PathBuf,
+    },
     /// Remove an object with its annotations and grasps.
     Remove {
         /// Its name.
@@ -92,7 +103,10 @@ pub enum DbCommand {
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum Format {
+    /// Everything about the object.
     Json,
+    /// Its annotation file: primitives and the teacher's stable planes.
+    Annotations,
 }
 
 /// The default name of an object file.
@@ -355,6 +369,48 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
                 ),
                 None => println!("  not planned"),
             }
+        }
+        DbCommand::Export { name, db, format: Format::Annotations } => {
+            let store = open_read(db)?;
+            let o = store.object(name)?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&annotation::file_to_json(&o.annotations, &o.manual_planes))?
+            );
+        }
+        DbCommand::Annotate { name, db, annotations } => {
+            // The file is read and checked against the stored object before anything changes.
+            let f = annotation::load(annotations)?;
+            if !db.exists() {
+                bail!("database {}: no such file", db.display());
+            }
+            let mut store = open(db)?;
+            let o = store.object(name)?;
+            let props = &o.properties;
+            let hull: Vec<nalgebra::Point3<f64>> = props.hull_vertices.iter().map(|v| (*v).into()).collect();
+            let com = nalgebra::Point3::from(props.center_of_mass);
+            let planes = f
+                .planes
+                .iter()
+                .map(|m| {
+                    m.clone()
+                        .checked(&hull, &com)
+                        .with_context(|| format!("{}: stable plane {:?}", annotations.display(), m.name))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let computed: Vec<_> =
+                props.stable_planes.iter().map(semgrasp_store::planes::to_stable).collect();
+            semgrasp_core::semantics::manual_plane::effective(&computed, &planes)
+                .with_context(|| format!("{}: stable planes", annotations.display()))?;
+            store.set_manual_planes(name, &planes).with_context(|| format!("database {}", db.display()))?;
+            store
+                .set_annotations(name, &f.primitives)
+                .with_context(|| format!("database {}", db.display()))?;
+            println!(
+                "{name}: {} primitives, {} stable planes by hand (replan with plan --db to use them)",
+                f.primitives.len(),
+                planes.len()
+            );
         }
         DbCommand::Export { name, db, format: Format::Json } => {
             let store = open_read(db)?;
