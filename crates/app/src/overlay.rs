@@ -9,16 +9,25 @@ use nalgebra::Point3;
 use semgrasp_render::Camera;
 use semgrasp_view::PlaneLabel;
 
-/// Writes each label at its point's projection (those behind the camera or outside are left
-/// out); where two would overlap, the more probable plane's is written (the plane stood on
-/// first).
-pub fn labels(ui: &egui::Ui, rect: egui::Rect, camera: &Camera, labels: &[PlaneLabel]) {
+/// Writes each label at its point's projection (those behind the camera or outside, and those
+/// `hidden` says the object hides, are left out); where two would overlap, the more probable
+/// plane's is written (the plane stood on first).
+pub fn labels(
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    camera: &Camera,
+    labels: &[PlaneLabel],
+    hidden: impl Fn(&Point3<f32>) -> bool,
+) {
     let painter = ui.painter().with_clip_rect(rect);
     let (w, h) = (rect.width().max(1.0) as u32, rect.height().max(1.0) as u32);
     let mut order: Vec<&PlaneLabel> = labels.iter().collect();
     order.sort_by(|a, b| b.probability.total_cmp(&a.probability).then(a.index.cmp(&b.index)));
     let mut taken: Vec<egui::Rect> = Vec::new();
     for l in order {
+        if hidden(&Point3::from(l.at)) {
+            continue;
+        }
         let Some((px, _)) = camera.project(&Point3::from(l.at), w, h) else { continue };
         let at = egui::pos2(rect.min.x + px[0], rect.min.y + px[1]);
         let font = egui::FontId::proportional(12.0);

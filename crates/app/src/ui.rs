@@ -253,7 +253,15 @@ impl AppUi {
         if app.selected_primitive().is_some() {
             ui.painter().with_clip_rect(rect).add(self.gizmo.shape());
         }
-        super::overlay::labels(ui, rect, &camera, &labels);
+        // A label whose patch is on the object's far side is hidden by the object.
+        let shape = &app.object().plan.shape;
+        let eye = camera.eye.cast::<f64>();
+        let hidden = |at: &nalgebra::Point3<f32>| {
+            let to = at.cast::<f64>() - eye;
+            let d = to.norm();
+            d > 0.0 && shape.ray_hit(&eye, &(to / d), d).is_some_and(|t| t < d * 0.999)
+        };
+        super::overlay::labels(ui, rect, &camera, &labels, hidden);
         super::overlay::legend(ui, rect, app);
         if response.clicked()
             && !gizmo_has_pointer

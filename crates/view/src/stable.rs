@@ -126,8 +126,11 @@ pub fn add_stable_planes(
             format!("{k}: p < 0.01")
         };
         if selected == Some(k) {
-            add_table(scene, assets, p, (diagonal * 0.75) as f32, pick);
-            let at = p.point.coords.cast::<f32>().into();
+            let half = diagonal * 0.75;
+            add_table(scene, assets, p, half as f32, pick);
+            // Labelled near a corner of the table, where the object does not hide it.
+            let (u, v) = plane_basis(&p.normal.normalize());
+            let at = (p.point.coords + (u + v) * half * 0.6).cast::<f32>().into();
             labels.push(PlaneLabel { index: k, at, text: label, probability: f64::INFINITY });
             continue;
         }
