@@ -68,6 +68,7 @@ fn bench(c: &mut Criterion) {
         friction: result.friction.first().copied().unwrap_or(0.5),
         stable_planes: &model.properties.stable_planes,
         stable_plane: None,
+        patches: None,
         middle_planes: &model.properties.middle_planes,
         arrows: Vec::new(),
         selected_primitive: None,

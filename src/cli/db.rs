@@ -379,37 +379,23 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
             );
         }
         DbCommand::Annotate { name, db, annotations } => {
-            // The file is read and checked against the stored object before anything changes.
             let f = annotation::load(annotations)?;
             if !db.exists() {
                 bail!("database {}: no such file", db.display());
             }
             let mut store = open(db)?;
-            let o = store.object(name)?;
-            let props = &o.properties;
-            let hull: Vec<nalgebra::Point3<f64>> = props.hull_vertices.iter().map(|v| (*v).into()).collect();
-            let com = nalgebra::Point3::from(props.center_of_mass);
-            let planes = f
-                .planes
-                .iter()
-                .map(|m| {
-                    m.clone()
-                        .checked(&hull, &com)
-                        .with_context(|| format!("{}: stable plane {:?}", annotations.display(), m.name))
-                })
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            let computed: Vec<_> =
-                props.stable_planes.iter().map(semgrasp_store::planes::to_stable).collect();
-            semgrasp_core::semantics::manual_plane::effective(&computed, &planes)
-                .with_context(|| format!("{}: stable planes", annotations.display()))?;
-            store.set_manual_planes(name, &planes).with_context(|| format!("database {}", db.display()))?;
+            // Checked against the stored object (nothing changes when one is refused), then the
+            // primitives.
+            store
+                .set_manual_planes(name, &f.planes)
+                .with_context(|| format!("{} into database {}", annotations.display(), db.display()))?;
             store
                 .set_annotations(name, &f.primitives)
                 .with_context(|| format!("database {}", db.display()))?;
             println!(
                 "{name}: {} primitives, {} stable planes by hand (replan with plan --db to use them)",
                 f.primitives.len(),
-                planes.len()
+                f.planes.len()
             );
         }
         DbCommand::Export { name, db, format: Format::Json } => {

@@ -18,17 +18,8 @@ pub fn checked(
     path: &std::path::Path,
 ) -> anyhow::Result<Vec<ManualPlane>> {
     let p = &model.properties;
-    let out: Vec<ManualPlane> = planes
-        .iter()
-        .map(|m| {
-            m.clone()
-                .checked(&p.hull.vertices, &p.center_of_mass)
-                .with_context(|| format!("{}: stable plane {:?}", path.display(), m.name))
-        })
-        .collect::<anyhow::Result<_>>()?;
-    manual_plane::effective(&p.stable_planes, &out)
-        .with_context(|| format!("{}: stable planes", path.display()))?;
-    Ok(out)
+    manual_plane::checked_all(planes, &p.stable_planes, &p.hull.vertices, &p.center_of_mass)
+        .with_context(|| path.display().to_string())
 }
 
 /// A stable plane of the plan.

@@ -226,6 +226,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         friction: plan.as_ref().and_then(|p| p.friction.first().copied()).unwrap_or(0.5),
         stable_planes: &model.properties.stable_planes,
         stable_plane: None,
+        patches: None,
         middle_planes: &model.properties.middle_planes,
         arrows: match &plan {
             Some(p) if show.approaches => {

@@ -136,6 +136,7 @@ pub fn view<'a>(p: &'a Prepared, show: Show) -> ObjectView<'a> {
         friction: 0.5,
         stable_planes: &p.model.properties.stable_planes,
         stable_plane: None,
+        patches: None,
         middle_planes: &p.model.properties.middle_planes,
         arrows: Vec::new(),
         selected_primitive: None,

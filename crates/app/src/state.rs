@@ -118,6 +118,9 @@ pub struct App {
     status: String,
     /// Recently opened files, newest first.
     recent: Vec<PathBuf>,
+    /// The contact patches of [`App::stable_planes`], made again at the sync point when those
+    /// change (so the viewport's meshes are not remade every frame).
+    patches: semgrasp_view::Patches,
     pending: Vec<Action>,
 }
 
@@ -146,8 +149,10 @@ impl App {
             store: None,
             status: String::new(),
             recent: Vec::new(),
+            patches: semgrasp_view::Patches::new(&[], 0.0, &[]),
             pending: Vec::new(),
         };
+        app.refresh_patches();
         app.replan();
         Ok(app)
     }
@@ -270,7 +275,18 @@ impl App {
             changed = true;
             self.on_event(e);
         }
+        self.refresh_patches();
         changed
+    }
+
+    /// Remakes the contact patches when the stable planes changed.
+    fn refresh_patches(&mut self) {
+        let planes = self.stable_planes();
+        if !self.patches.is_for(&planes) {
+            let m = &self.object.model;
+            self.patches =
+                semgrasp_view::Patches::new(&m.properties.hull.vertices, m.mesh.diagonal(), &planes);
+        }
     }
 
     fn apply(&mut self, action: Action) {
@@ -330,7 +346,7 @@ impl App {
             Action::Zoom(steps) => self.camera.zoom(steps),
             Action::Report(message) => self.status = message,
             Action::Open(path) => match LoadedObject::open(Some(&path)) {
-                Ok(o) => self.replace_object(o, Vec::new(), Some(path)),
+                Ok(o) => self.replace_object(o, Vec::new(), Vec::new(), Some(path)),
                 Err(e) => self.status = e.to_string(),
             },
             Action::OpenFromStore(path, name) => self.open_from_store(path, &name),
@@ -342,12 +358,13 @@ impl App {
         &mut self,
         object: LoadedObject,
         annotations: Vec<Annotation>,
+        planes: Vec<super::document::ManualPlane>,
         recent: Option<PathBuf>,
     ) {
         self.camera = OrbitCamera::framing(&object.model);
         self.object = object;
         self.doc.annotations = annotations;
-        self.doc.planes = Vec::new();
+        self.doc.planes = planes;
         self.history = History::default();
         self.selected_primitive = None;
         self.stable_plane = None;

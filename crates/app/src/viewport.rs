@@ -35,13 +35,12 @@ pub fn build_scene(
     let grasps = &app.run().grasps;
     let top: Vec<usize> = visible(app).into_iter().take(ARROWS).collect();
     let best = top.iter().map(|&i| grasps[i].epsilon).fold(0.0, f64::max);
+    let (reach, shape) = (o.model.mesh.diagonal(), &o.plan.shape);
     let arrows = top
         .iter()
         .filter_map(|&i| {
             let g = &grasps[i];
             let contacts: Vec<Vector3<f64>> = g.contacts.iter().map(|c| c.point.coords).collect();
-            let reach = o.model.mesh.diagonal();
-            let shape = &o.plan.shape;
             Arrow::of(&contacts, g.palm_pose.translation.vector, g.approach, g.epsilon, best)
                 .map(|a| a.onto_surface(reach, |p, d, max| shape.ray_hit(p, d, max)))
         })
@@ -56,6 +55,7 @@ pub fn build_scene(
         friction: app.run().result.as_ref().and_then(|r| r.friction.first().copied()).unwrap_or(0.5),
         stable_planes: &planes,
         stable_plane: app.stable_plane(),
+        patches: Some(app.patches()),
         middle_planes: &middle,
         arrows,
         selected_primitive: app.selected_primitive(),

@@ -69,23 +69,10 @@ impl Store {
         let props: super::record::Properties =
             serde_json::from_str(&props).map_err(|e| corrupt("properties", e))?;
         let hull: Vec<Point3<f64>> = props.hull_vertices.iter().map(|v| Point3::from(*v)).collect();
-        let com = Point3::from(props.center_of_mass);
-        let invalid = |p: &ManualPlane, e: manual_plane::PlaneError| {
-            StoreError::Invalid(format!("object {name}: stable plane {:?}: {e}", p.name))
-        };
-        let mut checked = Vec::with_capacity(planes.len());
-        for p in planes {
-            if checked.iter().any(|c: &ManualPlane| c.name == p.name) {
-                return Err(StoreError::Invalid(format!(
-                    "object {name}: two stable planes named {:?}",
-                    p.name
-                )));
-            }
-            checked.push(p.clone().checked(&hull, &com).map_err(|e| invalid(p, e))?);
-        }
         let computed: Vec<StablePlane> = props.stable_planes.iter().map(to_stable).collect();
-        manual_plane::effective(&computed, &checked)
-            .map_err(|e| StoreError::Invalid(format!("object {name}: manual stable planes: {e}")))?;
+        let checked =
+            manual_plane::checked_all(planes, &computed, &hull, &Point3::from(props.center_of_mass))
+                .map_err(|e| StoreError::Invalid(format!("object {name}: {e}")))?;
         let t = now();
         let tx = self.conn.transaction()?;
         tx.execute("DELETE FROM manual_planes WHERE object_id = ?1", [id])?;

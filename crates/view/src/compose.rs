@@ -5,9 +5,9 @@
 //! [`RenderScene`] and, from [`frame`], a [`Camera`] for a preset view.
 
 use super::{
-    Arrow, Assets, HandMeshes, PickTarget, PlaneLabel, Show, add_approach_arrows, add_axes, add_contacts,
-    add_grid, add_grid_in_plane, add_hand, add_middle_planes, add_object, add_primitives, add_stable_planes,
-    add_superquadrics, palette,
+    Arrow, Assets, HandMeshes, Patches, PickTarget, PlaneLabel, Show, add_approach_arrows, add_axes,
+    add_contacts, add_grid, add_grid_in_plane, add_hand, add_middle_planes, add_object, add_primitives,
+    add_stable_planes, add_superquadrics, palette,
 };
 use nalgebra::{Isometry3, Point3};
 use semgrasp_core::grasp::hand::Hand;
@@ -58,6 +58,8 @@ pub struct ObjectView<'a> {
     pub stable_planes: &'a [StablePlane],
     /// The plane the object stands on: drawn as a table (the others as contact patches).
     pub stable_plane: Option<usize>,
+    /// Their contact patches made once (None, or patches of other planes: made here).
+    pub patches: Option<&'a Patches>,
     /// The middle planes (the bounding box's, or moved by the teacher).
     pub middle_planes: &'a [semgrasp_core::semantics::obb::Plane],
     /// Approach arrows of the grasps shown.
@@ -84,8 +86,15 @@ pub fn compose_labelled(view: &ObjectView, assets: &Assets) -> (RenderScene, Vec
     }
     let diagonal = view.model.mesh.diagonal();
     if show.stable_planes {
-        let hull = &view.model.properties.hull.vertices;
-        labels = add_stable_planes(&mut scene, assets, hull, diagonal, view.stable_planes, view.stable_plane);
+        let made;
+        let patches = match view.patches {
+            Some(p) if p.is_for(view.stable_planes) => p,
+            _ => {
+                made = Patches::new(&view.model.properties.hull.vertices, diagonal, view.stable_planes);
+                &made
+            }
+        };
+        labels = add_stable_planes(&mut scene, assets, patches, diagonal, view.stable_plane);
     }
     if show.approaches {
         add_approach_arrows(&mut scene, &view.arrows, diagonal * 0.2);

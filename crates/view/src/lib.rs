@@ -21,7 +21,7 @@ pub use hand::{HandMeshes, add_contacts, add_hand};
 pub use object::{add_middle_planes, add_object, add_plane_quad, mesh_data, object_mesh, object_texture};
 pub use overlays::{add_axes, add_grid, add_grid_in_plane, add_superquadrics};
 pub use primitives::add_primitives;
-pub use stable::{PlaneLabel, add_stable_planes, contact_patch};
+pub use stable::{Patches, PlaneLabel, add_stable_planes, contact_patch};
 
 use semgrasp_render::{MeshData, shapes};
 use std::sync::Arc;

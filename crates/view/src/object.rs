@@ -63,7 +63,12 @@ pub fn add_object(scene: &mut RenderScene, mesh: &Arc<MeshData>, texture: Option
 }
 
 /// A quad through `center` with unit normal `normal`, half sizes along `u` and `normal × u`.
-fn plane_transform(center: [f32; 3], normal: Vector3<f32>, u: Vector3<f32>, half: [f32; 2]) -> Matrix4<f32> {
+pub(crate) fn plane_transform(
+    center: [f32; 3],
+    normal: Vector3<f32>,
+    u: Vector3<f32>,
+    half: [f32; 2],
+) -> Matrix4<f32> {
     let n = normal.normalize();
     let u = (u - n * n.dot(&u)).try_normalize(1e-9).unwrap_or_else(|| n.cross(&Vector3::x()).normalize());
     let v = n.cross(&u);

@@ -7,7 +7,7 @@
 //! plane's pick ID, and [`PlaneLabel`]s for the caller to write (the renderer draws no text).
 
 use super::{Assets, PickTarget, outline_of, palette};
-use nalgebra::{Matrix4, Point2, Point3, Rotation3, Vector3};
+use nalgebra::{Matrix4, Point2, Point3, Vector3};
 use semgrasp_core::semantics::polygon::{convex_hull_2d, plane_basis};
 use semgrasp_core::semantics::stable::StablePlane;
 use semgrasp_render::{Instance, MeshData, RenderScene, Shading};
@@ -87,38 +87,76 @@ fn fan_mesh(ring: &[Point3<f64>], n: &Vector3<f64>) -> MeshData {
 /// plane's point, lifted off by a hair, drawn translucent with an opaque border.
 fn add_table(scene: &mut RenderScene, assets: &Assets, p: &StablePlane, half: f32, pick: u32) {
     let n = p.normal.normalize().cast::<f32>();
-    let (u, v) = plane_basis(&p.normal.normalize());
-    let (u, v) = (u.cast::<f32>(), v.cast::<f32>());
     let c = p.point.coords.cast::<f32>() + n * half * 2e-3;
-    let r = Rotation3::from_basis_unchecked(&[u, v, n]);
+    let (u, _) = plane_basis(&p.normal.normalize());
+    let transform = super::object::plane_transform(c.into(), n, u.cast(), [half, half]);
     scene.instances.push(Instance {
         mesh: assets.quad.clone(),
-        transform: Matrix4::new_translation(&c)
-            * r.to_homogeneous()
-            * Matrix4::new_nonuniform_scaling(&Vector3::new(half, half, 1.0)),
+        transform,
         colour: palette::table(),
         texture: None,
         shading: Shading::Unlit,
         pick,
     });
-    let corner = |a: f32, b: f32| -> [f32; 3] { (c + u * a * half + v * b * half).into() };
+    let corner = |a: f32, b: f32| -> [f32; 3] { transform.transform_point(&Point3::new(a, b, 0.0)).into() };
     let ring = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
     scene.polyline(&ring, outline_of(palette::table()), true);
 }
 
-/// Adds the stable planes: `selected` as a table, the others as contact patches. Returns their
-/// labels.
+/// One plane's contact patch, ready to draw.
+#[derive(Debug, Clone)]
+struct Patch {
+    mesh: Arc<MeshData>,
+    outline: Vec<[f32; 3]>,
+    label_at: [f32; 3],
+}
+
+/// The contact patches of a list of stable planes, made once: their meshes are shared by `Arc`,
+/// so a scene rebuilt every frame from them re-uploads nothing (the app keeps one per plane
+/// list; [`super::compose`] makes its own when given none, or one for other planes).
+#[derive(Debug, Clone)]
+pub struct Patches {
+    planes: Vec<StablePlane>,
+    items: Vec<Patch>,
+}
+
+impl Patches {
+    /// The patches of `planes` on `hull` for an object of size `diagonal`.
+    pub fn new(hull: &[Point3<f64>], diagonal: f64, planes: &[StablePlane]) -> Patches {
+        let tol = (diagonal * 2e-3).max(5e-4);
+        let items = planes
+            .iter()
+            .map(|p| {
+                let ring = contact_patch(p, hull, tol, diagonal * 0.04, diagonal / 8.0);
+                let n = p.normal.normalize();
+                let c = ring.iter().fold(Vector3::zeros(), |s, q| s + q.coords) / ring.len().max(1) as f64;
+                Patch {
+                    mesh: Arc::new(fan_mesh(&ring, &n)),
+                    outline: ring.iter().map(|q| [q.x as f32, q.y as f32, q.z as f32]).collect(),
+                    label_at: (c + n * diagonal * 0.03).cast::<f32>().into(),
+                }
+            })
+            .collect();
+        Patches { planes: planes.to_vec(), items }
+    }
+
+    /// Whether these are the patches of `planes`.
+    pub fn is_for(&self, planes: &[StablePlane]) -> bool {
+        self.planes == planes
+    }
+}
+
+/// Adds the stable planes of `patches`: `selected` as a table, the others as contact patches.
+/// Returns their labels.
 pub fn add_stable_planes(
     scene: &mut RenderScene,
     assets: &Assets,
-    hull: &[Point3<f64>],
+    patches: &Patches,
     diagonal: f64,
-    planes: &[StablePlane],
     selected: Option<usize>,
 ) -> Vec<PlaneLabel> {
     let mut labels = Vec::new();
-    let tol = (diagonal * 2e-3).max(5e-4);
-    for (k, p) in planes.iter().enumerate() {
+    for (k, (p, patch)) in patches.planes.iter().zip(&patches.items).enumerate() {
         let pick = PickTarget::StablePlane(k).id();
         let label = if p.probability >= 0.005 {
             format!("{k}: p = {:.2}", p.probability)
@@ -134,21 +172,16 @@ pub fn add_stable_planes(
             labels.push(PlaneLabel { index: k, at, text: label, probability: f64::INFINITY });
             continue;
         }
-        let ring = contact_patch(p, hull, tol, diagonal * 0.04, diagonal / 8.0);
-        let n = p.normal.normalize();
         scene.instances.push(Instance {
-            mesh: Arc::new(fan_mesh(&ring, &n)),
+            mesh: patch.mesh.clone(),
             transform: Matrix4::identity(),
             colour: palette::stable_plane(),
             texture: None,
             shading: Shading::Unlit,
             pick,
         });
-        let outline: Vec<[f32; 3]> = ring.iter().map(|q| [q.x as f32, q.y as f32, q.z as f32]).collect();
-        scene.polyline(&outline, outline_of(palette::stable_plane()), true);
-        let c = ring.iter().fold(Vector3::zeros(), |s, q| s + q.coords) / ring.len().max(1) as f64;
-        let at = (c + n * diagonal * 0.03).cast::<f32>().into();
-        labels.push(PlaneLabel { index: k, at, text: label, probability: p.probability });
+        scene.polyline(&patch.outline, outline_of(palette::stable_plane()), true);
+        labels.push(PlaneLabel { index: k, at: patch.label_at, text: label, probability: p.probability });
     }
     labels
 }
@@ -207,7 +240,8 @@ mod tests {
         ];
         let assets = Assets::default();
         let mut scene = RenderScene::default();
-        let labels = add_stable_planes(&mut scene, &assets, &hull, 3f64.sqrt(), &planes, Some(0));
+        let patches = Patches::new(&hull, 3f64.sqrt(), &planes);
+        let labels = add_stable_planes(&mut scene, &assets, &patches, 3f64.sqrt(), Some(0));
         assert_eq!(
             labels.iter().map(|l| l.text.as_str()).collect::<Vec<_>>(),
             ["0: p = 0.50", "1: p = 0.50"]
@@ -216,5 +250,9 @@ mod tests {
         assert!(Arc::ptr_eq(&scene.instances[0].mesh, &assets.quad), "the table is the shared quad");
         assert_eq!(scene.instances[1].mesh.positions.len(), 5, "the face patch: centre + 4 corners");
         assert_eq!(scene.instances[1].pick, PickTarget::StablePlane(1).id());
+        // Drawn again from the same patches: the same mesh, nothing new to upload.
+        let mut again = RenderScene::default();
+        add_stable_planes(&mut again, &assets, &patches, 3f64.sqrt(), Some(0));
+        assert!(Arc::ptr_eq(&again.instances[1].mesh, &scene.instances[1].mesh));
     }
 }

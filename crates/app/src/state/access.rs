@@ -84,4 +84,9 @@ impl App {
     pub fn recent(&self) -> &[PathBuf] {
         &self.recent
     }
+
+    /// The contact patches of the stable planes (as the last sync left them).
+    pub fn patches(&self) -> &semgrasp_view::Patches {
+        &self.patches
+    }
 }

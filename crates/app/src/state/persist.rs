@@ -25,13 +25,13 @@ impl App {
             });
         match result {
             Ok((store, object, annotations)) => {
-                self.replace_object(object, annotations, None);
-                match store.manual_planes(name) {
-                    Ok(planes) => {
-                        self.doc.planes = planes;
-                        self.replan();
-                    }
-                    Err(e) => self.status = format!("{}: stable planes not read: {e}", path.display()),
+                let (planes, unread) = match store.manual_planes(name) {
+                    Ok(p) => (p, None),
+                    Err(e) => (Vec::new(), Some(e)),
+                };
+                self.replace_object(object, annotations, planes, None);
+                if let Some(e) = unread {
+                    self.status = format!("{}: stable planes not read: {e}", path.display());
                 }
                 self.store = Some(StoreLink { path, store });
                 self.restore_grasps();

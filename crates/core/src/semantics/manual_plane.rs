@@ -65,6 +65,41 @@ pub enum PlaneError {
     /// Three picked points on one line.
     #[error("the three points are on one line: no plane")]
     Collinear,
+    /// Two planes of one object share a name.
+    #[error("another stable plane has the same name")]
+    Duplicate,
+}
+
+/// A set of manual planes that cannot be used, naming the plane when one is at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{error}", plane.as_ref().map_or_else(|| "stable planes: ".to_string(), |p| format!("stable plane {p:?}: ")))]
+pub struct SetError {
+    /// The plane at fault, if one is.
+    pub plane: Option<String>,
+    /// What is wrong.
+    pub error: PlaneError,
+}
+
+/// Checks a set of manual planes for an object with these `computed` planes, hull and centre
+/// of mass: each plane ([`ManualPlane::checked`]: supporting the hull, put exactly on it), the
+/// names distinct, every `replaces` a computed plane and none twice ([`effective`]). Returns the
+/// planes as checked.
+pub fn checked_all(
+    planes: &[ManualPlane],
+    computed: &[StablePlane],
+    hull: &[Point3<f64>],
+    com: &Point3<f64>,
+) -> Result<Vec<ManualPlane>, SetError> {
+    let mut out: Vec<ManualPlane> = Vec::with_capacity(planes.len());
+    for p in planes {
+        let at = |error| SetError { plane: Some(p.name.clone()), error };
+        if out.iter().any(|o| o.name == p.name) {
+            return Err(at(PlaneError::Duplicate));
+        }
+        out.push(p.clone().checked(hull, com).map_err(at)?);
+    }
+    effective(computed, &out).map_err(|error| SetError { plane: None, error })?;
+    Ok(out)
 }
 
 /// `n` as a unit vector: as it is when its length is 1 to 1e-12 (so a stored or exported normal
