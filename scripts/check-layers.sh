@@ -24,6 +24,9 @@ check semgrasp-store wgpu "${GUI[@]}" "${CLI[@]}" semgrasp-render semgrasp-view 
 check semgrasp-render "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-core semgrasp-store semgrasp-view semgrasp-app
 check semgrasp-view "${GUI[@]}" "${CLI[@]}" rusqlite semgrasp-store semgrasp-app
 check semgrasp-app "${CLI[@]}"
+check semgrasp-export wgpu "${GUI[@]}" "${CLI[@]}" rusqlite rapier3d-f64 semgrasp-store semgrasp-render semgrasp-view semgrasp-app semgrasp-validate
+# The Python module: the library only (core and store), no GPU, GUI, CLI or physics check.
+check semgrasp-python wgpu "${GUI[@]}" "${CLI[@]}" rapier3d-f64 semgrasp-render semgrasp-view semgrasp-app semgrasp-validate
 # Inside the crates: no module import cycles (scripts/module-cycles.py lists the allowed ones).
 python3 scripts/module-cycles.py || fail=1
 exit $fail

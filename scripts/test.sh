@@ -38,3 +38,13 @@ cargo fmt --all --check
 bash scripts/check-layers.sh
 cargo clippy --workspace --all-targets --features lmi --locked -- -D warnings
 cargo test --workspace --features lmi --locked
+
+# The Python package (python/): built by maturin (`pip install ./python`, the dev profile so it
+# shares this build's compiled dependencies) into a venv this script makes under target/, then
+# its pytest tests, which compare it with the binary cargo test just built.
+venv=target/py
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+"$venv/bin/pip" install -q --disable-pip-version-check "maturin>=1.9.4,<2" "pytest>=7" "numpy>=1.21" "mujoco>=3.1" "ray>=2.9"
+PATH="$PWD/$venv/bin:$PATH" MATURIN_PEP517_ARGS="--profile dev --features lmi" \
+  "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
+SEMGRASP_BIN="$PWD/target/debug/semgrasp" "$venv/bin/python" -m pytest -q python/tests

@@ -91,6 +91,17 @@ pub enum DbCommand {
         #[arg(long)]
         annotations: PathBuf,
     },
+    /// Merge databases (a dataset's shards) into one, atomically: every shard integrity-checked
+    /// first, objects with their runs and grasps copied as stored, an object already in the
+    /// output with the same content and run skipped, a conflict or duplicate an error.
+    Merge {
+        /// The shards, in order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The output database (created, or merged into).
+        #[arg(long)]
+        db: PathBuf,
+    },
     /// Remove an object with its annotations and grasps.
     Remove {
         /// Its name.
@@ -248,6 +259,17 @@ fn export(
 
 pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
     match cmd {
+        DbCommand::Merge { shards, db } => {
+            let r = semgrasp_store::merge::merge(shards, db)?;
+            println!(
+                "merged {} shards into {}: {} objects added, {} already there, {} tasks added",
+                shards.len(),
+                db.display(),
+                r.added.len(),
+                r.already.len(),
+                r.tasks
+            );
+        }
         DbCommand::Add { mesh, db, name, mass, material, annotations } => {
             if let Some(m) = mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
                 bail!("--mass must be a positive number of kg, not {m}");

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod db;
+mod export;
 mod hand;
 mod inspect;
 mod open;
@@ -61,6 +62,9 @@ enum Command {
     /// The object database: add, list, show, export, remove objects.
     #[command(subcommand)]
     Db(db::DbCommand),
+    /// Write grasps in the formats other tools read: a MuJoCo scene, DexGraspNet and BODex
+    /// arrays, a GraspIt! world (`docs/formats.md`).
+    Export(export::ExportArgs),
     /// Check a plan's grasps in a physics engine (rapier): hold under gravity, push along
     /// ±x, ±y, ±z (`docs/validation.md`).
     Validate(validate::ValidateArgs),
@@ -109,6 +113,7 @@ pub fn run() -> ExitCode {
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Open(args)) => open::run_open(&args),
         Some(Command::Validate(args)) => validate::run(&args),
+        Some(Command::Export(args)) => export::run(&args),
         // The main job: the app on the embedded mug where there is a display, else the
         // headless report on the same object.
         None if semgrasp_app::shell::has_display() => {

@@ -11,13 +11,14 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, RestStats, plan,
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
 use semgrasp_core::semantics::json::ContactJson;
 use semgrasp_core::semantics::manual_plane;
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};
+use semgrasp_store::batch::RestStatsJson;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -159,30 +160,6 @@ struct RestJson {
     roll_deg: f64,
 }
 
-/// One resting pose's counts, as the plan JSON and the database's `runs.stats` give them.
-#[derive(Serialize)]
-pub(crate) struct RestStatsJson {
-    plane: usize,
-    roll_deg: f64,
-    candidates: usize,
-    force_closure: usize,
-    kept: usize,
-    rejections: BTreeMap<String, usize>,
-}
-
-impl From<&RestStats> for RestStatsJson {
-    fn from(p: &RestStats) -> RestStatsJson {
-        RestStatsJson {
-            plane: p.plane,
-            roll_deg: p.roll.to_degrees(),
-            candidates: p.candidates,
-            force_closure: p.force_closure,
-            kept: p.kept,
-            rejections: p.rejections.clone(),
-        }
-    }
-}
-
 #[derive(Serialize)]
 struct StatsJson {
     per_candidate_ms: f64,
@@ -221,33 +198,14 @@ struct Report {
     grasps: Vec<GraspJson>,
 }
 
-/// The hands for a family name and side.
+/// The hands for a family name and side ([`builtin::family`]).
 fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
-    let known: Vec<String> = builtin::builtin()?.into_iter().map(|(n, _)| n).collect();
-    let sides: &[&str] = match side {
-        SideArg::Right => &["right"],
-        SideArg::Left => &["left"],
-        SideArg::Both => &["left", "right"],
+    let sides: &[Side] = match side {
+        SideArg::Right => &[Side::Right],
+        SideArg::Left => &[Side::Left],
+        SideArg::Both => &[Side::Left, Side::Right],
     };
-    let family: Vec<String> =
-        sides.iter().map(|s| format!("{name}_{s}")).filter(|n| known.contains(n)).collect();
-    if family.len() == sides.len() {
-        return family
-            .iter()
-            .map(|n| {
-                builtin::load_in(n, &Default::default(), super::hand_path())
-                    .with_context(|| format!("loading hand {n}"))
-            })
-            .collect();
-    }
-    let hand = builtin::load_in(name, &Default::default(), super::hand_path())
-        .with_context(|| format!("loading hand {name}"))?;
-    if side == SideArg::Both && hand.side != Side::None {
-        bail!(
-            "--side both needs a left and a right hand: {name}_left and {name}_right are not both built in"
-        );
-    }
-    Ok(vec![hand])
+    Ok(builtin::family(name, sides, super::hand_path())?)
 }
 
 fn report(

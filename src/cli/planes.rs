@@ -39,15 +39,7 @@ impl PlaneJson {
             normal: s.normal.into(),
             point: s.point.into(),
             probability: s.probability,
-            manual: manual_name(manual, computed, k),
+            manual: manual_plane::name_at(manual, computed.len(), k),
         }
     }
-}
-
-/// The name of the manual plane at effective index `k`, if any.
-fn manual_name(manual: &[ManualPlane], computed: &[StablePlane], k: usize) -> Option<String> {
-    if k < computed.len() {
-        return manual.iter().find(|m| m.replaces == Some(k)).map(|m| m.name.clone());
-    }
-    manual.iter().filter(|m| m.replaces.is_none()).nth(k - computed.len()).map(|m| m.name.clone())
 }

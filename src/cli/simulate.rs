@@ -10,10 +10,11 @@
 
 use super::hand::matrix;
 use anyhow::{Context, bail};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::Isometry3;
 use semgrasp_core::grasp::hand::{Hand, builtin};
 use semgrasp_core::grasp::sim::{
-    GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, simulate,
+    GraspStart, HandBody, ObjectShape, Scene, SimOptions, SimulatedGrasp, default_dofs, default_palm_pose,
+    simulate,
 };
 use semgrasp_core::semantics::LoadOptions;
 use semgrasp_core::semantics::json::{ContactJson, PoseJson};
@@ -78,12 +79,7 @@ fn palm_pose(args: &SimulateArgs, hand: &Hand, object: &ObjectShape) -> anyhow::
         let p: PoseJson = serde_json::from_str(text).context("--palm is not a pose")?;
         return p.to_isometry().context("--palm");
     }
-    let rot = UnitQuaternion::rotation_between(&hand.approach, &Vector3::x())
-        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
-    // The palm centre on the line through the object's centre along the approach.
-    let s = object.sphere;
-    let at = s.center - Vector3::x() * (s.radius + 0.05) - rot * Vector3::from(hand.palm_center);
-    Ok(Isometry3::from_parts(Translation3::from(at.coords), rot))
+    Ok(default_palm_pose(hand, object))
 }
 
 fn report(hand: &Hand, object: &str, g: &SimulatedGrasp) -> Report {
@@ -129,10 +125,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             .with_context(|| format!("hand {} has no preshape {n:?}", hand.name))?
             .dofs
             .clone(),
-        None => hand
-            .preshape("power")
-            .or(hand.preshapes.first())
-            .map_or(vec![0.0; hand.dofs.len()], |p| p.dofs.clone()),
+        None => default_dofs(&hand),
     };
     let shape = ObjectShape::new(&model.mesh).with_context(|| format!("object {object}"))?;
     let palm = palm_pose(args, &hand, &shape)?;

@@ -43,24 +43,30 @@ pub struct ValidateArgs {
     pub json: bool,
 }
 
-/// What validate reads of a plan.
+/// What validate (and export) read of a plan.
 #[derive(Debug, Deserialize)]
-struct PlanFile {
-    source: String,
-    units: String,
-    hands: Vec<String>,
-    friction: Vec<f64>,
-    mass: f64,
-    gravity: [f64; 3],
-    grasps: Vec<PlanGrasp>,
+pub(crate) struct PlanFile {
+    #[serde(default)]
+    pub object: String,
+    pub source: String,
+    pub units: String,
+    pub hands: Vec<String>,
+    pub friction: Vec<f64>,
+    pub mass: f64,
+    pub gravity: [f64; 3],
+    pub grasps: Vec<PlanGrasp>,
 }
 
 #[derive(Debug, Deserialize)]
-struct PlanGrasp {
-    hand: String,
-    palm_pose: [[f64; 4]; 4],
-    dofs: Vec<f64>,
-    theta_ref: Vec<f64>,
+pub(crate) struct PlanGrasp {
+    pub hand: String,
+    pub palm_pose: [[f64; 4]; 4],
+    #[serde(default)]
+    pub start_palm_pose: Option<[[f64; 4]; 4]>,
+    #[serde(default)]
+    pub start_dofs: Option<Vec<f64>>,
+    pub dofs: Vec<f64>,
+    pub theta_ref: Vec<f64>,
 }
 
 /// One grasp's verdict, as printed.
@@ -89,12 +95,12 @@ struct Report {
 }
 
 /// A row-major 4×4 pose as a plan writes it (`PoseJson`'s rigidity checks).
-fn isometry(m: &[[f64; 4]; 4], what: &str) -> anyhow::Result<Isometry3<f64>> {
+pub(crate) fn isometry(m: &[[f64; 4]; 4], what: &str) -> anyhow::Result<Isometry3<f64>> {
     PoseJson::Matrix(*m).to_isometry().with_context(|| what.to_string())
 }
 
 /// The object as the check needs it: the mesh decomposed (cached) and its mass properties.
-fn body(
+pub(crate) fn body(
     mesh: &Mesh,
     mass: f64,
     center_of_mass: Point3<f64>,
@@ -108,7 +114,7 @@ fn body(
 
 /// The object a plan names (`source`, `units` as in its JSON) at `mass`, read again: what
 /// `validate PLAN.json` and `plan --validate` both check against.
-fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<ObjectBody> {
+pub(crate) fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<ObjectBody> {
     let Some(units) = Units::from_name(units) else { bail!("unknown units {units:?}") };
     let load =
         LoadOptions { units: Some(units), mass: Some(mass), decode_texture: false, ..Default::default() };
@@ -234,18 +240,11 @@ fn run_db(args: &ValidateArgs, db: &std::path::Path, object: &str) -> anyhow::Re
     print(args, &format!("{}:{object}", db.display()), o.mass, checks, pool.current_num_threads())
 }
 
-pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
-    if let Some(f) = args.push_force.filter(|f| !(f.is_finite() && *f >= 0.0)) {
-        bail!("--push-force must be a non-negative force in N, not {f}");
-    }
-    super::check_threads("--threads", args.threads)?;
-    let plan_path = match (&args.plan, &args.db, &args.object) {
-        (_, Some(db), Some(object)) => return run_db(args, db, object),
-        (Some(p), None, _) => p,
-        _ => bail!("name a plan's JSON, or --db DB --object NAME"),
-    };
-    let name = plan_path.display().to_string();
-    let text = std::fs::read_to_string(plan_path).with_context(|| format!("reading {name}"))?;
+/// A plan's JSON read and checked (a positive mass), with its object read again and decomposed
+/// (cached) and its hands loaded: what `validate PLAN.json` and `export PLAN.json` start from.
+pub(crate) fn read_plan(path: &std::path::Path) -> anyhow::Result<(PlanFile, ObjectBody, Vec<Hand>)> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {name}"))?;
     let plan: PlanFile = serde_json::from_str(&text)
         .with_context(|| format!("{name} is not a plan's JSON (semgrasp plan --json)"))?;
     if !(plan.mass.is_finite() && plan.mass > 0.0) {
@@ -261,6 +260,21 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("loading hand {h}"))
         })
         .collect::<anyhow::Result<_>>()?;
+    Ok((plan, object, hands))
+}
+
+pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
+    if let Some(f) = args.push_force.filter(|f| !(f.is_finite() && *f >= 0.0)) {
+        bail!("--push-force must be a non-negative force in N, not {f}");
+    }
+    super::check_threads("--threads", args.threads)?;
+    let plan_path = match (&args.plan, &args.db, &args.object) {
+        (_, Some(db), Some(object)) => return run_db(args, db, object),
+        (Some(p), None, _) => p,
+        _ => bail!("name a plan's JSON, or --db DB --object NAME"),
+    };
+    let name = plan_path.display().to_string();
+    let (plan, object, hands) = read_plan(plan_path)?;
     let limit = args.limit.unwrap_or(usize::MAX).min(plan.grasps.len());
     let mut todo = Vec::new();
     for (i, g) in plan.grasps.iter().take(limit).enumerate() {

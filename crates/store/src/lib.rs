@@ -6,9 +6,12 @@
 //! reader can read while a writer writes) with foreign keys on. A foreign, corrupt or newer
 //! file is an error before anything is written.
 
+pub mod ask;
+pub mod batch;
 pub mod codec;
 pub mod fingerprint;
 pub mod grasps;
+pub mod merge;
 pub mod objects;
 pub mod planes;
 pub mod record;

@@ -190,6 +190,15 @@ impl ManualPlane {
     }
 }
 
+/// The name of the teacher's plane at effective index `k` (the [`effective`] order) of an
+/// object with `computed` computed planes: an edit of computed plane `k`, or an added plane.
+pub fn name_at(manual: &[ManualPlane], computed: usize, k: usize) -> Option<String> {
+    if k < computed {
+        return manual.iter().find(|m| m.replaces == Some(k)).map(|m| m.name.clone());
+    }
+    manual.iter().filter(|m| m.replaces.is_none()).nth(k - computed).map(|m| m.name.clone())
+}
+
 /// The stable planes an object rests on: `computed` with each edited plane replaced in place
 /// (its index kept), then the new manual planes in their order.
 pub fn effective(computed: &[StablePlane], manual: &[ManualPlane]) -> Result<Vec<StablePlane>, PlaneError> {

@@ -10,6 +10,7 @@ pub mod forces;
 pub mod grip;
 pub mod hull6;
 pub mod quality;
+pub mod report;
 pub mod torques;
 pub mod wrench;
 

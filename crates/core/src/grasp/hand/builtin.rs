@@ -6,7 +6,7 @@
 //! `.xml`), and the hand search path. Out: the loaded [`Hand`].
 
 use super::HandError;
-use super::model::Hand;
+use super::model::{Hand, Side};
 use super::search::HandPath;
 use super::urdf::UrdfOptions;
 use std::path::{Path, PathBuf};
@@ -122,4 +122,50 @@ pub fn load_in(name_or_path: &str, opts: &UrdfOptions, search: &HandPath) -> Res
             }
         }
     }
+}
+
+/// Why [`family`] gave no hands: a hand that did not load, or a family that lacks a side.
+#[derive(Debug, thiserror::Error)]
+pub enum FamilyError {
+    /// A hand of the family did not load.
+    #[error("loading hand {name}")]
+    Load {
+        /// The hand's name (or path).
+        name: String,
+        /// Why.
+        #[source]
+        source: HandError,
+    },
+    /// Both sides were asked of a name that is not a left/right family.
+    #[error("--side both needs a left and a right hand: {name}_left and {name}_right are not both built in")]
+    NoPair {
+        /// The name given.
+        name: String,
+    },
+}
+
+/// The hands a name stands for on `sides` (`plan --hand NAME --side S`): the family members
+/// `NAME_left` / `NAME_right` where all the asked sides are built in, else the one hand
+/// `NAME` (a built-in name or a path), which must be sideless or one-sided when one side is
+/// asked. `sides` are `"left"` and/or `"right"`.
+pub fn family(name: &str, sides: &[Side], search: &HandPath) -> Result<Vec<Hand>, FamilyError> {
+    let load = |n: &str| {
+        load_in(n, &UrdfOptions::default(), search)
+            .map_err(|source| FamilyError::Load { name: n.to_string(), source })
+    };
+    let known: Vec<String> = builtin()
+        .map_err(|source| FamilyError::Load { name: name.to_string(), source })?
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    let members: Vec<String> =
+        sides.iter().map(|s| format!("{name}_{}", s.name())).filter(|n| known.contains(n)).collect();
+    if members.len() == sides.len() {
+        return members.iter().map(|n| load(n)).collect();
+    }
+    let hand = load(name)?;
+    if sides.len() > 1 && hand.side != Side::None {
+        return Err(FamilyError::NoPair { name: name.to_string() });
+    }
+    Ok(vec![hand])
 }

@@ -43,7 +43,9 @@ pub use body::HandBody;
 pub use contacts::SimContact;
 pub use object::ObjectShape;
 pub use scene::{Obstacle, Scene};
-pub use simulate::{Failure, GraspStart, SimStats, SimulatedGrasp, simulate};
+pub use simulate::{
+    Failure, GraspStart, SimStats, SimulatedGrasp, default_dofs, default_palm_pose, simulate,
+};
 
 /// Bad input to the simulation.
 #[derive(Debug, thiserror::Error)]

@@ -106,3 +106,20 @@ pub fn simulate(
         stats,
     })
 }
+
+/// The default start of `semgrasp simulate`: the hand's approach turned onto +x, its palm
+/// centre 5 cm outside the object's bounding sphere on the line through the sphere's centre.
+pub fn default_palm_pose(hand: &Hand, object: &super::ObjectShape) -> Isometry3<f64> {
+    use nalgebra::{Translation3, UnitQuaternion};
+    let rot = UnitQuaternion::rotation_between(&hand.approach, &Vector3::x())
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI));
+    let s = object.sphere;
+    let at = s.center - Vector3::x() * (s.radius + 0.05) - rot * Vector3::from(hand.palm_center);
+    Isometry3::from_parts(Translation3::from(at.coords), rot)
+}
+
+/// The default preshape of `semgrasp simulate`: `power` if the hand has one, else its first,
+/// else all zeros.
+pub fn default_dofs(hand: &Hand) -> Vec<f64> {
+    hand.preshape("power").or(hand.preshapes.first()).map_or(vec![0.0; hand.dofs.len()], |p| p.dofs.clone())
+}
