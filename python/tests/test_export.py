@@ -202,3 +202,23 @@ def test_hands_with_detailed_meshes_export_with_their_meshes(tmp_path, hand_name
     assert visual and all(m.geom_contype[i] == 0 and m.geom_conaffinity[i] == 0 for i in visual)
     # The mesh geoms' vertices are the description's, placed by the link poses.
     assert m.nmeshvert > 1000
+
+
+def test_a_database_object_exports_its_stored_grasp(tmp_path):
+    db = tmp_path / "objects.db"
+    mug = DATA / "objects" / "ycb_025_mug" / "textured.obj"
+    cli("db", "add", str(mug), "--db", str(db), "--name", "mug", "--mass", "0.118")
+    cli("plan", "--db", str(db), "--object", "mug", "--candidates", "120", "--seed", "3")
+    stored = json.loads(cli("db", "export", "mug", "--db", str(db)).stdout)["grasps"][1]
+    out = tmp_path / "mug.xml"
+    cli("export", "--db", str(db), "--object", "mug", "--grasp", "1", "--format", "mjcf", "--out", str(out))
+    m = mujoco.MjModel.from_xml_path(str(out))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("grasp").id)
+    mujoco.mj_kinematics(m, d)
+    hand = semgrasp.Hand.load(stored["hand"])
+    assert m.body_mass[m.body("object").id] == pytest.approx(0.118)
+    np.testing.assert_allclose(m.key("grasp").ctrl, stored["theta_ref"], atol=1e-12)
+    palm = np.array(stored["palm_pose"])
+    for name, pose in zip(hand.links, hand.fk(stored["dofs"], palm)):
+        np.testing.assert_allclose(d.xpos[m.body(name).id], pose[:3, 3], atol=1e-6, err_msg=name)
