@@ -9,7 +9,7 @@
 
 use crate::ValidateError;
 use crate::object::ObjectBody;
-use crate::world::{HandAt, Settings, Shapes, build, build_with};
+use crate::world::{HandAt, Settings, Shapes, World, build, build_with};
 use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use semgrasp_core::grasp::sim::convert;
@@ -107,13 +107,34 @@ fn run_with(
     object: &ObjectBody,
     hand: Option<&HandAt>,
     gravity: &Vector3<f64>,
-    (push, object_gravity): (Vector3<f64>, bool),
+    load: (Vector3<f64>, bool),
     seconds: f64,
     settings: &Settings,
 ) -> Result<(Excursion, u64), ValidateError> {
+    let settled = settle(shapes, object, hand, gravity, settings)?;
+    let (e, n) = run_from(fork(&settled.world), object, load, seconds, settings, settled.diverged);
+    Ok((e, n + settled.steps))
+}
+
+/// A world whose grip has closed on the object held still.
+struct Settled {
+    world: World,
+    /// Steps taken.
+    steps: u64,
+    /// The world went non-finite while settling: every run from it fails.
+    diverged: bool,
+}
+
+/// Builds the world and, with a hand, closes the grip on the object held fixed (on its table)
+/// for [`Settings::settle`]; every test starts from this state.
+fn settle(
+    shapes: &Shapes,
+    object: &ObjectBody,
+    hand: Option<&HandAt>,
+    gravity: &Vector3<f64>,
+    settings: &Settings,
+) -> Result<Settled, ValidateError> {
     let mut w = build_with(shapes, object, hand, gravity, settings)?;
-    let steps = (seconds / settings.dt).round().max(1.0) as u64;
-    // The grip closes on the object held still (on its table), then the object is let go.
     let settle = if hand.is_some() { (settings.settle / settings.dt).round() as u64 } else { 0 };
     if settle > 0 {
         if let Some(b) = w.physics.bodies.get_mut(w.object) {
@@ -121,10 +142,53 @@ fn run_with(
         }
         for _ in 0..settle {
             if step(&mut w.physics).is_err() {
-                return Ok((Excursion { diverged: true, displacement: 0.0, rotation_deg: 0.0 }, settle));
+                return Ok(Settled { world: w, steps: settle, diverged: true });
             }
         }
     }
+    Ok(Settled { world: w, steps: settle, diverged: false })
+}
+
+/// An independent copy of a world's state: every set rapier keeps between steps (bodies,
+/// colliders, joints, islands, broad and narrow phase with its contact manifolds and their
+/// warm-start impulses), with fresh pipelines, which hold only per-step scratch data. Stepping
+/// the copy gives what stepping the original would, bit for bit.
+pub fn fork(w: &World) -> World {
+    let p = &w.physics;
+    World {
+        physics: PhysicsWorld {
+            gravity: p.gravity,
+            integration_parameters: p.integration_parameters,
+            physics_pipeline: PhysicsPipeline::new(),
+            collision_pipeline: CollisionPipeline::new(),
+            islands: p.islands.clone(),
+            broad_phase: p.broad_phase.clone(),
+            narrow_phase: p.narrow_phase.clone(),
+            bodies: p.bodies.clone(),
+            colliders: p.colliders.clone(),
+            impulse_joints: p.impulse_joints.clone(),
+            multibody_joints: p.multibody_joints.clone(),
+            soft_bodies: p.soft_bodies.clone(),
+            ccd_solver: p.ccd_solver.clone(),
+        },
+        object: w.object,
+    }
+}
+
+/// One test from a settled world: the object let go under `push` (and its gravity, or none)
+/// for `seconds`; its largest excursion and the steps taken.
+fn run_from(
+    mut w: World,
+    object: &ObjectBody,
+    (push, object_gravity): (Vector3<f64>, bool),
+    seconds: f64,
+    settings: &Settings,
+    diverged: bool,
+) -> (Excursion, u64) {
+    if diverged {
+        return (Excursion { diverged: true, displacement: 0.0, rotation_deg: 0.0 }, 0);
+    }
+    let steps = (seconds / settings.dt).round().max(1.0) as u64;
     if let Some(b) = w.physics.bodies.get_mut(w.object) {
         b.set_body_type(RigidBodyType::Dynamic, true);
         b.set_gravity_scale(if object_gravity { 1.0 } else { 0.0 }, true);
@@ -144,7 +208,7 @@ fn run_with(
         worst.displacement = worst.displacement.max((pose * com0 - com0).norm());
         worst.rotation_deg = worst.rotation_deg.max(pose.rotation.angle().to_degrees());
     }
-    Ok((worst, done + settle))
+    (worst, done)
 }
 
 thread_local! {
@@ -206,13 +270,16 @@ pub fn validate(
     let s = &p.settings;
     let t0 = std::time::Instant::now();
     let shapes = Shapes::new(object, hand.map(|h| h.hand))?;
+    // The grip settles once; every test starts from a copy of that state.
+    let settled = settle(&shapes, object, hand, gravity, s)?;
+    let start = || fork(&settled.world);
     let (hold, mut steps) =
-        run_with(&shapes, object, hand, gravity, (Vector3::zeros(), true), p.hold_seconds, s)?;
+        run_from(start(), object, (Vector3::zeros(), true), p.hold_seconds, s, settled.diverged);
+    steps += settled.steps;
     let force = p.push_force.unwrap_or(object.mass * gravity.norm());
     let mut runs = Vec::new();
     for d in DIRECTIONS {
-        let (e, n) =
-            run_with(&shapes, object, hand, gravity, (Vector3::from(d) * force, false), p.push_seconds, s)?;
+        let (e, n) = run_from(start(), object, (Vector3::from(d) * force, false), p.push_seconds, s, settled.diverged);
         steps += n;
         runs.push(e);
     }

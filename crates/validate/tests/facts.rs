@@ -172,3 +172,47 @@ fn a_mimic_outside_its_own_limits_still_follows_its_dof() {
     let v = validate(&block(), Some(&at), &gravity(), &Protocol::default()).unwrap();
     assert!(v.hold.passed, "{v:?}");
 }
+
+#[test]
+fn a_forked_world_steps_as_the_original_would_bit_for_bit() {
+    use semgrasp_validate::protocol::fork;
+    use semgrasp_validate::world::build;
+    let dir = temp("fork");
+    let hand = pinch_hand(&dir);
+    let (dofs, theta_ref, palm_pose) = pinched(2.0 * MASS * 9.81 / (2.0 * MU));
+    let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+    let s = Settings::default();
+    let mut w = build(&block(), Some(&at), &gravity(), &s).unwrap();
+    for _ in 0..60 {
+        w.physics.step();
+    }
+    let mut f = fork(&w);
+    for _ in 0..300 {
+        w.physics.step();
+        f.physics.step();
+    }
+    let state = |w: &semgrasp_validate::world::World| -> Vec<u64> {
+        w.physics
+            .bodies
+            .iter()
+            .flat_map(|(_, b)| {
+                let (t, r, v) = (b.translation(), b.rotation(), b.linvel());
+                [t.x, t.y, t.z, r.x, r.y, r.z, r.w, v.x, v.y, v.z]
+            })
+            .map(f64::to_bits)
+            .collect()
+    };
+    assert_eq!(state(&w), state(&f));
+    // And the protocol's tests, each from a fork of one settled grip, are the tests run alone
+    // (each building and settling its own world).
+    let p = Protocol::default();
+    let v = validate(&block(), Some(&at), &gravity(), &p).unwrap();
+    let (hold, _) = run(&block(), Some(&at), &gravity(), Vector3::zeros(), true, p.hold_seconds, &s).unwrap();
+    assert_eq!(v.hold.runs[0], hold);
+    let force = MASS * 9.81;
+    for (d, e) in semgrasp_validate::protocol::DIRECTIONS.iter().zip(&v.push.runs) {
+        let (alone, _) =
+            run(&block(), Some(&at), &gravity(), Vector3::from(*d) * force, false, p.push_seconds, &s).unwrap();
+        assert_eq!(*e, alone);
+    }
+}
