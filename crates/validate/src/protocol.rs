@@ -279,7 +279,8 @@ pub fn validate(
     let force = p.push_force.unwrap_or(object.mass * gravity.norm());
     let mut runs = Vec::new();
     for d in DIRECTIONS {
-        let (e, n) = run_from(start(), object, (Vector3::from(d) * force, false), p.push_seconds, s, settled.diverged);
+        let (e, n) =
+            run_from(start(), object, (Vector3::from(d) * force, false), p.push_seconds, s, settled.diverged);
         steps += n;
         runs.push(e);
     }

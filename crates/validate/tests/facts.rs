@@ -212,7 +212,8 @@ fn a_forked_world_steps_as_the_original_would_bit_for_bit() {
     let force = MASS * 9.81;
     for (d, e) in semgrasp_validate::protocol::DIRECTIONS.iter().zip(&v.push.runs) {
         let (alone, _) =
-            run(&block(), Some(&at), &gravity(), Vector3::from(*d) * force, false, p.push_seconds, &s).unwrap();
+            run(&block(), Some(&at), &gravity(), Vector3::from(*d) * force, false, p.push_seconds, &s)
+                .unwrap();
         assert_eq!(*e, alone);
     }
 }
