@@ -31,15 +31,9 @@ pub enum Format {
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExportArgs {
-    /// A plan's JSON (`semgrasp plan --json > PLAN.json`).
-    #[arg(required_unless_present = "db", conflicts_with = "db")]
-    pub plan: Option<PathBuf>,
-    /// Export an object's grasps from this database.
-    #[arg(long, requires = "object")]
-    pub db: Option<PathBuf>,
-    /// With `--db`: the object.
-    #[arg(long)]
-    pub object: Option<String>,
+    /// The plan or database object.
+    #[command(flatten)]
+    pub source: super::validate::GraspSource,
     /// The grasp (its index in the plan, its rank in the database); default: the first for
     /// `mjcf` and `graspit`, every grasp for `dexgraspnet` and `bodex`.
     #[arg(long)]
@@ -168,7 +162,7 @@ fn write(out: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 }
 
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
-    let src = match (&args.plan, &args.db, &args.object) {
+    let src = match (&args.source.plan, &args.source.db, &args.source.object) {
         (_, Some(db), Some(object)) => from_db(db, object)?,
         (Some(p), None, _) => from_plan(p)?,
         _ => bail!("name a plan's JSON, or --db DB --object NAME"),

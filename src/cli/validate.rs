@@ -18,17 +18,26 @@ use semgrasp_validate::{HandAt, ObjectBody, Protocol, Validation, decompose_cach
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
+/// Where a command's grasps come from: a plan's JSON, or a database object's current run
+/// (`validate`, `export`).
 #[derive(Debug, Clone, clap::Args)]
-pub struct ValidateArgs {
+pub struct GraspSource {
     /// A plan's JSON (`semgrasp plan --json > PLAN.json`).
     #[arg(required_unless_present = "db", conflicts_with = "db")]
     pub plan: Option<PathBuf>,
-    /// Check (and store the verdicts of) an object's grasps in this database.
+    /// The database whose object's grasps to use (`validate` stores its verdicts there).
     #[arg(long, requires = "object")]
     pub db: Option<PathBuf>,
     /// With `--db`: the object.
     #[arg(long)]
     pub object: Option<String>,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ValidateArgs {
+    /// The plan or database object.
+    #[command(flatten)]
+    pub source: GraspSource,
     /// Check the first N grasps only.
     #[arg(long)]
     pub limit: Option<usize>,
@@ -268,7 +277,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         bail!("--push-force must be a non-negative force in N, not {f}");
     }
     super::check_threads("--threads", args.threads)?;
-    let plan_path = match (&args.plan, &args.db, &args.object) {
+    let plan_path = match (&args.source.plan, &args.source.db, &args.source.object) {
         (_, Some(db), Some(object)) => return run_db(args, db, object),
         (Some(p), None, _) => p,
         _ => bail!("name a plan's JSON, or --db DB --object NAME"),
