@@ -31,52 +31,89 @@ fn invalid(msg: String) -> StoreError {
     StoreError::Invalid(msg)
 }
 
-/// The columns of `table` other than `id`, in order.
-fn columns(c: &Connection, table: &str) -> Result<Vec<String>, StoreError> {
-    let mut st = c.prepare(&format!("PRAGMA main.table_info({table})"))?;
-    let cols = st.query_map([], |r| r.get::<_, String>(1))?.collect::<Result<Vec<_>, _>>()?;
-    Ok(cols.into_iter().filter(|c| c != "id").collect())
+/// The tables a merge copies, each with its columns other than `id`, read once per merge.
+struct Tables(Vec<(&'static str, Vec<String>)>);
+
+impl Tables {
+    fn read(c: &Connection) -> Result<Tables, StoreError> {
+        let names =
+            ["objects", "annotations", "manual_planes", "hands", "hand_files", "runs", "grasps", "contacts"];
+        let mut out = Vec::with_capacity(names.len());
+        for t in names {
+            let mut st = c.prepare(&format!("PRAGMA main.table_info({t})"))?;
+            let cols = st.query_map([], |r| r.get::<_, String>(1))?.collect::<Result<Vec<_>, _>>()?;
+            out.push((t, cols.into_iter().filter(|c| c != "id").collect()));
+        }
+        Ok(Tables(out))
+    }
+
+    fn columns(&self, table: &str) -> Result<&[String], StoreError> {
+        self.0
+            .iter()
+            .find(|(t, _)| *t == table)
+            .map(|(_, c)| c.as_slice())
+            .ok_or_else(|| invalid(format!("the merge does not know the table {table}")))
+    }
 }
 
 /// Copies the rows of `shard.table` whose `key` is `old` into `main.table`, with the columns
-/// in `set` replaced by values; returns (old id, new id) of each row (tables with an `id`).
+/// in `set` given new values; returns (old id, new id) of each row (tables with an `id`).
+/// The statements are the same for every row of a table, so SQLite prepares each once.
 fn copy(
     c: &Connection,
+    tables: &Tables,
     table: &str,
     key: &str,
     old: i64,
     set: &[(&str, i64)],
     has_id: bool,
 ) -> Result<Vec<(i64, i64)>, StoreError> {
-    let cols = columns(c, table)?;
-    let values: Vec<String> = cols
+    let cols = tables.columns(table)?;
+    // ?1 is the row (or key); ?2… the new values of the `set` columns.
+    let select = cols
         .iter()
-        .map(|col| set.iter().find(|(k, _)| k == col).map_or(format!("\"{col}\""), |(_, v)| v.to_string()))
-        .collect();
+        .map(|col| match set.iter().position(|(k, _)| k == col) {
+            Some(j) => format!("?{}", j + 2),
+            None => format!("\"{col}\""),
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
     let list = cols.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(", ");
-    let select = values.join(", ");
+    let args = |first: i64| std::iter::once(first).chain(set.iter().map(|(_, v)| *v));
     if !has_id {
-        c.execute(
-            &format!(
-                "INSERT INTO main.{table} ({list}) SELECT {select} FROM shard.{table} WHERE \"{key}\" = ?1"
-            ),
-            [old],
-        )?;
+        c.prepare_cached(&format!(
+            "INSERT INTO main.{table} ({list}) SELECT {select} FROM shard.{table} WHERE \"{key}\" = ?1"
+        ))?
+        .execute(rusqlite::params_from_iter(args(old)))?;
         return Ok(Vec::new());
     }
     let ids: Vec<i64> = c
-        .prepare(&format!("SELECT id FROM shard.{table} WHERE \"{key}\" = ?1 ORDER BY id"))?
+        .prepare_cached(&format!("SELECT id FROM shard.{table} WHERE \"{key}\" = ?1 ORDER BY id"))?
         .query_map([old], |r| r.get(0))?
         .collect::<Result<_, _>>()?;
     let mut out = Vec::with_capacity(ids.len());
-    let mut st = c.prepare(&format!(
+    let mut st = c.prepare_cached(&format!(
         "INSERT INTO main.{table} ({list}) SELECT {select} FROM shard.{table} WHERE id = ?1"
     ))?;
     for id in ids {
-        st.execute([id])?;
+        st.execute(rusqlite::params_from_iter(args(id)))?;
         out.push((id, c.last_insert_rowid()));
     }
     Ok(out)
+}
+
+/// [`copy`] of the one row `id` of `table`; its new id.
+fn copy_one(
+    c: &Connection,
+    tables: &Tables,
+    table: &str,
+    id: i64,
+    set: &[(&str, i64)],
+) -> Result<i64, StoreError> {
+    copy(c, tables, table, "id", id, set, true)?
+        .first()
+        .map(|&(_, new)| new)
+        .ok_or_else(|| invalid(format!("row {id} of {table} vanished while it was copied")))
 }
 
 /// The fingerprint of an object's current run in `schema` (`main` or `shard`), if planned.
@@ -96,6 +133,7 @@ fn fingerprint(c: &Connection, schema: &str, object: i64) -> Result<Option<Strin
 /// Copies one shard's objects, hands and tasks into `main` (inside the caller's transaction).
 fn merge_shard(
     c: &Connection,
+    tables: &Tables,
     shard: &Path,
     origin: &mut Vec<(String, String, f64, PathBuf)>,
     report: &mut Merged,
@@ -137,9 +175,9 @@ fn merge_shard(
             continue;
         }
         origin.push((name.clone(), hash, mass, shard.to_path_buf()));
-        let new = copy(c, "objects", "id", old, &[], true).map_err(at)?[0].1;
-        copy(c, "annotations", "object_id", old, &[("object_id", new)], true).map_err(at)?;
-        copy(c, "manual_planes", "object_id", old, &[("object_id", new)], true).map_err(at)?;
+        let new = copy_one(c, tables, "objects", old, &[]).map_err(at)?;
+        copy(c, tables, "annotations", "object_id", old, &[("object_id", new)], true).map_err(at)?;
+        copy(c, tables, "manual_planes", "object_id", old, &[("object_id", new)], true).map_err(at)?;
         // Hands by content hash: one row each, shared by every object's grasps.
         let hands: Vec<(i64, String)> = c
             .prepare(
@@ -156,15 +194,15 @@ fn merge_shard(
             let id = match mine {
                 Some(id) => id,
                 None => {
-                    let id = copy(c, "hands", "id", hid, &[], true).map_err(at)?[0].1;
-                    copy(c, "hand_files", "hand_id", hid, &[("hand_id", id)], false).map_err(at)?;
+                    let id = copy_one(c, tables, "hands", hid, &[]).map_err(at)?;
+                    copy(c, tables, "hand_files", "hand_id", hid, &[("hand_id", id)], false).map_err(at)?;
                     id
                 }
             };
             hand_ids.push((hid, id));
         }
         for (run_old, run_new) in
-            copy(c, "runs", "object_id", old, &[("object_id", new)], true).map_err(at)?
+            copy(c, tables, "runs", "object_id", old, &[("object_id", new)], true).map_err(at)?
         {
             let grasps: Vec<(i64, i64)> = c
                 .prepare("SELECT id, hand_id FROM shard.grasps WHERE run_id = ?1 ORDER BY id")?
@@ -174,27 +212,9 @@ fn merge_shard(
                 let h = hand_ids.iter().find(|(o, _)| *o == h_old).map(|(_, n)| *n).ok_or_else(|| {
                     invalid(format!("{}: grasp {g_old} names a hand that is not stored", shard.display()))
                 })?;
-                let g_new = {
-                    let cols = columns(c, "grasps")?;
-                    let list = cols.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(", ");
-                    let select = cols
-                        .iter()
-                        .map(|col| match col.as_str() {
-                            "run_id" => run_new.to_string(),
-                            "hand_id" => h.to_string(),
-                            _ => format!("\"{col}\""),
-                        })
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                    c.execute(
-                        &format!(
-                            "INSERT INTO main.grasps ({list}) SELECT {select} FROM shard.grasps WHERE id = ?1"
-                        ),
-                        [g_old],
-                    )?;
-                    c.last_insert_rowid()
-                };
-                copy(c, "contacts", "grasp_id", g_old, &[("grasp_id", g_new)], false).map_err(at)?;
+                let g_new = copy_one(c, tables, "grasps", g_old, &[("run_id", run_new), ("hand_id", h)])
+                    .map_err(at)?;
+                copy(c, tables, "contacts", "grasp_id", g_old, &[("grasp_id", g_new)], false).map_err(at)?;
             }
         }
         report.added.push(name);
@@ -278,6 +298,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Merged, StoreError> {
                 .prepare("SELECT name, source_hash, mass FROM objects ORDER BY id")?
                 .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, out.to_path_buf())))?
                 .collect::<Result<_, _>>()?;
+            let tables = Tables::read(&store.conn)?;
             // One transaction per shard (SQLite attaches outside transactions); the output
             // only changes at the rename below, so the merge is atomic as a whole.
             for s in shards {
@@ -286,7 +307,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Merged, StoreError> {
                     [format!("file:{}?mode=ro", crate::uri_path(s))],
                 )?;
                 let tx = store.conn.transaction()?;
-                let r = merge_shard(&tx, s, &mut origin, &mut report);
+                let r = merge_shard(&tx, &tables, s, &mut origin, &mut report);
                 let r = r.and_then(|()| tx.commit().map_err(StoreError::from));
                 store.conn.execute("DETACH DATABASE shard", [])?;
                 r?;
