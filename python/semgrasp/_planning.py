@@ -72,6 +72,28 @@ class Plan:
     grasps: List[Grasp] = field(default_factory=list)
 
 
+# The planner's options: `plan`'s keywords that `semgrasp plan` takes as options.
+PLANNER_OPTIONS = ("candidates", "max_grasps", "preshapes", "rolls", "standoff", "friction", "min_epsilon",
+                   "mass", "disturbance", "cone_margin", "rank", "gravity", "seed", "stable_planes", "bimanual",
+                   "middle_plane")
+
+
+def planner_options(**options: Any) -> Dict[str, Any]:
+    """The native planner's options from :func:`plan`'s planner keywords (absent or ``None``:
+    the CLI's default); an unknown keyword is an error."""
+    unknown = sorted(set(options) - set(PLANNER_OPTIONS))
+    if unknown:
+        raise SemgraspError(f"unknown planner options: {', '.join(unknown)}")
+    o = {k: options.get(k) for k in PLANNER_OPTIONS}
+    preshapes, gravity = o.pop("preshapes"), o.pop("gravity")
+    bimanual, middle_plane = o.pop("bimanual"), o.pop("middle_plane")
+    o["preshapes"] = None if preshapes is None else list(preshapes)
+    o["gravity"] = None if gravity is None else [float(g) for g in gravity]
+    o["stable_planes"] = bool(o["stable_planes"])
+    o["bimanual"] = (middle_plane or 0) if bimanual else None
+    return o
+
+
 def plan(
     object: Object,
     hand: Union[str, Hand] = "sah",
@@ -104,23 +126,12 @@ def plan(
     ``"left"``, ``"both"``), a built-in hand, a path, or a :class:`Hand`. ``annotations`` is
     the teacher's annotation file. ``threads`` defaults to every core.
     """
-    options = {
-        "candidates": candidates,
-        "max_grasps": max_grasps,
-        "preshapes": None if preshapes is None else list(preshapes),
-        "rolls": rolls,
-        "standoff": standoff,
-        "friction": friction,
-        "min_epsilon": min_epsilon,
-        "mass": mass,
-        "disturbance": disturbance,
-        "cone_margin": cone_margin,
-        "rank": rank,
-        "gravity": None if gravity is None else [float(g) for g in gravity],
-        "seed": seed,
-        "stable_planes": stable_planes,
-        "bimanual": middle_plane if bimanual else None,
-    }
+    options = planner_options(
+        candidates=candidates, max_grasps=max_grasps, preshapes=preshapes, rolls=rolls, standoff=standoff,
+        friction=friction, min_epsilon=min_epsilon, mass=mass, disturbance=disturbance,
+        cone_margin=cone_margin, rank=rank, gravity=gravity, seed=seed, stable_planes=stable_planes,
+        bimanual=bimanual, middle_plane=middle_plane,
+    )
     native_hand = hand._native if isinstance(hand, Hand) else os.fspath(hand)
     d = _native.plan(
         object._native,

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 from . import _native
+from ._planning import planner_options
 
 __all__ = ["ObjectSpec", "plan_dataset", "default_name"]
 
@@ -119,13 +120,7 @@ def plan_dataset(
         raise _native.SemgraspError(f"object names must be unique in a dataset; repeated: {', '.join(dup)}")
     if not hands:
         raise _native.SemgraspError("name at least one hand")
-    allowed = {"candidates", "max_grasps", "preshapes", "rolls", "standoff", "friction", "min_epsilon",
-               "mass", "disturbance", "cone_margin", "rank", "gravity", "seed", "stable_planes", "bimanual"}
-    unknown = sorted(set(options) - allowed)
-    if unknown:
-        raise _native.SemgraspError(f"unknown planner options: {', '.join(unknown)}")
-    opts = {k: options.get(k) for k in allowed}
-    opts["stable_planes"] = bool(opts["stable_planes"])
+    opts = planner_options(**options)
     out = Path(out_dir)
     paths = [os.fspath(p) for p in hand_path]
     if not ray.is_initialized():
