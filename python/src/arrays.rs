@@ -1,6 +1,6 @@
 //! Rust values as NumPy arrays (`float64`, C order) and back.
 
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
@@ -79,16 +79,9 @@ pub fn isometry(a: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
             "{what} must be a 4×4 matrix, not an array of shape {shape:?}"
         )));
     }
-    let h = Matrix4::from_fn(|r, c| v[r * 4 + c]);
-    if h.row(3).iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| *a != b) {
-        return Err(crate::error::msg(format!("{what}: the 4×4 pose must have a last row 0 0 0 1")));
-    }
-    let rot: Matrix3<f64> = h.fixed_view::<3, 3>(0, 0).into_owned();
-    if (rot.transpose() * rot - Matrix3::identity()).norm() > 1e-6 || rot.determinant() < 0.0 {
-        return Err(crate::error::msg(format!("{what}: the 4×4 pose's rotation is not a rotation")));
-    }
-    Ok(Isometry3::from_parts(
-        Translation3::new(h[(0, 3)], h[(1, 3)], h[(2, 3)]),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
-    ))
+    // The pose-matrix rule of every JSON pose, as the CLI's `--palm` applies it.
+    let m: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| v[r * 4 + c]));
+    semgrasp_core::semantics::json::PoseJson::Matrix(m)
+        .to_isometry()
+        .map_err(|e| crate::error::with(what, &e))
 }

@@ -100,7 +100,7 @@ def test_bad_hands_and_dofs_raise():
         h.fk([0.0, 1.0])
     with pytest.raises(semgrasp.SemgraspError, match="finite"):
         h.fk([float("nan")] * 13)
-    with pytest.raises(semgrasp.SemgraspError, match="not a rotation"):
+    with pytest.raises(semgrasp.SemgraspError, match="palm_pose: pose: the pose matrix is not rigid"):
         h.fk(h.preshapes["power"], np.diag([2.0, 1, 1, 1]))
 
 

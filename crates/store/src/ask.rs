@@ -6,7 +6,7 @@
 //! first, why the others were turned down, and their JSON (`docs/cli.md`, `query --json`).
 
 use crate::{ObjectRecord, Store, StoreError};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::analysis::contact::friction;
 use semgrasp_core::grasp::hand::Side;
 use semgrasp_core::grasp::query::tasks::Task;
@@ -103,18 +103,8 @@ pub fn parse_pose(text: &str, o: &ObjectRecord) -> Result<Placed, AskError> {
     }
     let m: [[f64; 4]; 4] = serde_json::from_str(text)
         .map_err(|e| within("a pose is stable:K[:YAW]@X,Y,Z or a 4×4 JSON matrix", e))?;
-    if m.iter().flatten().any(|v| !v.is_finite()) || m[3] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(input("the 4×4 pose must be finite with a last row 0 0 0 1"));
-    }
-    let h = Matrix4::from_fn(|r, c| m[r][c]);
-    let rot: Matrix3<f64> = h.fixed_view::<3, 3>(0, 0).into_owned();
-    if (rot.transpose() * rot - Matrix3::identity()).norm() > 1e-6 || rot.determinant() < 0.0 {
-        return Err(input("the 4×4 pose's rotation is not a rotation"));
-    }
-    let pose = Isometry3::from_parts(
-        Translation3::new(m[0][3], m[1][3], m[2][3]),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot)),
-    );
+    // The pose-matrix rule of every JSON pose (`docs/conventions.md`).
+    let pose = PoseJson::Matrix(m).to_isometry().map_err(|e| within("the 4×4 pose", e))?;
     Ok(Placed { pose, table: None, plane: None })
 }
 
