@@ -15,7 +15,7 @@ pub const ROOT_NAMES: [&str; 6] = ["WRJTx", "WRJTy", "WRJTz", "WRJRx", "WRJRy", 
 
 /// A root pose and joint values as a DexGraspNet `qpos` dict.
 fn qpos(g: &ExportGrasp<'_>, pose: &Isometry3<f64>, q: &[f64]) -> Value {
-    let root = pose * g.hand.palm.inverse();
+    let root = g.root_at(pose);
     let t = root.translation.vector;
     // Static x-y-z Euler angles: R = Rz(rz) Ry(ry) Rx(rx), transforms3d's `sxyz`.
     let (rx, ry, rz) = root.rotation.euler_angles();
@@ -47,7 +47,7 @@ pub fn dexgraspnet(object: &str, grasps: &[ExportGrasp<'_>]) -> Result<Vec<u8>, 
 
 /// The pose `x y z qw qx qy qz` of the root and the joint values.
 fn stage(g: &ExportGrasp<'_>, pose: &Isometry3<f64>, q: &[f64]) -> Vec<f64> {
-    let root = pose * g.hand.palm.inverse();
+    let root = g.root_at(pose);
     let (t, r) = (root.translation.vector, root.rotation.quaternion());
     let mut v = vec![t.x, t.y, t.z, r.w, r.i, r.j, r.k];
     v.extend(joint_values(g.hand, q).into_iter().map(|(_, x)| x));

@@ -44,7 +44,7 @@ pub fn world(object: &str, grasp: &ExportGrasp<'_>, start: bool) -> Result<Strin
         })
         .collect();
     let (pose, q) = if start { (grasp.start_pose, grasp.start_dofs) } else { (grasp.palm_pose, grasp.dofs) };
-    let root = pose * hand.palm.inverse();
+    let root = grasp.root_at(&pose);
     let dofs: Vec<String> =
         q.iter().zip(&prismatic).map(|(v, p)| format!("{}", if *p { v * 1000.0 } else { *v })).collect();
     Ok(format!(

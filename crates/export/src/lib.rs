@@ -64,7 +64,12 @@ pub struct ExportGrasp<'a> {
 impl ExportGrasp<'_> {
     /// The hand's root link pose in the object frame: `palm_pose · palm⁻¹`.
     pub fn root(&self) -> Isometry3<f64> {
-        self.palm_pose * self.hand.palm.inverse()
+        self.root_at(&self.palm_pose)
+    }
+
+    /// The root link pose for the palm at `palm_pose` (the grasp's or its start's).
+    pub fn root_at(&self, palm_pose: &Isometry3<f64>) -> Isometry3<f64> {
+        palm_pose * self.hand.palm.inverse()
     }
 
     /// Checks the vector lengths against the hand.

@@ -79,7 +79,7 @@ struct Writer<'a> {
 }
 
 impl Writer<'_> {
-    fn geoms(&mut self, link: usize, indent: &str) -> Result<(), ExportError> {
+    fn geoms(&mut self, link: usize, indent: &str) {
         let hand = self.hand;
         let l = &hand.links[link];
         for (i, g) in l.collisions.iter().enumerate() {
@@ -134,10 +134,9 @@ impl Writer<'_> {
             )
             .ok();
         }
-        Ok(())
     }
 
-    fn body(&mut self, link: usize, pose: &Isometry3<f64>, depth: usize) -> Result<(), ExportError> {
+    fn body(&mut self, link: usize, pose: &Isometry3<f64>, depth: usize) {
         let indent = "  ".repeat(depth + 2);
         let hand = self.hand;
         let l = &hand.links[link];
@@ -173,12 +172,11 @@ impl Writer<'_> {
             nums(box_inertia(mass, &points))
         )
         .ok();
-        self.geoms(link, &inner)?;
+        self.geoms(link, &inner);
         for j in hand.joints.iter().filter(|j| j.parent == link) {
-            self.body(j.child, &j.origin, depth + 1)?;
+            self.body(j.child, &j.origin, depth + 1);
         }
         writeln!(self.bodies, "{indent}</body>").ok();
-        Ok(())
     }
 }
 
@@ -202,7 +200,7 @@ pub fn scene(
     let friction = nums([grasp.friction, grasp.friction * TORSIONAL_RADIUS, 1e-4]);
     let mut w =
         Writer { hand, grasp, assets: String::new(), bodies: String::new(), qpos: Vec::new(), friction };
-    w.body(hand.root, &grasp.root(), 0)?;
+    w.body(hand.root, &grasp.root(), 0);
     let leads = leads(hand);
     // Couplings: every other movable joint follows its DOF's lead joint.
     let mut equality = String::new();
@@ -276,7 +274,7 @@ pub fn scene(
         .ok();
     }
     let (c, i) = (object.center_of_mass, object.inertia);
-    let mut qpos = w.qpos.clone();
+    let mut qpos = w.qpos;
     qpos.extend([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
     let mut out = String::new();
     writeln!(out, r#"<mujoco model="{}">"#, esc(&format!("semgrasp {} {}", object.name, hand.name))).ok();
