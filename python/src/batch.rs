@@ -6,11 +6,9 @@
 use crate::plan::Options;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use semgrasp_core::grasp::hand::{Side, builtin};
-use semgrasp_core::grasp::planner::PlanHand;
-use semgrasp_store::Store;
 use semgrasp_store::batch::{Outcome, plan_stored, prepare_mesh};
 use semgrasp_store::fingerprint::hand_hash;
+use semgrasp_store::{Store, StoreError};
 use std::path::PathBuf;
 
 /// Plans `mesh` (as object `name`) with `hand` into the shard database `shard`.
@@ -30,53 +28,38 @@ pub fn dataset_task<'py>(
     threads: Option<usize>,
     hand_path: Vec<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let sides: &[Side] = match side {
-        "right" => &[Side::Right],
-        "left" => &[Side::Left],
-        "both" => &[Side::Left, Side::Right],
-        s => return Err(crate::error::msg(format!("side must be right, left or both, not {s:?}"))),
-    };
     let opts = options.to_plan()?;
-    let search = crate::hand::search(&hand_path);
+    let pool = crate::plan::pool(threads)?;
     let db = |e: &(dyn std::error::Error + 'static)| {
         crate::error::with(&format!("database {}", shard.display()), e)
     };
     let outcome = crate::cancel::run(py, "semgrasp-py-task", |token| -> PyResult<Outcome> {
-        let hands = builtin::family(&hand, sides, &search).map_err(|e| crate::error::with("", &e))?;
+        let hands = crate::plan::family(&hand, side, opts.bimanual.is_some(), &hand_path)?;
         let hashes: Vec<String> =
             hands.iter().map(hand_hash).collect::<Result<_, _>>().map_err(|e| db(&e))?;
-        let plan_hands: Vec<PlanHand> = hands
-            .into_iter()
-            .map(|h| {
-                let n = h.name.clone();
-                PlanHand::new(h).map_err(|e| crate::error::with(&format!("hand {n}"), &e))
-            })
-            .collect::<Result<_, _>>()?;
+        let plan_hands = crate::plan::prepare(hands)?;
         let mut store = Store::open(&shard).map_err(|e| db(&e))?;
         let bytes = std::fs::read(&mesh)
             .map_err(|e| crate::error::msg(format!("{}: cannot read the file: {e}", mesh.display())))?;
         let hash = semgrasp_store::codec::hash(&[&bytes]);
         // The shard is derived data: an object stored from another version of the file (or
         // another mass) is planned again from the file.
-        let stored = store.objects().map_err(|e| db(&e))?.into_iter().any(|o| o.name == name);
-        let stale = stored && {
-            let o = store.object(&name).map_err(|e| db(&e))?;
-            o.source_hash != hash || mass.is_some_and(|m| m != o.mass) || material != o.material
+        let stored = match store.object(&name) {
+            Ok(o) => Some(o),
+            Err(StoreError::NoObject(_)) => None,
+            Err(e) => return Err(db(&e)),
         };
+        let stale = stored.as_ref().is_some_and(|o| {
+            o.source_hash != hash || mass.is_some_and(|m| m != o.mass) || material != o.material
+        });
         if stale {
             store.remove_object(&name).map_err(|e| db(&e))?;
         }
-        if !stored || stale {
+        if stored.is_none() || stale {
             let (model, d) =
                 prepare_mesh(&mesh, mass, material.as_deref()).map_err(|e| crate::error::with("", &e))?;
             store.add_object(&name, &model, &mesh, Some(&d), &[]).map_err(|e| db(&e))?;
         }
-        let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
-        if let Some(t) = threads {
-            pool = pool.num_threads(t.max(1));
-        }
-        let pool =
-            pool.build().map_err(|e| crate::error::msg(format!("starting the planner threads: {e}")))?;
         pool.install(|| plan_stored(&mut store, &name, &plan_hands, &hashes, &opts, token, |_| {}))
             .map_err(|e| crate::error::with(&format!("planning {name}"), &e))
     })??;

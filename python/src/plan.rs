@@ -8,6 +8,7 @@ use crate::object::Object;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use semgrasp_core::grasp::hand::{Side, builtin};
+use semgrasp_core::grasp::planner::threads as planner_threads;
 use semgrasp_core::grasp::planner::{
     PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan as run_plan,
 };
@@ -86,7 +87,48 @@ impl Options {
     }
 }
 
-/// The hands of a call: a `Hand`, or a family name and side as `plan --hand --side`.
+/// The sides a `side=` keyword names, as `plan --side` (`bimanual` takes both).
+fn sides(side: &str, bimanual: bool) -> PyResult<&'static [Side]> {
+    match (bimanual, side) {
+        (true, _) | (false, "both") => Ok(&[Side::Left, Side::Right]),
+        (false, "right") => Ok(&[Side::Right]),
+        (false, "left") => Ok(&[Side::Left]),
+        (false, s) => Err(crate::error::msg(format!("side must be right, left or both, not {s:?}"))),
+    }
+}
+
+/// The hands a family name (or hand name or path) stands for on `side`, as `plan --hand
+/// --side` ([`builtin::family`]).
+pub fn family(
+    name: &str,
+    side: &str,
+    bimanual: bool,
+    hand_path: &[PathBuf],
+) -> PyResult<Vec<semgrasp_core::grasp::hand::Hand>> {
+    builtin::family(name, sides(side, bimanual)?, &crate::hand::search(hand_path))
+        .map_err(|e| crate::error::with("", &e))
+}
+
+/// Hands made ready for the planner (their collision bodies built).
+pub fn prepare(hands: Vec<semgrasp_core::grasp::hand::Hand>) -> PyResult<Vec<PlanHand>> {
+    hands
+        .into_iter()
+        .map(|h| {
+            let name = h.name.clone();
+            PlanHand::new(h).map_err(|e| crate::error::with(&format!("hand {name}"), &e))
+        })
+        .collect()
+}
+
+/// The planner's pool of `threads` workers, checked as the CLI checks `--threads`.
+pub fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    planner_threads::check("threads", threads).map_err(|e| crate::error::with("", &e))?;
+    planner_threads::builder(threads, planner_threads::PLANNER_THREADS)
+        .build()
+        .map_err(|e| crate::error::with("starting the planner threads", &e))
+}
+
+/// The hands of a call: a `Hand`, or a family name and side.
 fn hands(
     hand: &Bound<'_, PyAny>,
     side: &str,
@@ -99,24 +141,9 @@ fn hands(
         let name: String = hand
             .extract()
             .map_err(|_| crate::error::msg("hand must be a hand name, a path or a semgrasp.Hand"))?;
-        let sides: &[Side] = match (bimanual, side) {
-            (true, _) | (false, "both") => &[Side::Left, Side::Right],
-            (false, "right") => &[Side::Right],
-            (false, "left") => &[Side::Left],
-            (false, s) => {
-                return Err(crate::error::msg(format!("side must be right, left or both, not {s:?}")));
-            }
-        };
-        builtin::family(&name, sides, &crate::hand::search(hand_path))
-            .map_err(|e| crate::error::with("", &e))?
+        family(&name, side, bimanual, hand_path)?
     };
-    loaded
-        .into_iter()
-        .map(|h| {
-            let name = h.name.clone();
-            PlanHand::new(h).map_err(|e| crate::error::with(&format!("hand {name}"), &e))
-        })
-        .collect()
+    prepare(loaded)
 }
 
 /// Plans grasps on `object` (see `semgrasp.plan`).
@@ -151,22 +178,7 @@ pub fn plan<'py>(
     };
     let hands = hands(hand, side, options.bimanual.is_some(), &hand_path)?;
     let opts = options.to_plan()?;
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    match threads {
-        Some(0) => return Err(crate::error::msg("threads must be at least 1")),
-        Some(t) if t > 4 * cores => {
-            return Err(crate::error::msg(format!(
-                "threads {t} is more than 4 per core ({} on this machine's {cores} cores)",
-                4 * cores
-            )));
-        }
-        _ => {}
-    }
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
-    if let Some(t) = threads {
-        pool = pool.num_threads(t);
-    }
-    let pool = pool.build().map_err(|e| crate::error::msg(format!("starting the planner threads: {e}")))?;
+    let pool = pool(threads)?;
     let name = object.name.clone();
     let (result, planes, decomposition_seconds) = crate::cancel::run(py, "semgrasp-py-plan", |token| {
         pool.install(|| -> PyResult<_> {

@@ -6,10 +6,8 @@
 
 use super::hand::matrix;
 use anyhow::{Context, bail};
-use semgrasp_core::grasp::superquadric::{DecomposeOptions, decompose_mesh};
 use semgrasp_core::semantics::annotation;
 use semgrasp_core::semantics::json::ContactJson;
-use semgrasp_core::semantics::{LoadOptions, ObjectModel};
 use semgrasp_store::{ObjectRecord, Store, StoredGrasp};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -275,12 +273,7 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
                 bail!("--mass must be a positive number of kg, not {m}");
             }
             // Everything that can fail on the input happens before the database is opened.
-            let opts = LoadOptions { decode_texture: false, mass: *mass, ..Default::default() };
-            let mut model =
-                ObjectModel::load(mesh, &opts).with_context(|| format!("loading {}", mesh.display()))?;
-            if let Some(m) = material {
-                model.material = Some(m.clone());
-            }
+            let (model, d) = semgrasp_store::batch::prepare_mesh(mesh, *mass, material.as_deref())?;
             let (prims, planes) = match annotations {
                 Some(p) => {
                     let f = annotation::load(p)?;
@@ -288,8 +281,6 @@ pub fn run(cmd: &DbCommand) -> anyhow::Result<()> {
                 }
                 None => (Vec::new(), Vec::new()),
             };
-            let d = decompose_mesh(&model.mesh, &DecomposeOptions::default())
-                .with_context(|| format!("decomposing {} into superquadrics", mesh.display()))?;
             let name = name.clone().unwrap_or_else(|| default_name(mesh));
             let mut store = open(db)?;
             store

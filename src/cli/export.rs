@@ -7,10 +7,9 @@
 //! file, written to a temporary name beside `--out` and renamed, so an existing file is replaced
 //! only by a complete one.
 
-use super::validate::{isometry, read_plan};
+use super::validate::{StoredSet, isometry, read_plan};
 use anyhow::{Context, bail};
 use nalgebra::{Isometry3, Vector3};
-use semgrasp_core::grasp::analysis::contact::plan_friction;
 use semgrasp_core::grasp::hand::Hand;
 use semgrasp_export::{ExportGrasp, ExportObject, dataset, graspit, mjcf};
 use semgrasp_store::Store;
@@ -107,41 +106,31 @@ fn from_plan(path: &Path) -> anyhow::Result<Source> {
 
 fn from_db(db: &Path, object: &str) -> anyhow::Result<Source> {
     let store = Store::open_read_only(db).with_context(|| format!("database {}", db.display()))?;
-    let o = store.object(object)?;
-    let Some((run, stored)) = store.grasps(object)? else {
-        bail!("object {object} has not been planned (run semgrasp plan --db)");
-    };
-    let p = &o.properties;
-    let inertia = nalgebra::Matrix3::from_fn(|i, j| p.inertia[i][j]);
-    let body = super::validate::body(&o.mesh, o.mass, nalgebra::Point3::from(p.center_of_mass), inertia)?;
-    let loaded = store.grasp_hands(&stored)?;
-    let given = run.params.get("friction").and_then(serde_json::Value::as_f64);
-    let default_material = run.params.get("default_material").and_then(|m| m.as_str()).unwrap_or("plastic");
-    let gravity = run
-        .params
-        .get("gravity")
-        .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
-        .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
-    let hands: Vec<Hand> = loaded.iter().map(|(_, h)| h.clone()).collect();
-    let mut grasps = Vec::new();
-    for g in &stored {
-        let k = loaded
-            .iter()
-            .position(|(hash, _)| *hash == g.hand_hash)
-            .with_context(|| format!("grasp {} names hand {} that did not load", g.rank, g.hand))?;
-        let friction = plan_friction(given, &hands[k].material, o.material.as_deref(), default_material)
-            .with_context(|| format!("hand {}", hands[k].name))?;
-        grasps.push(Owned {
-            hand: k,
-            palm_pose: g.palm_pose,
-            start_pose: g.start_pose,
-            start_dofs: g.start_dofs.clone(),
-            dofs: g.dofs.clone(),
-            theta_ref: g.theta_ref.clone(),
-            friction,
-        });
-    }
-    Ok(Source { name: o.name.clone(), file: o.source.clone(), body, hands, grasps, gravity })
+    let set = StoredSet::read(&store, object)?;
+    let grasps = set
+        .grasps
+        .iter()
+        .map(|g| {
+            let (hand, friction) = set.hand_and_friction(g)?;
+            Ok(Owned {
+                hand,
+                palm_pose: g.palm_pose,
+                start_pose: g.start_pose,
+                start_dofs: g.start_dofs.clone(),
+                dofs: g.dofs.clone(),
+                theta_ref: g.theta_ref.clone(),
+                friction,
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(Source {
+        name: set.object.name.clone(),
+        file: set.object.source.clone(),
+        gravity: set.gravity,
+        hands: set.hands.into_iter().map(|(_, h)| h).collect(),
+        body: set.body,
+        grasps,
+    })
 }
 
 /// Writes `bytes` to `out` through a temporary file beside it.

@@ -144,24 +144,12 @@ fn chain(e: &anyhow::Error) -> String {
     out
 }
 
-/// An `X,Y,Z` option (also given as three words) as a vector: exactly three finite numbers.
-/// Worker threads per core at most: more only add switching (and each costs a stack).
-pub const MAX_THREADS_PER_CORE: usize = 4;
-
-/// Checks a thread-count option: at least 1, at most [`MAX_THREADS_PER_CORE`] × the cores, so
-/// that `--threads 100000` is refused before any thread starts.
+/// Checks a thread-count option ([`semgrasp_core::grasp::planner::threads::check`]).
 pub(crate) fn check_threads(option: &str, value: Option<usize>) -> anyhow::Result<()> {
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    let max = MAX_THREADS_PER_CORE * cores;
-    match value {
-        Some(0) => anyhow::bail!("{option} must be at least 1"),
-        Some(t) if t > max => anyhow::bail!(
-            "{option} {t} is more than {MAX_THREADS_PER_CORE} per core ({max} on this machine's {cores} cores)"
-        ),
-        _ => Ok(()),
-    }
+    Ok(semgrasp_core::grasp::planner::threads::check(option, value)?)
 }
 
+/// An `X,Y,Z` option (also given as three words) as a vector: exactly three finite numbers.
 pub(crate) fn vec3(values: &[f64], option: &str) -> anyhow::Result<nalgebra::Vector3<f64>> {
     match values {
         [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok(nalgebra::Vector3::new(*x, *y, *z)),

@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan,
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan, threads,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
@@ -320,10 +320,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let hands: Vec<PlanHand> =
         hands(&args.hand, side)?.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
     let opts = options(args)?;
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
-    if let Some(t) = args.threads.or(args.jobs) {
-        pool = pool.num_threads(t);
-    }
+    let pool = threads::builder(args.threads.or(args.jobs), threads::PLANNER_THREADS);
     run_single(args, model, object, file, hands, opts, pool)
 }
 

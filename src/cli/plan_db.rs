@@ -10,7 +10,7 @@ use super::plan::PlanArgs;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::Hand;
-use semgrasp_core::grasp::planner::{CancelToken, PlanEvent, PlanHand, PlanOptions};
+use semgrasp_core::grasp::planner::{CancelToken, PlanEvent, PlanHand, PlanOptions, threads};
 use semgrasp_store::Store;
 use semgrasp_store::batch::{Outcome, plan_stored};
 use semgrasp_store::fingerprint::hand_hash;
@@ -27,11 +27,9 @@ pub fn run(db: &Path, args: &PlanArgs, hands: Vec<Hand>, opts: PlanOptions) -> a
     };
     let hand_hashes: Vec<String> = hands.iter().map(hand_hash).collect::<Result<_, _>>()?;
     let plan_hands: Vec<PlanHand> = hands.into_iter().map(PlanHand::new).collect::<Result<_, _>>()?;
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("semgrasp-plan-{i}"));
-    if let Some(t) = args.threads {
-        pool = pool.num_threads(t.max(1));
-    }
-    let pool = pool.build().context("starting the planner threads")?;
+    let pool = threads::builder(args.threads, threads::PLANNER_THREADS)
+        .build()
+        .context("starting the planner threads")?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new((names.len() * opts.candidates * plan_hands.len()) as u64);
         b.set_style(

@@ -11,9 +11,10 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use rayon::prelude::*;
 use semgrasp_core::grasp::analysis::contact::plan_friction;
 use semgrasp_core::grasp::hand::{Hand, builtin};
+use semgrasp_core::grasp::planner::threads;
 use semgrasp_core::semantics::json::PoseJson;
 use semgrasp_core::semantics::{LoadOptions, Mesh, Units};
-use semgrasp_store::Store;
+use semgrasp_store::{ObjectRecord, Store, StoredGrasp, StoredRun};
 use semgrasp_validate::{HandAt, ObjectBody, Protocol, Validation, decompose_cached, validate};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -199,54 +200,80 @@ const THREAD_PREFIX: &str = "semgrasp-validate-";
 
 fn pool(args: &ValidateArgs) -> anyhow::Result<rayon::ThreadPool> {
     quiet_diverged_runs();
-    let mut pool = rayon::ThreadPoolBuilder::new().thread_name(|i| format!("{THREAD_PREFIX}{i}"));
-    if let Some(t) = args.threads {
-        pool = pool.num_threads(t);
-    }
-    pool.build().context("starting the validation threads")
+    threads::builder(args.threads, THREAD_PREFIX).build().context("starting the validation threads")
 }
 
 /// `--db`: the object's current run, its verdicts stored with its grasps.
+/// An object's current run in a database as `validate --db` and `export --db` read it: the
+/// object (decomposed, cached), the run's gravity, its grasps and the hands that planned them.
+pub(crate) struct StoredSet {
+    pub object: ObjectRecord,
+    pub body: ObjectBody,
+    pub gravity: Vector3<f64>,
+    pub grasps: Vec<StoredGrasp>,
+    /// `(content hash, hand)` of every hand of the grasps.
+    pub hands: Vec<(String, Hand)>,
+    run: StoredRun,
+}
+
+impl StoredSet {
+    /// Reads `object`'s current run from `store`.
+    pub fn read(store: &Store, object: &str) -> anyhow::Result<StoredSet> {
+        let o = store.object(object)?;
+        let Some((run, grasps)) = store.grasps(object)? else {
+            bail!("object {object} has not been planned (run semgrasp plan --db)");
+        };
+        let p = &o.properties;
+        let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
+        let body = body(&o.mesh, o.mass, Point3::from(p.center_of_mass), inertia)?;
+        let hands = store.grasp_hands(&grasps)?;
+        let gravity = run
+            .params
+            .get("gravity")
+            .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
+            .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
+        Ok(StoredSet { object: o, body, gravity, grasps, hands, run })
+    }
+
+    /// The hand of grasp `g` (its index in `hands`) and the friction the run planned it with:
+    /// the run's `--friction`, else the hand's and object's materials.
+    pub fn hand_and_friction(&self, g: &StoredGrasp) -> anyhow::Result<(usize, f64)> {
+        let k = self
+            .hands
+            .iter()
+            .position(|(h, _)| *h == g.hand_hash)
+            .with_context(|| format!("grasp {} names hand {} that did not load", g.rank, g.hand))?;
+        let hand = &self.hands[k].1;
+        let given = self.run.params.get("friction").and_then(serde_json::Value::as_f64);
+        let default_material =
+            self.run.params.get("default_material").and_then(|m| m.as_str()).unwrap_or("plastic");
+        let friction =
+            plan_friction(given, &hand.material, self.object.material.as_deref(), default_material)
+                .with_context(|| format!("hand {}", hand.name))?;
+        Ok((k, friction))
+    }
+}
+
 fn run_db(args: &ValidateArgs, db: &std::path::Path, object: &str) -> anyhow::Result<()> {
     let mut store = Store::open(db).with_context(|| format!("database {}", db.display()))?;
-    let o = store.object(object)?;
-    let Some((run, grasps)) = store.grasps(object)? else {
-        bail!("object {object} has not been planned (run semgrasp plan --db)");
-    };
-    let p = &o.properties;
-    let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
-    let body = body(&o.mesh, o.mass, Point3::from(p.center_of_mass), inertia)?;
-    let hands = store.grasp_hands(&grasps)?;
-    let gravity = run
-        .params
-        .get("gravity")
-        .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
-        .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
-    // The friction the run planned with: its `--friction`, else its materials.
-    let given = run.params.get("friction").and_then(serde_json::Value::as_f64);
-    let default_material = run.params.get("default_material").and_then(|m| m.as_str()).unwrap_or("plastic");
-    let grasps = &grasps[..args.limit.unwrap_or(usize::MAX).min(grasps.len())];
+    let set = StoredSet::read(&store, object)?;
+    let grasps = &set.grasps[..args.limit.unwrap_or(usize::MAX).min(set.grasps.len())];
     let mut todo = Vec::new();
     for g in grasps {
-        let hand = hands
-            .iter()
-            .find(|(h, _)| *h == g.hand_hash)
-            .map(|(_, h)| h)
-            .with_context(|| format!("grasp {} names hand {} that did not load", g.rank, g.hand))?;
-        let friction = plan_friction(given, &hand.material, o.material.as_deref(), default_material)
-            .with_context(|| format!("hand {}", hand.name))?;
+        let (k, friction) = set.hand_and_friction(g)?;
+        let hand = &set.hands[k].1;
         todo.push(HandAt { hand, palm_pose: g.palm_pose, dofs: &g.dofs, theta_ref: &g.theta_ref, friction });
     }
     let protocol = Protocol { push_force: args.push_force, ..Protocol::default() };
     let pool = pool(args)?;
-    let results = pool.install(|| check_all(&body, &todo, &gravity, &protocol));
+    let results = pool.install(|| check_all(&set.body, &todo, &set.gravity, &protocol));
     let mut checks = Vec::new();
     for (g, r) in grasps.iter().zip(results) {
         let validation = r.with_context(|| format!("checking grasp {}", g.rank))?;
         store.set_validation(object, g.rank, &serde_json::to_value(&validation)?)?;
         checks.push(GraspCheck { grasp: g.rank, hand: g.hand.clone(), validation });
     }
-    print(args, &format!("{}:{object}", db.display()), o.mass, checks, pool.current_num_threads())
+    print(args, &format!("{}:{object}", db.display()), set.object.mass, checks, pool.current_num_threads())
 }
 
 /// A plan's JSON read and checked (a positive mass), with its object read again and decomposed

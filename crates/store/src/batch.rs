@@ -41,9 +41,24 @@ pub enum BatchError {
     /// The planner refused.
     #[error(transparent)]
     Plan(#[from] PlanError),
-    /// The object file did not load (the error names it).
-    #[error(transparent)]
-    Mesh(#[from] semgrasp_core::semantics::MeshError),
+    /// The object file did not load.
+    #[error("loading {}", path.display())]
+    Load {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why (it names the file and the line).
+        #[source]
+        source: semgrasp_core::semantics::MeshError,
+    },
+    /// The object's superquadric decomposition failed.
+    #[error("decomposing {} into superquadrics", path.display())]
+    Decompose {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: semgrasp_core::grasp::superquadric::FitError,
+    },
 }
 
 /// One resting pose's counts, as the plan JSON and the database's `runs.stats` give them.
@@ -183,16 +198,19 @@ pub fn prepare_mesh(
     (semgrasp_core::semantics::ObjectModel, semgrasp_core::grasp::superquadric::Decomposition),
     BatchError,
 > {
-    let bad = |msg: String| BatchError::Object { object: path.display().to_string(), msg };
     if let Some(m) = mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
-        return Err(bad(format!("the mass must be a positive number of kg, not {m}")));
+        return Err(BatchError::Object {
+            object: path.display().to_string(),
+            msg: format!("the mass must be a positive number of kg, not {m}"),
+        });
     }
     let opts = semgrasp_core::semantics::LoadOptions { decode_texture: false, mass, ..Default::default() };
-    let mut model = semgrasp_core::semantics::ObjectModel::load(path, &opts)?;
+    let mut model = semgrasp_core::semantics::ObjectModel::load(path, &opts)
+        .map_err(|source| BatchError::Load { path: path.to_path_buf(), source })?;
     if let Some(m) = material {
         model.material = Some(m.to_string());
     }
     let d = decompose_mesh(&model.mesh, &DecomposeOptions::default())
-        .map_err(|e| bad(format!("decomposing into superquadrics: {e}")))?;
+        .map_err(|source| BatchError::Decompose { path: path.to_path_buf(), source })?;
     Ok((model, d))
 }

@@ -23,6 +23,7 @@ pub mod run;
 pub mod runs;
 pub mod select;
 pub mod tables;
+pub mod threads;
 
 pub use prepared::{PlanHand, PlanObject, PrepareError};
 pub use run::plan;
