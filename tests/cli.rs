@@ -14,7 +14,7 @@ use serde_json::Value;
 mod cli;
 use cli::run;
 
-const FIELDS: [&str; 23] = [
+const FIELDS: [&str; 25] = [
     "file",
     "units",
     "input_vertices",
@@ -27,6 +27,8 @@ const FIELDS: [&str; 23] = [
     "mass",
     "mass_source",
     "mass_properties",
+    "material",
+    "mass_body",
     "center_of_mass",
     "inertia",
     "torque_radius",

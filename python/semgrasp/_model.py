@@ -55,6 +55,8 @@ class Object:
         self.hull_volume: float = p["hull_volume"]
         self.mass: float = p["mass"]
         self.mass_method: str = p["mass_method"]
+        self.mass_body: str = p["mass_body"]
+        self.material: Optional[str] = p["material"]
         self.center_of_mass: np.ndarray = p["center_of_mass"]
         self.inertia: np.ndarray = p["inertia"]
         self.torque_radius: float = p["torque_radius"]
@@ -73,12 +75,18 @@ class Object:
         mass: Optional[float] = None,
         units: Optional[str] = None,
         density: Optional[float] = None,
+        material: Optional[str] = None,
     ) -> "Object":
         """Loads a mesh file (OBJ, PLY, STL, Inventor ``.iv``, GraspIt! XML); ``None`` is the
-        embedded default mug. ``mass`` in kg (default: the file's, else density × volume),
-        ``units`` ``"m"``, ``"cm"`` or ``"mm"`` (default: detected), ``density`` in kg/m³."""
+        embedded default mug. ``mass`` in kg (default: the file's, else the material's),
+        ``units`` ``"m"``, ``"cm"`` or ``"mm"`` (default: detected), ``material`` a name of
+        the material table (``"cardboard"``, ``"plastic-shell"``, ...: how the mass is spread,
+        solid or shell; default the file's, else ``"filled"``), ``density`` in kg/m³ (a solid of
+        that density instead)."""
         p = None if path is None else os.fspath(path)
-        return cls(_native.Object.load(p, mass=mass, units=units, density=density))
+        return cls(
+            _native.Object.load(p, mass=mass, units=units, density=density, material=material)
+        )
 
     def __repr__(self) -> str:
         return (

@@ -18,6 +18,7 @@ class Object:
         units: Optional[str] = None,
         density: Optional[float] = None,
         texture: bool = False,
+        material: Optional[str] = None,
     ) -> Object: ...
     @property
     def name(self) -> str: ...

@@ -20,10 +20,12 @@ pub struct Object {
 #[pymethods]
 impl Object {
     /// Loads a mesh file (OBJ, PLY, STL, Inventor, GraspIt! XML); `path=None` is the embedded
-    /// default mug. `mass` in kg (default: the file's, else density × volume), `units` one of
-    /// `m`, `cm`, `mm` (default: detected from the size), `density` in kg/m³.
+    /// default mug. `mass` in kg (default: the file's, else the material's), `units` one of
+    /// `m`, `cm`, `mm` (default: detected from the size), `material` a name of the material
+    /// table (how the mass is spread: solid or shell; default the file's, else `filled`),
+    /// `density` in kg/m³ (a solid of that density instead).
     #[staticmethod]
-    #[pyo3(signature = (path=None, mass=None, units=None, density=None, texture=false))]
+    #[pyo3(signature = (path=None, mass=None, units=None, density=None, texture=false, material=None))]
     fn load(
         py: Python<'_>,
         path: Option<std::path::PathBuf>,
@@ -31,6 +33,7 @@ impl Object {
         units: Option<&str>,
         density: Option<f64>,
         texture: bool,
+        material: Option<&str>,
     ) -> PyResult<Object> {
         let units = match units {
             None => None,
@@ -39,10 +42,12 @@ impl Object {
                     .ok_or_else(|| crate::error::msg(format!("units must be m, cm or mm, not {u:?}")))?,
             ),
         };
-        let mut opts = LoadOptions { decode_texture: texture, mass, units, ..Default::default() };
-        if let Some(d) = density {
-            opts.density = d;
-        }
+        let material = material
+            .map(semgrasp_core::semantics::material::material)
+            .transpose()
+            .map_err(|e| crate::error::msg(e.to_string()))?;
+        let body = density.map(|density| semgrasp_core::semantics::material::Body::Solid { density });
+        let opts = LoadOptions { decode_texture: texture, mass, units, body, material };
         let name = path.as_ref().map_or("default mug".to_string(), |p| p.display().to_string());
         let loaded = crate::cancel::run(py, "semgrasp-py-load", |_| match &path {
             Some(p) => ObjectModel::load(p, &opts).map_err(|e| crate::error::with("", &e)),
@@ -77,6 +82,8 @@ impl Object {
         d.set_item("hull_volume", p.hull_volume)?;
         d.set_item("mass", p.mass)?;
         d.set_item("mass_method", &p.mass_method)?;
+        d.set_item("mass_body", &p.mass_body)?;
+        d.set_item("material", &m.material)?;
         d.set_item("center_of_mass", arrays::vector(py, p.center_of_mass.coords.as_slice()))?;
         d.set_item("inertia", arrays::matrix3(py, &p.inertia)?)?;
         d.set_item("torque_radius", p.torque_radius)?;

@@ -8,8 +8,11 @@ import time
 
 import semgrasp
 
+# A shell that starts its jobs in the background (`cmd &`, no job control) starts them with
+# SIGINT ignored, and Python installs no KeyboardInterrupt handler then: the child asks for it.
 SCRIPT = r"""
-import sys, time, semgrasp
+import signal, sys, time, semgrasp
+signal.signal(signal.SIGINT, signal.default_int_handler)
 mug = semgrasp.Object.load()
 print("ready", flush=True)
 t = time.monotonic()

@@ -50,6 +50,21 @@ def test_properties_match_inspect_json(mustard):
     assert o.triangles.max() < len(o.vertices)
 
 
+def test_a_material_spreads_the_mass_as_inspect_does(tmp_path, mustard):
+    # A cardboard box shell: 700 kg/m³ × 0.5 mm × area, and a thin box's plate inertia.
+    a, b, c = 0.1, 0.2, 0.3
+    o = semgrasp.Object.load(box_obj(tmp_path / "box.obj", a, b, c), units="m", material="cardboard")
+    area = 2 * (a * b + b * c + c * a)
+    assert o.mass == pytest.approx(700 * 0.5e-3 * area, rel=1e-12)
+    assert o.material == "cardboard" and o.mass_body.startswith("shell")
+    j = cli_json("inspect", str(mustard), "--material", "plastic-shell", "--json")
+    m = semgrasp.Object.load(mustard, material="plastic-shell")
+    assert m.mass == j["mass"] and same(m.center_of_mass, j["center_of_mass"]) and same(m.inertia, j["inertia"])
+    assert m.mass_body == j["mass_body"]
+    with pytest.raises(semgrasp.SemgraspError, match='unknown material "jelly"'):
+        semgrasp.Object.load(mustard, material="jelly")
+
+
 def test_missing_and_broken_files_raise_the_cli_s_message(tmp_path):
     for path in [tmp_path / "absent.obj", tmp_path / "broken.obj"]:
         if path.name == "broken.obj":

@@ -24,10 +24,12 @@ pub enum DbCommand {
         /// Its name (default: the file's stem, or its folder's name for `textured.obj` and the like).
         #[arg(long)]
         name: Option<String>,
-        /// Mass in kg (default: the file's, else from the volume at 1000 kg/m³).
+        /// Mass in kg (default: the file's, else the material's: density × volume, or a shell's
+        /// wall × area).
         #[arg(long)]
         mass: Option<f64>,
-        /// Material (for friction; default: the file's, else none).
+        /// What the object is made of, from the material table (docs/conventions.md, "Mass"):
+        /// its friction and how its mass is spread (default: the file's, else filled).
         #[arg(long)]
         material: Option<String>,
         /// The teacher's primitives (`docs/cli.md`).

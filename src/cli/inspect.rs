@@ -1,10 +1,11 @@
-//! `semgrasp inspect [FILE] [--units m|cm|mm] [--mass KG] [--density D] [--json]`.
+//! `semgrasp inspect [FILE] [--units m|cm|mm] [--mass KG] [--material NAME] [--density D] [--json]`.
 //!
 //! In: a mesh file (or none: the embedded default mug). Out: a readable summary, or the JSON
 //! report documented in `docs/cli.md` (field names are stable; poses and vectors follow
 //! `docs/conventions.md`).
 
 use anyhow::Context;
+use semgrasp_core::semantics::material::{Body, material};
 use semgrasp_core::semantics::stable::PlaneKind;
 use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units, default_object};
 use serde::Serialize;
@@ -17,12 +18,17 @@ pub struct InspectArgs {
     /// The file's length unit (default: the format's, else detected from the extent).
     #[arg(long)]
     pub units: Option<Units>,
-    /// The object's mass in kg (default: the file's, else density × volume).
+    /// The object's mass in kg (default: the file's, else the material's: density × volume, or
+    /// a shell's wall × area).
     #[arg(long)]
     pub mass: Option<f64>,
-    /// Density in kg/m³ used when no mass is known.
-    #[arg(long, default_value_t = semgrasp_core::semantics::properties::DEFAULT_DENSITY)]
-    pub density: f64,
+    /// What the object is made of, from the material table (docs/conventions.md, "Mass"): how
+    /// its mass is spread (solid or shell) and its friction (default: the file's, else filled).
+    #[arg(long)]
+    pub material: Option<String>,
+    /// A solid of this density in kg/m³ instead of the material's body.
+    #[arg(long)]
+    pub density: Option<f64>,
     /// Skip decoding the texture.
     #[arg(long)]
     pub no_texture: bool,
@@ -37,7 +43,8 @@ impl InspectArgs {
             file: None,
             units: None,
             mass: None,
-            density: semgrasp_core::semantics::properties::DEFAULT_DENSITY,
+            material: None,
+            density: None,
             no_texture: false,
             json: false,
         }
@@ -96,6 +103,8 @@ pub struct InspectJson {
     mass: f64,
     mass_source: semgrasp_core::semantics::properties::MassSource,
     mass_properties: String,
+    material: Option<String>,
+    mass_body: String,
     center_of_mass: [f64; 3],
     inertia: [[f64; 3]; 3],
     torque_radius: f64,
@@ -143,6 +152,8 @@ pub fn report(m: &ObjectModel) -> InspectJson {
         mass: p.mass,
         mass_source: p.mass_source,
         mass_properties: p.mass_method.clone(),
+        material: m.material.clone(),
+        mass_body: p.mass_body.clone(),
         center_of_mass: p3(&p.center_of_mass),
         inertia: [0, 1, 2].map(|r| [i[(r, 0)], i[(r, 1)], i[(r, 2)]]),
         torque_radius: p.torque_radius,
@@ -223,6 +234,12 @@ fn summary(m: &ObjectModel) -> String {
         }
     }
     let _ = writeln!(s, "  mass         {:.4} kg ({:?}); {}", p.mass, p.mass_source, p.mass_method);
+    let _ = writeln!(
+        s,
+        "  body         {}{}",
+        p.mass_body,
+        m.material.as_ref().map_or(String::new(), |n| format!(" (material {n})"))
+    );
     let _ = writeln!(s, "  centre       ({:.5}, {:.5}, {:.5}) m", c.x, c.y, c.z);
     let d = p.inertia.diagonal();
     let _ = writeln!(s, "  inertia diag ({:.3e}, {:.3e}, {:.3e}) kg·m²", d.x, d.y, d.z);
@@ -262,15 +279,17 @@ fn summary(m: &ObjectModel) -> String {
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    if let Some(d) = args.density.filter(|d| !(d.is_finite() && *d > 0.0)) {
+        anyhow::bail!("--density {d} must be a positive number of kg/m³");
+    }
+    let material = args.material.as_deref().map(material).transpose().context("--material")?;
     let opts = LoadOptions {
         units: args.units,
         mass: args.mass,
-        density: args.density,
+        body: args.density.map(|density| Body::Solid { density }),
+        material,
         decode_texture: !args.no_texture,
     };
-    if !(args.density.is_finite() && args.density > 0.0) {
-        anyhow::bail!("--density {} must be a positive number of kg/m³", args.density);
-    }
     if let Some(m) = args.mass.filter(|m| !(m.is_finite() && *m > 0.0)) {
         anyhow::bail!("--mass {m} must be a positive number of kg");
     }

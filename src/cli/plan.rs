@@ -84,6 +84,11 @@ pub struct PlanArgs {
     /// Object mass (kg; default: the object model's).
     #[arg(long)]
     pub mass: Option<f64>,
+    /// What the object is made of, from the material table (docs/conventions.md, "Mass"): its
+    /// friction and how its mass is spread (default: the file's, else filled). With --db, the
+    /// object's `db add --material`.
+    #[arg(long)]
+    pub material: Option<String>,
     /// Disturbance force (N) each grasp's commanded forces must resist in any direction on top
     /// of the weight, and with the weight removed (default: the weight, m·|g|).
     #[arg(long)]
@@ -188,6 +193,8 @@ struct Report {
     torque_radius: f64,
     friction: Vec<f64>,
     mass: f64,
+    /// The object's material (the material table's name), if any: what `validate` reloads with.
+    material: Option<String>,
     gravity: [f64; 3],
     seed: u64,
     cancelled: bool,
@@ -265,6 +272,7 @@ fn report(
         torque_radius: r.torque_radius,
         friction: r.friction.clone(),
         mass,
+        material: model.material.clone(),
         gravity: opts.gravity.into(),
         seed: opts.seed,
         cancelled: r.cancelled,
@@ -301,12 +309,21 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         if args.object.is_some() {
             bail!("with --db, name the object with --object NAME (or --all), not a mesh file");
         }
+        if args.material.is_some() {
+            bail!("with --db, the object's material is the one `db add --material` stored");
+        }
         let side = if args.bimanual { SideArg::Both } else { args.side };
         let mut a = PlanArgs { threads: args.threads.or(args.jobs), ..args.clone() };
         a.side = side;
         return super::plan_db::run(db, &a, hands(&args.hand, side)?, options(&a)?);
     }
-    let load = LoadOptions { decode_texture: false, mass: args.mass, ..Default::default() };
+    let material = args
+        .material
+        .as_deref()
+        .map(semgrasp_core::semantics::material::material)
+        .transpose()
+        .context("--material")?;
+    let load = LoadOptions { decode_texture: false, mass: args.mass, material, ..Default::default() };
     let (model, object) = super::load_object(args.object.as_deref(), &load)?;
     let file = match &args.annotations {
         Some(p) => {
@@ -407,9 +424,7 @@ fn run_single(
     if args.validate {
         let checks = pool.install(|| {
             super::validate::planned(
-                &r.source,
-                r.units,
-                mass,
+                super::validate::object_from_source(&r.source, r.units, mass, r.material.as_deref())?,
                 &result.grasps,
                 &hands,
                 &result.friction,

@@ -63,6 +63,8 @@ pub(crate) struct PlanFile {
     pub hands: Vec<String>,
     pub friction: Vec<f64>,
     pub mass: f64,
+    #[serde(default)]
+    pub material: Option<String>,
     pub gravity: [f64; 3],
     pub grasps: Vec<PlanGrasp>,
 }
@@ -122,12 +124,26 @@ pub(crate) fn body(
     Ok(ObjectBody { pieces, mesh: None, mass, center_of_mass, inertia })
 }
 
-/// The object a plan names (`source`, `units` as in its JSON) at `mass`, read again: what
-/// `validate PLAN.json` and `plan --validate` both check against.
-pub(crate) fn object_from_source(source: &str, units: &str, mass: f64) -> anyhow::Result<ObjectBody> {
+/// The object a plan names (`source`, `units`, `material` as in its JSON) at `mass`, read
+/// again: what `validate PLAN.json` and `plan --validate` both check against.
+pub(crate) fn object_from_source(
+    source: &str,
+    units: &str,
+    mass: f64,
+    material: Option<&str>,
+) -> anyhow::Result<ObjectBody> {
     let Some(units) = Units::from_name(units) else { bail!("unknown units {units:?}") };
-    let load =
-        LoadOptions { units: Some(units), mass: Some(mass), decode_texture: false, ..Default::default() };
+    let material = material
+        .map(semgrasp_core::semantics::material::material)
+        .transpose()
+        .context("the plan's material")?;
+    let load = LoadOptions {
+        units: Some(units),
+        mass: Some(mass),
+        material,
+        decode_texture: false,
+        ..Default::default()
+    };
     let path = (source != semgrasp_core::semantics::default_object::SOURCE).then(|| PathBuf::from(source));
     let (model, _) = super::load_object(path.as_deref(), &load)?;
     let p = &model.properties;
@@ -140,17 +156,15 @@ fn through_json(pose: &Isometry3<f64>) -> anyhow::Result<Isometry3<f64>> {
 }
 
 /// `plan --validate`: the kept grasps checked exactly as `validate` would read them back from
-/// the plan's JSON (the object read again, the poses through their 4×4 form).
+/// the plan's JSON (the object read again by [`object_from_source`], the poses through their
+/// 4×4 form).
 pub(crate) fn planned(
-    source: &str,
-    units: &str,
-    mass: f64,
+    object: ObjectBody,
     grasps: &[semgrasp_core::grasp::planner::PlannedGrasp],
     hands: &[semgrasp_core::grasp::planner::PlanHand],
     friction: &[f64],
     gravity: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Validation>> {
-    let object = object_from_source(source, units, mass)?;
     let todo: Vec<HandAt> = grasps
         .iter()
         .map(|g| {
@@ -286,7 +300,7 @@ pub(crate) fn read_plan(path: &std::path::Path) -> anyhow::Result<(PlanFile, Obj
     if !(plan.mass.is_finite() && plan.mass > 0.0) {
         bail!("{name}: the mass {} is not a positive number of kg", plan.mass);
     }
-    let object = object_from_source(&plan.source, &plan.units, plan.mass)
+    let object = object_from_source(&plan.source, &plan.units, plan.mass, plan.material.as_deref())
         .with_context(|| format!("{name}'s object"))?;
     let hands: Vec<Hand> = plan
         .hands

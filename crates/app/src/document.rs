@@ -40,6 +40,9 @@ pub struct PlanSettings {
     pub candidates: usize,
     /// Grasps kept per hand and side.
     pub max_grasps: usize,
+    /// The object's mass in kg as the teacher states it (None: the model's, from the file or
+    /// the material table); the planner's grip holds it, and saving stores it.
+    pub mass: Option<f64>,
 }
 
 impl Default for PlanSettings {
@@ -54,6 +57,7 @@ impl Default for PlanSettings {
             middle_planes: [None, None, None],
             candidates: 600,
             max_grasps: 100,
+            mass: None,
         }
     }
 }
@@ -68,6 +72,7 @@ impl PlanSettings {
             friction: self.friction,
             stable_planes: self.stable_planes,
             bimanual: self.bimanual.map(|i| i.min(2)),
+            mass: self.mass,
             // Small chunks: the first grasps reach the viewport after 16 candidates, not 64
             // (the set is the same for any chunk size: it is merged in candidate order).
             chunk: 16,

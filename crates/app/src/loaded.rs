@@ -135,6 +135,11 @@ impl LoadedObject {
         let opts = LoadOptions {
             units: Some(Units::M),
             mass: Some(record.mass),
+            // Spread as `db add` spread it (a table name; an older or foreign name: the default).
+            material: record
+                .material
+                .as_deref()
+                .and_then(|m| semgrasp_core::semantics::material::material(m).ok()),
             decode_texture: false,
             ..Default::default()
         };
@@ -150,6 +155,7 @@ impl LoadedObject {
             t0,
         )
         .map_err(|e| err(e.into()))?;
+        model.material = record.material.clone();
         if let Some((file, bytes)) = &record.texture {
             let image = image::load_from_memory(bytes).map_err(|e| AppError::Texture {
                 name: name.to_string(),

@@ -258,6 +258,10 @@ impl App {
                 self.status = format!("{}: annotations not saved: {e}", link.path.display());
             } else if let Err(e) = link.store.set_manual_planes(&self.object.name, &self.doc.planes) {
                 self.status = format!("{}: stable planes not saved: {e}", link.path.display());
+            } else if let Some(Err(e)) =
+                self.doc.settings.mass.map(|m| link.store.set_mass(&self.object.name, m))
+            {
+                self.status = format!("{}: mass not saved: {e}", link.path.display());
             }
         }
         self.replan();

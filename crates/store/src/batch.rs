@@ -189,7 +189,7 @@ pub fn plan_stored(
 }
 
 /// An object file read as `db add` reads it: the model (no texture decoded, `mass` if given,
-/// `material` if given) and its superquadric decomposition, ready for [`Store::add_object`].
+/// `material` if given: a row of the material table, which spreads the mass) and its superquadric decomposition, ready for [`Store::add_object`].
 pub fn prepare_mesh(
     path: &std::path::Path,
     mass: Option<f64>,
@@ -204,12 +204,14 @@ pub fn prepare_mesh(
             msg: format!("the mass must be a positive number of kg, not {m}"),
         });
     }
-    let opts = semgrasp_core::semantics::LoadOptions { decode_texture: false, mass, ..Default::default() };
-    let mut model = semgrasp_core::semantics::ObjectModel::load(path, &opts)
+    let material = material
+        .map(semgrasp_core::semantics::material::material)
+        .transpose()
+        .map_err(|e| BatchError::Object { object: path.display().to_string(), msg: e.to_string() })?;
+    let opts =
+        semgrasp_core::semantics::LoadOptions { decode_texture: false, mass, material, ..Default::default() };
+    let model = semgrasp_core::semantics::ObjectModel::load(path, &opts)
         .map_err(|source| BatchError::Load { path: path.to_path_buf(), source })?;
-    if let Some(m) = material {
-        model.material = Some(m.to_string());
-    }
     let d = decompose_mesh(&model.mesh, &DecomposeOptions::default())
         .map_err(|source| BatchError::Decompose { path: path.to_path_buf(), source })?;
     Ok((model, d))

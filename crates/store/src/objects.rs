@@ -254,6 +254,39 @@ impl Store {
         })
     }
 
+    /// Gives an object the mass the teacher states (the app's object panel): the `mass` column
+    /// and the stored properties' mass and inertia, scaled so that the body keeps its
+    /// distribution (its centre of mass, stable planes and box are unchanged), `mass_source`
+    /// `given`. Its grasps stay as planned: their run records the mass it planned for.
+    pub fn set_mass(&mut self, name: &str, mass: f64) -> Result<(), StoreError> {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(StoreError::Invalid(format!(
+                "object {name:?}: the mass {mass} is not a positive number of kg"
+            )));
+        }
+        let id = self.object_id(name)?;
+        let text: String =
+            self.conn.query_row("SELECT properties FROM objects WHERE id = ?1", [id], |r| r.get(0))?;
+        let mut p: Properties = serde_json::from_str(&text)
+            .map_err(|e| StoreError::Corrupt(format!("object {name:?}: properties: {e}")))?;
+        if !(p.mass.is_finite() && p.mass > 0.0) {
+            return Err(StoreError::Corrupt(format!("object {name:?}: a stored mass of {}", p.mass)));
+        }
+        let scale = mass / p.mass;
+        p.inertia = p.inertia.map(|row| row.map(|x| x * scale));
+        p.mass = mass;
+        p.mass_source = "given".into();
+        let text =
+            serde_json::to_string(&p).map_err(|source| StoreError::Json { what: "properties", source })?;
+        let tx = self.conn.transaction()?;
+        tx.execute(
+            "UPDATE objects SET mass = ?2, properties = ?3, updated = ?4 WHERE id = ?1",
+            params![id, mass, text, now()],
+        )?;
+        tx.commit()?;
+        Ok(())
+    }
+
     /// Removes an object with its annotations, runs and grasps.
     pub fn remove_object(&mut self, name: &str) -> Result<(), StoreError> {
         let id = self.object_id(name)?;

@@ -58,6 +58,10 @@ impl App {
             } else {
                 store.set_annotations(&self.object.name, &self.doc.annotations)?;
             }
+            // The teacher's mass replaces the model's (scaled inertia, same distribution).
+            if let Some(m) = self.doc.settings.mass {
+                store.set_mass(&self.object.name, m)?;
+            }
             store.set_manual_planes(&self.object.name, &self.doc.planes)?;
             self.store = Some(StoreLink { path: path.clone(), store });
             Ok(())

@@ -16,6 +16,7 @@ pub mod io;
 pub mod json;
 pub mod manual_plane;
 pub mod mass;
+pub mod material;
 pub mod mesh;
 pub mod obb;
 pub mod object;

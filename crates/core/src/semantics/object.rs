@@ -5,6 +5,7 @@
 //! physical properties, with the time geometry and properties took apart from texture decoding.
 
 use super::cleanup::{CleanupReport, clean};
+use super::material::{Body, Material};
 use super::properties::{PhysicalProperties, PropertyOptions, compute};
 use super::{Mesh, MeshError, UnitSource, Units, io};
 use std::path::{Path, PathBuf};
@@ -15,22 +16,22 @@ use std::time::Instant;
 pub struct LoadOptions {
     /// Override the file's unit (else the format's or the detected one).
     pub units: Option<Units>,
-    /// The object's mass in kg (else the file's, else density × volume).
+    /// The object's mass in kg (else the file's, else the body's: density × volume or area).
     pub mass: Option<f64>,
-    /// Density in kg/m³ when no mass is known.
-    pub density: f64,
+    /// How the mass is spread, and the mass when none is known (e.g. `--density`). `None`: the
+    /// material's body.
+    pub body: Option<Body>,
+    /// What the object is made of (else the file's material, else
+    /// [`DEFAULT_MATERIAL`](super::material::DEFAULT_MATERIAL)): its body when `body` is
+    /// `None`, and its name on the model for friction.
+    pub material: Option<&'static Material>,
     /// Decode the texture image.
     pub decode_texture: bool,
 }
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions {
-            units: None,
-            mass: None,
-            density: super::properties::DEFAULT_DENSITY,
-            decode_texture: true,
-        }
+        LoadOptions { units: None, mass: None, body: None, material: None, decode_texture: true }
     }
 }
 
@@ -94,18 +95,31 @@ impl ObjectModel {
     /// ```
     pub fn load(path: &Path, opts: &LoadOptions) -> Result<ObjectModel, MeshError> {
         let t0 = Instant::now();
-        let loaded = io::read(path)?;
+        let mut loaded = io::read(path)?;
+        // The file's material spreads the mass unless the caller names one.
+        let mut opts = *opts;
+        let named = opts.material.map(|m| m.name.to_string()).or(loaded.material.clone());
+        if opts.material.is_none()
+            && let Some(name) = &loaded.material
+        {
+            match super::material::material(name) {
+                Ok(m) => opts.material = Some(m),
+                Err(e) => loaded
+                    .warnings
+                    .push(format!("{}: {e}; its mass is spread as the default", path.display())),
+            }
+        }
         let mut model = Self::from_mesh(
             path.display().to_string(),
             loaded.mesh,
             path,
-            opts,
+            &opts,
             loaded.format_units,
             loaded.mass,
             loaded.warnings,
             t0,
         )?;
-        model.material = loaded.material;
+        model.material = named;
         if let Some(tex) = model.mesh.texture_path().cloned().filter(|_| opts.decode_texture) {
             let t1 = Instant::now();
             match image::open(&tex) {
@@ -168,8 +182,14 @@ impl ObjectModel {
         if let Some(m) = opts.mass.or(file_mass).filter(|m| !(m.is_finite() && *m > 0.0)) {
             return Err(MeshError::invalid(file, format!("mass {m} kg must be a positive number")));
         }
-        let popts =
-            PropertyOptions { mass: opts.mass.or(file_mass), density: opts.density, ..Default::default() };
+        let body = opts.body.or(opts.material.map(|m| m.body)).unwrap_or_default();
+        if !body.is_valid() {
+            return Err(MeshError::invalid(
+                file,
+                format!("{body:?}: densities and thicknesses must be positive numbers"),
+            ));
+        }
+        let popts = PropertyOptions { mass: opts.mass.or(file_mass), body, ..Default::default() };
         let properties =
             compute(&mesh, &popts).map_err(|source| MeshError::Hull { file: file.to_path_buf(), source })?;
         Ok(ObjectModel {
@@ -181,7 +201,7 @@ impl ObjectModel {
             mesh,
             cleanup,
             texture: None,
-            material: None,
+            material: opts.material.map(|m| m.name.to_string()),
             properties,
             warnings,
             seconds: t0.elapsed().as_secs_f64(),

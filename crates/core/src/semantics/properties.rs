@@ -1,6 +1,7 @@
 //! Physical properties of an object: mass properties, hull, stable planes, box, middle planes.
 //!
-//! In: a cleaned [`Mesh`] in metres and [`PropertyOptions`] (mass or density). Out:
+//! In: a cleaned [`Mesh`] in metres and [`PropertyOptions`] (mass, and the body it spreads
+//! over: a solid or a shell, `semantics::material`). Out:
 //! [`PhysicalProperties`]. Closed meshes use the divergence theorem. Open scans are closed by
 //! filling each boundary loop with a fan around its centroid and then use the divergence
 //! theorem; when that fails (non-manifold or tangled boundaries) the convex hull stands in.
@@ -9,30 +10,27 @@
 use super::Mesh;
 use super::hull::{ConvexHull, HullError};
 use super::mass::{MassProperties, mass_properties, mass_properties_about};
+use super::material::{Body, shell_properties};
 use super::obb::{Obb, Plane, oriented_bounding_box};
 use super::stable::{StableOptions, StablePlane, stable_planes_of};
 use super::topology::{EdgeReport, close_holes, edge_report};
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Serialize;
 
-/// Default density, kg/m³: water, a fair guess for filled household containers.
+/// Default density, kg/m³: water, a fair guess for filled household containers (the default
+/// material's, [`super::material::DEFAULT_MATERIAL`]).
 pub const DEFAULT_DENSITY: f64 = 1000.0;
 
 /// Inputs of the property computation.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct PropertyOptions {
     /// The object's mass in kg, if known.
     pub mass: Option<f64>,
-    /// Density in kg/m³ used when the mass is not given.
-    pub density: f64,
+    /// How the mass is spread (a solid of a density or a shell), and the mass when none is
+    /// given.
+    pub body: Body,
     /// Stable-plane thresholds.
     pub stable: StableOptions,
-}
-
-impl Default for PropertyOptions {
-    fn default() -> Self {
-        PropertyOptions { mass: None, density: DEFAULT_DENSITY, stable: StableOptions::default() }
-    }
 }
 
 /// Where the mass came from.
@@ -43,6 +41,8 @@ pub enum MassSource {
     Given,
     /// Density × volume.
     Density,
+    /// Wall density × thickness × area.
+    Shell,
 }
 
 /// Everything semgrasp derives from an object's geometry.
@@ -64,6 +64,8 @@ pub struct PhysicalProperties {
     pub mass_source: MassSource,
     /// The method that gave the mass properties.
     pub mass_method: String,
+    /// How the mass is spread ("solid ..." or "shell ..."), and what gave the figure.
+    pub mass_body: String,
     /// Centre of mass (object frame).
     pub center_of_mass: Point3<f64>,
     /// Inertia tensor about the centre of mass in object axes (kg·m²).
@@ -108,7 +110,17 @@ fn nearly_closed(mesh: &Mesh) -> Option<(MassProperties, f64)> {
     (worst <= NEARLY_CLOSED_TOLERANCE).then_some((mp, worst))
 }
 
-/// Computes all properties. Fails only when the points span no volume.
+/// The density a solid's mass gives, said with the table's figure when they agree.
+fn fmt_density(actual: f64, table: f64) -> String {
+    if (actual - table).abs() <= 1e-9 * table {
+        format!("{table} kg/m³")
+    } else {
+        format!("{actual:.1} kg/m³ (from the mass)")
+    }
+}
+
+/// Computes all properties. Fails only when the points span no volume (or a shell's surface
+/// has no area).
 pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties, HullError> {
     // The hull and the edge topology are independent: built side by side.
     let (hull, edges) = rayon::join(|| ConvexHull::new(&mesh.positions), || edge_report(mesh));
@@ -154,12 +166,36 @@ pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties
             },
         }
     };
-    let (mass, mass_source) = match opts.mass {
-        Some(m) => (m, MassSource::Given),
-        None => (opts.density * mp.volume, MassSource::Density),
+    // A shell is the surface as it is (open scans included); a point cloud's is its hull's.
+    let shell = match opts.body {
+        Body::Shell { .. } => shell_properties(mesh).or_else(|| shell_properties(&hull_mesh)),
+        Body::Solid { .. } => None,
     };
-    let density = mass / mp.volume;
-    let com = mp.center_of_mass;
+    let (mass, mass_source) = match (opts.mass, opts.body) {
+        (Some(m), _) => (m, MassSource::Given),
+        (None, Body::Solid { density }) => (density * mp.volume, MassSource::Density),
+        (None, Body::Shell { .. }) => {
+            (shell.map_or(0.0, |s| s.volume) * opts.body.per_measure(), MassSource::Shell)
+        }
+    };
+    let (com, inertia, mass_body) = match (opts.body, shell) {
+        (Body::Solid { density }, _) => (
+            mp.center_of_mass,
+            mp.unit_inertia * (mass / mp.volume),
+            format!("solid, {} over {:.6} m³", fmt_density(mass / mp.volume, density), mp.volume),
+        ),
+        (Body::Shell { density, thickness }, Some(s)) => (
+            s.center_of_mass,
+            s.unit_inertia * (mass / s.volume),
+            format!(
+                "shell, {:.2} mm wall of {density} kg/m³ over {:.6} m² of surface{}",
+                thickness * 1e3,
+                s.volume,
+                if mass_source == MassSource::Given { " (the given mass spread over it)" } else { "" }
+            ),
+        ),
+        (Body::Shell { .. }, None) => return Err(HullError::Degenerate),
+    };
     let torque_radius = mesh.positions.iter().map(|p| (p - com).norm()).fold(0.0, f64::max);
     let facets = hull.facets(opts.stable.merge_angle);
     let planes = stable_planes_of(&hull, &facets, com, &opts.stable);
@@ -176,9 +212,16 @@ pub fn compute(mesh: &Mesh, opts: &PropertyOptions) -> Result<PhysicalProperties
         hull_volume: hull_mp.volume,
         mass,
         mass_source,
-        mass_method: method,
+        mass_method: match opts.body {
+            Body::Solid { .. } => method,
+            Body::Shell { .. } if mesh.triangles.is_empty() => {
+                "surface integrals over the convex hull (a shell)".into()
+            }
+            Body::Shell { .. } => "surface integrals over the mesh's triangles (a shell)".into(),
+        },
+        mass_body,
         center_of_mass: com,
-        inertia: mp.unit_inertia * density,
+        inertia,
         torque_radius,
         hull,
         stable_planes: planes,

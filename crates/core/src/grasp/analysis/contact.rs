@@ -80,9 +80,11 @@ pub const FRICTION_TABLE: &[(&str, &str, f64)] = &[
     ("cardboard", "cardboard", 0.5),
 ];
 
-/// The friction coefficient of two materials, in either order.
+/// The friction coefficient of two materials, in either order. A material of the mass table
+/// (`semantics::material`, e.g. `plastic-shell`) is looked up by its surface.
 pub fn friction(a: &str, b: &str) -> Result<f64, AnalysisError> {
-    let (a, b) = (a.to_ascii_lowercase(), b.to_ascii_lowercase());
+    use crate::semantics::material::surface;
+    let (a, b) = (surface(a), surface(b));
     FRICTION_TABLE
         .iter()
         .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a))
