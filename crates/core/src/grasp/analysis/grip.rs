@@ -235,10 +235,22 @@ pub fn grip(p: &GripProblem) -> Result<Grip, GripError> {
     let basis = bases(p.contacts);
     let resp = response(p, &basis).ok_or(GripError::Unbalanced)?;
     let tmap = torque_map(p, &basis);
-    let mut last = GripError::Unbalanced;
-    for margin in [p.options.cone_margin, 0.0] {
-        match solve(p, &resp, &tmap, margin) {
-            Ok(y) => return Ok(finish(p, &basis, &resp, &tmap, &y)),
+    // The narrowed cones with the squeeze capped; where the cap cannot be met even with no
+    // disturbance (a light object whose contacts need more squeeze than its weight suggests, the
+    // hand's own weight on its fingers), uncapped; then the plain cones, capped where that can
+    // be met. An uncapped program infeasible means every capped one is too.
+    let margin = p.options.cone_margin;
+    let ok = |y: DVector<f64>| finish(p, &basis, &resp, &tmap, &y);
+    if let Ok(y) = solve(p, &resp, &tmap, margin, true) {
+        return Ok(ok(y));
+    }
+    let mut last = match solve(p, &resp, &tmap, margin, false) {
+        Ok(y) => return Ok(ok(y)),
+        Err(e) => e,
+    };
+    if margin > 0.0 {
+        match solve(p, &resp, &tmap, 0.0, false) {
+            Ok(y) => return Ok(ok(solve(p, &resp, &tmap, 0.0, true).unwrap_or(y))),
             Err(e) => last = e,
         }
     }

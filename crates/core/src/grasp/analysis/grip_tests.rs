@@ -117,6 +117,37 @@ fn torque_limit_below_the_weight_drops_the_grasp() {
     assert!(g.planned < 0.5, "planned {}", g.planned);
 }
 
+/// A wedge: the pads' faces tilted by α (tan α = 0.35) so that the squeeze pushes the box down.
+/// Carrying the weight inside the narrowed cones (μ' = 0.8 μ = 0.4) then takes
+/// Σ f_n ≥ m g / (μ' cos α − sin α) ≈ 21 |w|, over the squeeze cap's 6 |w| / μ = 12 |w|: the grip
+/// lifts the cap rather than dropping to the plain cones (regression: the Robotiq's light
+/// objects, rejected as `torque_limit`, from a cap their geometry could not meet).
+#[test]
+fn a_wedge_that_needs_more_squeeze_than_the_cap_keeps_the_narrowed_cones() {
+    let alpha = 0.35f64.atan();
+    let (mut contacts, hand) = pinch(None);
+    for c in &mut contacts {
+        let side = c.normal.x.signum();
+        c.normal = Unit::new_normalize(Vector3::new(side * alpha.cos(), 0.0, -alpha.sin()));
+    }
+    let opts =
+        GripOptions { disturbance: 0.0, cone_margin: 0.2, contact_compliance: 1e-5, torque_margin: 0.0 };
+    let g = grip(&problem(&contacts, &hand, opts)).unwrap();
+    weight_balanced(&g);
+    let narrowed = MU * 0.8;
+    let mut total = 0.0;
+    for (c, f) in contacts.iter().zip(&g.forces) {
+        let f = Vector3::from(*f);
+        let n = f.dot(&c.normal);
+        let t = (f - c.normal.into_inner() * n).norm();
+        assert!(t <= narrowed * n * (1.0 + 1e-4) + 1e-9, "tangential {t} N over μ' × {n} N");
+        total += n;
+    }
+    let least = MASS * G / (narrowed * alpha.cos() - alpha.sin());
+    assert!(total >= least * (1.0 - 1e-4), "Σ f_n = {total} N < {least} N");
+    assert!(least > solve::SQUEEZE * MASS * G / MU, "the cap must bind for this test to mean anything");
+}
+
 /// The first cone crossing along a line, against bisection.
 #[test]
 fn cone_step_matches_bisection() {

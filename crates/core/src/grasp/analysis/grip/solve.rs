@@ -54,6 +54,7 @@ pub(super) fn solve(
     resp: &Response,
     tmap: &DMatrix<f64>,
     margin: f64,
+    capped: bool,
 ) -> Result<DVector<f64>, GripError> {
     let k = p.contacts.len();
     let nf = resp.free.len();
@@ -108,14 +109,16 @@ pub(super) fn solve(
         bound(row, off, if r < 3 { MAX_SHIFT } else { MAX_TURN });
         nonneg += 2;
     }
-    // The squeeze at most SQUEEZE × (|w| + D)/μ in all: where the whole set cannot be met, the
-    // planned fraction would otherwise drive every torque to its limit.
-    let cap = SQUEEZE * (p.weight.norm() + p.options.disturbance) / mu;
-    let total: Vec<(usize, f64)> =
-        (0..nf).map(|v| (v, (0..k).map(|i| resp.torque[(3 * i, v)]).sum())).collect();
-    let total0: f64 = (0..k).map(|i| c[3 * i]).sum();
-    rows.row(&total, cap - total0);
-    nonneg += 1;
+    // The squeeze at most SQUEEZE × (|w| + D)/μ in all (when `capped`): where the whole set
+    // cannot be met, the planned fraction would otherwise drive every torque to its limit.
+    if capped {
+        let cap = SQUEEZE * (p.weight.norm() + p.options.disturbance) / mu;
+        let total: Vec<(usize, f64)> =
+            (0..nf).map(|v| (v, (0..k).map(|i| resp.torque[(3 * i, v)]).sum())).collect();
+        let total0: f64 = (0..k).map(|i| c[3 * i]).sum();
+        rows.row(&total, cap - total0);
+        nonneg += 1;
+    }
     rows.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
     // The cones, per contact: the commanded force inside the narrowed cone; then the set's two
     // balls, about no load and about the weight removed (that centre exact), through the
