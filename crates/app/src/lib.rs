@@ -12,6 +12,7 @@ pub mod camera;
 pub mod document;
 pub mod gizmo;
 pub mod loaded;
+pub mod mass_panel;
 pub mod overlay;
 pub mod panels;
 pub mod partners;

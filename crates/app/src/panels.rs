@@ -83,31 +83,12 @@ pub fn left(s: &mut AppUi, ui: &mut egui::Ui) {
         egui::ScrollArea::vertical().show(ui, |ui| {
             let o = &s.app.object();
             ui.heading(&o.name);
-            let p = &o.model.properties;
             ui.label(format!(
                 "{} triangles, {} superquadrics",
                 o.model.mesh.triangles.len(),
                 o.superquadrics.len()
             ));
-            let model_mass = p.mass;
-            let mut st = s.app.doc().settings.clone();
-            ui.horizontal(|ui| {
-                let mut given = st.mass.is_some();
-                let check = ui.checkbox(&mut given, "given mass");
-                let mut kg = st.mass.unwrap_or(model_mass);
-                ui.add_enabled(
-                    given,
-                    egui::DragValue::new(&mut kg).speed(0.001).range(0.001..=1000.0).suffix(" kg"),
-                )
-                .labelled_by(check.id);
-                st.mass = given.then_some(kg);
-            });
-            if st.mass.is_none() {
-                ui.label(egui::RichText::new(format!("{model_mass:.3} kg ({})", p.mass_body)).small());
-            }
-            if st != s.app.doc().settings {
-                s.app.push(Action::SetSettings(st));
-            }
+            super::mass_panel::mass(&mut s.app, ui);
             ui.separator();
             if super::plane_panel::stable_planes(&mut s.app, ui, s.plane_points.is_some()) {
                 s.plane_points = if s.plane_points.is_some() { None } else { Some(Vec::new()) };

@@ -71,6 +71,10 @@ pub struct Material {
     pub what: &'static str,
 }
 
+/// Default density, kg/m³: water, a fair guess for filled household containers (the default
+/// material's).
+pub const DEFAULT_DENSITY: f64 = 1000.0;
+
 /// The material an object is taken to be when neither it nor its mass is known.
 pub const DEFAULT_MATERIAL: &str = "filled";
 
@@ -90,7 +94,7 @@ const fn shell(
 
 /// The table; the first row is the default.
 pub const MATERIALS: &[Material] = &[
-    solid("filled", "plastic", 1000.0, "a container filled with water-like contents (the default)"),
+    solid("filled", "plastic", DEFAULT_DENSITY, "a container filled with water-like contents (the default)"),
     solid("plastic", "plastic", 1050.0, "solid plastic (ABS, polystyrene: 1040–1060 kg/m³)"),
     solid("rubber", "rubber", 1100.0, "solid rubber"),
     solid("wood", "wood", 600.0, "solid wood (pine 500, oak 750 kg/m³)"),

@@ -17,9 +17,7 @@ use super::topology::{EdgeReport, close_holes, edge_report};
 use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Serialize;
 
-/// Default density, kg/m³: water, a fair guess for filled household containers (the default
-/// material's, [`super::material::DEFAULT_MATERIAL`]).
-pub const DEFAULT_DENSITY: f64 = 1000.0;
+pub use super::material::DEFAULT_DENSITY;
 
 /// Inputs of the property computation.
 #[derive(Debug, Clone, Copy, Default)]
