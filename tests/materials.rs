@@ -199,26 +199,13 @@ fn the_cli_names_the_material_and_refuses_an_unknown_one() {
     let dir = scratch("cli");
     let db = dir.join("m.db");
     let file = cube_file(&dir, 0.06);
-    let (code, _, err) = cli::run(&[
-        "db",
-        "add",
-        file.to_str().unwrap(),
-        "--db",
-        db.to_str().unwrap(),
-        "--material",
-        "kryptonite",
-    ]);
+    let add = |material: &str| {
+        cli::run(&["db", "add", file.to_str().unwrap(), "--db", db.to_str().unwrap(), "--material", material])
+    };
+    let (code, _, err) = add("kryptonite");
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("unknown material") && err.contains("cube.obj"), "{err}");
-    let (code, _, err) = cli::run(&[
-        "db",
-        "add",
-        file.to_str().unwrap(),
-        "--db",
-        db.to_str().unwrap(),
-        "--material",
-        "cardboard",
-    ]);
+    let (code, _, err) = add("cardboard");
     assert_eq!(code, 0, "{err}");
     let (code, out, err) = cli::run(&["db", "list", "--db", db.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");

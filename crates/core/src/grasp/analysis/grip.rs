@@ -236,9 +236,9 @@ pub fn grip(p: &GripProblem) -> Result<Grip, GripError> {
     let resp = response(p, &basis).ok_or(GripError::Unbalanced)?;
     let tmap = torque_map(p, &basis);
     // The narrowed cones with the squeeze capped; where the cap cannot be met even with no
-    // disturbance (a light object whose contacts need more squeeze than its weight suggests, the
-    // hand's own weight on its fingers), uncapped; then the plain cones, capped where that can
-    // be met. An uncapped program infeasible means every capped one is too.
+    // disturbance (contacts whose slant needs more squeeze than the weight suggests), uncapped;
+    // then the plain cones, capped where that can be met. An uncapped program infeasible means
+    // every capped one is too.
     let margin = p.options.cone_margin;
     let ok = |y: DVector<f64>| finish(p, &basis, &resp, &tmap, &y);
     if let Ok(y) = solve(p, &resp, &tmap, margin, true) {
