@@ -139,3 +139,49 @@ fn validate_db_stores_the_verdicts_and_query_validated_keeps_the_passing_grasps(
     kept.sort_unstable();
     assert_eq!(kept, passed, "query --validated answers exactly the grasps that passed");
 }
+
+/// Regression: a plan made with `--hand PATH` recorded only the hand's name, so `validate` (and
+/// `export`) loaded the built-in hand of that name, or failed where there is none. The plan now
+/// records the file; `validate` reloads it, and says so where the file now describes another hand.
+#[test]
+fn validate_reloads_the_hand_file_the_plan_was_made_with() {
+    let dir = temp("hand-file");
+    let sah = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/hands/sah");
+    let text = std::fs::read_to_string(sah.join("sah_right.json")).unwrap();
+    let urdf = sah.join("sah_right.urdf");
+    let mine = text
+        .replace(r#""name": "sah_right""#, r#""name": "lab_sah""#)
+        .replace(r#""urdf": "sah_right.urdf""#, &format!(r#""urdf": {:?}"#, urdf.to_str().unwrap()));
+    assert_ne!(mine, text);
+    let hand = dir.join("lab_sah.json");
+    std::fs::write(&hand, &mine).unwrap();
+    let (code, out, err) = run(&[
+        "plan",
+        "--hand",
+        hand.to_str().unwrap(),
+        "--candidates",
+        "128",
+        "--max-grasps",
+        "2",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let plan: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(plan["hands"][0], "lab_sah");
+    let recorded = std::fs::canonicalize(&hand).unwrap();
+    assert_eq!(plan["hand_sources"][0], recorded.to_str().unwrap());
+    assert!(!plan["grasps"].as_array().unwrap().is_empty());
+    let file = dir.join("plan.json");
+    std::fs::write(&file, &out).unwrap();
+    let (code, out, err) = run(&["validate", file.to_str().unwrap(), "--json", "--threads", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["checks"][0]["hand"], "lab_sah");
+    // The file now names another hand: refused, naming the plan, the file and both hands.
+    std::fs::write(&hand, mine.replace(r#""name": "lab_sah""#, r#""name": "other_sah""#)).unwrap();
+    let (code, _, err) = run(&["validate", file.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("plan.json") && err.contains("other_sah") && err.contains("lab_sah"), "{err}");
+}

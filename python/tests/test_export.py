@@ -222,3 +222,50 @@ def test_a_database_object_exports_its_stored_grasp(tmp_path):
     palm = np.array(stored["palm_pose"])
     for name, pose in zip(hand.links, hand.fk(stored["dofs"], palm)):
         np.testing.assert_allclose(d.xpos[m.body(name).id], pose[:3, 3], atol=1e-6, err_msg=name)
+
+
+def test_a_four_bar_gripper_s_scene_keeps_its_linkage_and_its_grip_in_mujoco(tmp_path):
+    """Regression: the Robotiq 2F-85's MJCF dropped every object in MuJoCo. Its URDF links have no
+    mass, so the default (soft) joint equalities let the far finger lag by tenths of a radian; its
+    inner fingers' own limits [0, 0.88] fought their −1 coupling and opened the grip; and θ_ref,
+    beyond the 0.8 rad limit where the grip presses harder than the limit gives, was clamped by
+    the control range. Now: ctrl is θ_ref, every coupled joint follows its lead within 0.01 rad
+    under the grip, and the soup can stays put (the hold test's 1 cm, 10°)."""
+    soup = next((DATA / "objects" / "ycb_005_tomato_soup_can").glob("*.obj"))
+    plan = tmp_path / "plan.json"
+    plan.write_text(cli("plan", soup, "--hand", "robotiq_2f85", "--mass", "0.349", "--candidates", "600",
+                        "--seed", "3", "--max-grasps", "4", "--json").stdout)
+    grasps = json.loads(plan.read_text())["grasps"]
+    assert grasps
+    out = tmp_path / "scene.xml"
+    cli("export", plan, "--format", "mjcf", "--out", out)
+    m = mujoco.MjModel.from_xml_path(str(out))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("grasp").id)
+    np.testing.assert_allclose(d.ctrl, grasps[0]["theta_ref"], rtol=0, atol=1e-12)
+    obj = m.joint("object")
+    adr, vadr = m.jnt_qposadr[obj.id], m.jnt_dofadr[obj.id]
+    start = d.qpos[adr:adr + 7].copy()
+    lead = m.jnt_qposadr[m.joint("finger_joint").id]
+    follows = {"left_inner_finger_joint": -1, "left_inner_knuckle_joint": 1, "right_outer_knuckle_joint": 1,
+               "right_inner_knuckle_joint": 1, "right_inner_finger_joint": -1}
+    # The grip closes on the object held still for 0.2 s (as the physics check settles), then 1 s free.
+    for step in range(600):
+        mujoco.mj_step(m, d)
+        if step < 100:
+            d.qpos[adr:adr + 7] = start
+            d.qvel[vadr:vadr + 6] = 0
+    for name, c in follows.items():
+        q = d.qpos[m.jnt_qposadr[m.joint(name).id]]
+        assert abs(q - c * d.qpos[lead]) < 0.01, f"{name} at {q:.4f}, its lead at {d.qpos[lead]:.4f}"
+    moved = np.linalg.norm(d.qpos[adr:adr + 3] - start[:3])
+    turned = 2 * np.degrees(np.arccos(min(1.0, abs(d.qpos[adr + 3]))))
+    assert moved < 0.01 and turned < 10, f"the can moved {moved * 1000:.1f} mm, turned {turned:.1f}°"
+    # A reference beyond the joint's limit stays the actuator's target.
+    beyond = json.loads(plan.read_text())
+    beyond["grasps"][0]["theta_ref"] = [1.5]
+    plan.write_text(json.dumps(beyond))
+    cli("export", plan, "--format", "mjcf", "--out", out)
+    m = mujoco.MjModel.from_xml_path(str(out))
+    low, high = m.actuator_ctrlrange[0]
+    assert low <= 0 and high >= 1.5 and m.key("grasp").ctrl[0] == 1.5

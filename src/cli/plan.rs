@@ -186,6 +186,9 @@ struct Report {
     source: String,
     units: &'static str,
     hands: Vec<String>,
+    /// What each hand was loaded from: its built-in name, or the absolute path of the file the
+    /// user gave (`--hand PATH`), so that `validate` and `export` reload the same description.
+    hand_sources: Vec<String>,
     candidates: usize,
     force_closure: usize,
     seconds: f64,
@@ -213,6 +216,13 @@ fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
         SideArg::Both => &[Side::Left, Side::Right],
     };
     Ok(builtin::family(name, sides, super::hand_path())?)
+}
+
+/// The absolute path of `--hand` where it names a file rather than a built-in hand.
+fn hand_file(arg: &str) -> Option<String> {
+    let p = std::path::Path::new(arg);
+    p.is_file()
+        .then(|| std::fs::canonicalize(p).map_or_else(|_| arg.to_string(), |c| c.display().to_string()))
 }
 
 fn report(
@@ -265,6 +275,7 @@ fn report(
         source: model.source.clone(),
         units: model.units.name(),
         hands: hands.iter().map(|h| h.hand.name.clone()).collect(),
+        hand_sources: hands.iter().map(|h| h.hand.name.clone()).collect(),
         candidates: r.candidates,
         force_closure: r.force_closure,
         seconds: r.seconds,
@@ -415,6 +426,9 @@ fn run_single(
     let mass = args.mass.unwrap_or(model.properties.mass);
     let mut r = pool
         .install(|| report(&object, &model, &hands, &result, &opts, mass, plan_object.decomposition.seconds));
+    if let Some(path) = hand_file(&args.hand) {
+        r.hand_sources = vec![path; hands.len()];
+    }
     r.stable_planes = plan_object
         .stable_planes
         .iter()

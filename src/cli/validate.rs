@@ -61,6 +61,9 @@ pub(crate) struct PlanFile {
     pub source: String,
     pub units: String,
     pub hands: Vec<String>,
+    /// What each hand was loaded from (a built-in name or a file); older plans: the names.
+    #[serde(default)]
+    pub hand_sources: Vec<String>,
     pub friction: Vec<f64>,
     pub mass: f64,
     #[serde(default)]
@@ -305,9 +308,15 @@ pub(crate) fn read_plan(path: &std::path::Path) -> anyhow::Result<(PlanFile, Obj
     let hands: Vec<Hand> = plan
         .hands
         .iter()
-        .map(|h| {
-            builtin::load_in(h, &Default::default(), super::hand_path())
-                .with_context(|| format!("loading hand {h}"))
+        .enumerate()
+        .map(|(i, h)| {
+            let from = plan.hand_sources.get(i).unwrap_or(h);
+            let hand = builtin::load_in(from, &Default::default(), super::hand_path())
+                .with_context(|| format!("{name}: loading hand {h} from {from}"))?;
+            if hand.name != *h {
+                bail!("{name}: {from} now describes hand {}, not the plan's {h}", hand.name);
+            }
+            Ok(hand)
         })
         .collect::<anyhow::Result<_>>()?;
     Ok((plan, object, hands))

@@ -24,6 +24,22 @@ pub const DAMPING_SECONDS: f64 = 0.01;
 pub const TORSIONAL_RADIUS: f64 = 0.005;
 /// The mass (kg) given to a link its description gives none, so that MuJoCo moves it.
 pub const MIN_LINK_MASS: f64 = 1e-3;
+/// The scene's time step (s).
+pub const TIMESTEP: f64 = 0.002;
+/// Every movable joint's `armature` (reflected rotor inertia) is K/m² × (this × [`TIMESTEP`])²:
+/// the servo's period then spans at least 2π × this steps even on a link of no mass (the
+/// Robotiq URDF's links have none), which MuJoCo's explicit position gain needs to stay stable.
+pub const ARMATURE_STEPS: f64 = 2.0;
+/// The equalities' `solref` time constant (s): 2 × [`TIMESTEP`], the stiffest MuJoCo keeps
+/// stable, so that a coupled finger follows its lead joint under the grip's load (the default
+/// 0.02 s lets a four-bar's far finger lag by tenths of a radian).
+pub const EQUALITY_TIME: f64 = 2.0 * TIMESTEP;
+
+/// The attributes of every joint equality (see [`EQUALITY_TIME`]; `solimp` as MuJoCo
+/// Menagerie's Robotiq 2F-85 gives its linkage).
+fn equality_attributes() -> String {
+    format!(r#"solref="{EQUALITY_TIME} 1" solimp="0.95 0.99 0.001""#)
+}
 
 /// Numbers as Rust prints them: the shortest text that reads back to the same `f64`.
 fn nums(v: impl IntoIterator<Item = f64>) -> String {
@@ -76,6 +92,8 @@ struct Writer<'a> {
     bodies: String,
     qpos: Vec<f64>,
     friction: String,
+    /// Each DOF's lead joint ([`leads`]).
+    leads: Vec<Option<(usize, f64, f64)>>,
 }
 
 impl Writer<'_> {
@@ -142,20 +160,31 @@ impl Writer<'_> {
         let l = &hand.links[link];
         writeln!(self.bodies, r#"{indent}<body name="{}" {}>"#, esc(&l.name), placement(pose)).ok();
         let inner = format!("{indent}  ");
-        if let Some(j) = l.parent_joint.map(|j| &hand.joints[j]).filter(|j| j.kind != JointKind::Fixed) {
+        if let Some((ji, j)) =
+            l.parent_joint.map(|j| (j, &hand.joints[j])).filter(|(_, j)| j.kind != JointKind::Fixed)
+        {
             let kind = if j.kind == JointKind::Prismatic { "slide" } else { "hinge" };
+            // A joint that follows its DOF's lead joint has no range of its own: the equality
+            // places it, and a mimic's own URDF limits can exclude the coupled values (the
+            // Robotiq's inner fingers' [0, 0.88] for a multiplier of −1), where MuJoCo's limit
+            // would fight the coupling and open the grip.
+            let follower =
+                matches!(j.coupling.terms.as_slice(), [(k, _)] if self.leads[*k].map(|l| l.0) != Some(ji));
             let range = match j.kind {
                 JointKind::Continuous => String::new(),
+                _ if follower => String::new(),
                 _ => format!(r#" range="{}""#, nums([j.lower.min(j.upper), j.upper.max(j.lower)])),
             };
-            let damping = match j.coupling.terms.as_slice() {
-                [(k, m)] => DAMPING_SECONDS * hand.dofs[*k].stiffness / (m * m),
+            let stiffness = match j.coupling.terms.as_slice() {
+                [(k, m)] => hand.dofs[*k].stiffness / (m * m),
                 _ => 0.0,
             };
+            let damping = DAMPING_SECONDS * stiffness;
+            let armature = stiffness * (ARMATURE_STEPS * TIMESTEP).powi(2);
             let a = j.axis.into_inner();
             writeln!(
                 self.bodies,
-                r#"{inner}<joint name="{}" type="{kind}" axis="{}"{range} damping="{damping}"/>"#,
+                r#"{inner}<joint name="{}" type="{kind}" axis="{}"{range} damping="{damping}" armature="{armature}"/>"#,
                 esc(&j.name),
                 nums([a.x, a.y, a.z])
             )
@@ -198,18 +227,26 @@ pub fn scene(
         return Err(ExportError::Input("the object has no convex pieces".into()));
     }
     let friction = nums([grasp.friction, grasp.friction * TORSIONAL_RADIUS, 1e-4]);
-    let mut w =
-        Writer { hand, grasp, assets: String::new(), bodies: String::new(), qpos: Vec::new(), friction };
-    w.body(hand.root, &grasp.root(), 0);
     let leads = leads(hand);
+    let mut w = Writer {
+        hand,
+        grasp,
+        assets: String::new(),
+        bodies: String::new(),
+        qpos: Vec::new(),
+        friction,
+        leads: leads.clone(),
+    };
+    w.body(hand.root, &grasp.root(), 0);
     // Couplings: every other movable joint follows its DOF's lead joint.
     let mut equality = String::new();
+    let eq = equality_attributes();
     for (i, j) in hand.joints.iter().enumerate().filter(|(_, j)| j.kind != JointKind::Fixed) {
         match j.coupling.terms.as_slice() {
             [] => {
                 writeln!(
                     equality,
-                    r#"    <joint joint1="{}" polycoef="{} 0 0 0 0"/>"#,
+                    r#"    <joint joint1="{}" polycoef="{} 0 0 0 0" {eq}/>"#,
                     esc(&j.name),
                     j.coupling.offset
                 )
@@ -221,7 +258,7 @@ pub fn scene(
                     let c0 = j.coupling.offset - m * cl / ml;
                     writeln!(
                         equality,
-                        r#"    <joint joint1="{}" joint2="{}" polycoef="{} 0 0 0"/>"#,
+                        r#"    <joint joint1="{}" joint2="{}" polycoef="{} 0 0 0" {eq}/>"#,
                         esc(&j.name),
                         esc(&hand.joints[lead].name),
                         nums([c0, m / ml])
@@ -246,7 +283,11 @@ pub fn scene(
                 d.name, hand.name
             )));
         };
+        // The control range holds θ_ref, which lies beyond the joint's limit where the grip
+        // presses harder than the limit's deflection gives (MuJoCo clamps a control to it).
+        let target = c + m * grasp.theta_ref[k];
         let (a, b) = (c + m * d.lower, c + m * d.upper);
+        let (a, b) = (a.min(b).min(target), a.max(b).max(target));
         let force = d
             .effort
             .map_or(String::new(), |e| format!(r#" forcerange="{}""#, nums([-e / m.abs(), e / m.abs()])));
@@ -256,10 +297,10 @@ pub fn scene(
             esc(&d.name),
             esc(&hand.joints[lead].name),
             d.stiffness / (m * m),
-            nums([a.min(b), a.max(b)])
+            nums([a, b])
         )
         .ok();
-        ctrl.push(c + m * grasp.theta_ref[k]);
+        ctrl.push(target);
     }
     let body = if hand.link_index("object").is_some() { "semgrasp_object" } else { "object" };
     let mut pieces = String::new();
@@ -288,7 +329,7 @@ pub fn scene(
     writeln!(out, r#"  <compiler angle="radian" autolimits="true"/>"#).ok();
     writeln!(
         out,
-        r#"  <option timestep="0.002" gravity="{}" cone="elliptic" impratio="10" integrator="implicitfast"/>"#,
+        r#"  <option timestep="{TIMESTEP}" gravity="{}" cone="elliptic" impratio="10" integrator="implicitfast"/>"#,
         nums([gravity.x, gravity.y, gravity.z])
     )
     .ok();

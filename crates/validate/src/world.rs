@@ -24,6 +24,10 @@ use semgrasp_core::grasp::sim::convert;
 
 /// The lightest dynamic hand body (kg); see the module docs.
 pub const MIN_BODY_MASS: f64 = 0.005;
+/// Every hand joint's armature (reflected rotor inertia) is its servo stiffness K/m² ×
+/// (this × dt)², as the MJCF export gives it: the servo's period spans at least 2π × this
+/// steps even on a link of (almost) no mass.
+pub const ARMATURE_STEPS: f64 = 2.0;
 
 /// Solver settings (`docs/validation.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -405,6 +409,17 @@ fn add_joints(
             coeff,
             offset: j.coupling.offset - coeff * poff,
         });
+    }
+    // Every joint's armature (reflected rotor inertia): its servo stiffness × (ARMATURE_STEPS·dt)².
+    for &(ji, handle, _) in &handles {
+        let [(k, m)] = hand.joints[ji].coupling.terms[..] else { continue };
+        let armature = hand.dofs[k].stiffness / (m * m) * (ARMATURE_STEPS * s.dt).powi(2);
+        if let Some((mb, link)) = physics.multibody_joints.get_mut(handle)
+            && let Some(id) = mb.link(link).map(|l| l.assembly_id())
+            && let Some(a) = mb.armature_mut().get_mut(id)
+        {
+            *a += armature;
+        }
     }
     for &(_, handle, _) in &handles {
         if let Some((mb, _)) = physics.multibody_joints.get_mut(handle) {

@@ -64,10 +64,21 @@ fn pinch_hand(dir: &std::path::Path) -> semgrasp_core::grasp::hand::Hand {
 
 /// The pinch with the right pad's joint given as `right` (axis, limits, mimic).
 fn pinch_hand_with(dir: &std::path::Path, right: &str) -> semgrasp_core::grasp::hand::Hand {
-    let inertial = |m: f64| {
-        format!(
+    pinch_hand_of(dir, right, Some(0.02), K)
+}
+
+/// The pinch with pads of `pad_mass` (none: the description gives them no inertial, as the
+/// Robotiq URDF's links) and stiffness `k`.
+fn pinch_hand_of(
+    dir: &std::path::Path,
+    right: &str,
+    pad_mass: Option<f64>,
+    k: f64,
+) -> semgrasp_core::grasp::hand::Hand {
+    let inertial = |m: Option<f64>| {
+        m.map_or(String::new(), |m| format!(
             r#"<inertial><mass value="{m}"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial>"#
-        )
+        ))
     };
     let urdf = format!(
         r#"<robot name="pinch">
@@ -79,8 +90,8 @@ fn pinch_hand_with(dir: &std::path::Path, right: &str) -> semgrasp_core::grasp::
   <joint name="right_joint" type="prismatic"><parent link="palm"/><child link="right"/><origin xyz="0 0 0.03"/>
     {right}</joint>
 </robot>"#,
-        p = inertial(0.1),
-        f = inertial(0.02),
+        p = inertial(Some(0.1)),
+        f = inertial(pad_mass),
         t = 2.0 * PAD
     );
     std::fs::write(dir.join("pinch.urdf"), urdf).unwrap();
@@ -88,7 +99,7 @@ fn pinch_hand_with(dir: &std::path::Path, right: &str) -> semgrasp_core::grasp::
         r#"{{"name": "pinch", "side": "none", "urdf": "pinch.urdf",
   "fingers": [{{"name": "left", "links": ["left"], "tip": [0, 0, 0]}}, {{"name": "right", "links": ["right"], "tip": [0, 0, 0]}}],
   "palm": {{"link": "palm", "approach": [0, 0, 1], "center": [0, 0, 0.03]}},
-  "closing": {{"left_joint": 0.05}}, "stiffness": {{"default": {K}}},
+  "closing": {{"left_joint": 0.05}}, "stiffness": {{"default": {k}}},
   "preshapes": {{"open": {{"left_joint": -0.06}}}}, "material": "rubber"}}"#
     );
     let path = dir.join("pinch.json");
@@ -105,8 +116,12 @@ fn temp(name: &str) -> std::path::PathBuf {
 /// The pads touching the box's x faces, pressing each with `force` (N): θ_ref = θ + 2F/K (the
 /// DOF's generalized force splits evenly over the two pads).
 fn pinched(force: f64) -> (Vec<f64>, Vec<f64>, Isometry3<f64>) {
+    pinched_by(force, K)
+}
+
+fn pinched_by(force: f64, k: f64) -> (Vec<f64>, Vec<f64>, Isometry3<f64>) {
     let touch = -(HALF[0] + PAD);
-    (vec![touch], vec![touch + 2.0 * force / K], Isometry3::translation(0.0, 0.0, -0.03))
+    (vec![touch], vec![touch + 2.0 * force / k], Isometry3::translation(0.0, 0.0, -0.03))
 }
 
 #[test]
@@ -215,5 +230,32 @@ fn a_forked_world_steps_as_the_original_would_bit_for_bit() {
             run(&block(), Some(&at), &gravity(), Vector3::from(*d) * force, false, p.push_seconds, &s)
                 .unwrap();
         assert_eq!(*e, alone);
+    }
+}
+
+/// Regression (Robotiq and Franka grasps slid out where MuJoCo held them): pads whose
+/// description gives them no mass, on a stiff servo (20 000 N/m, a pad's deflection of a tenth of
+/// a millimetre), pinch as heavy pads do: the joint's armature keeps the servo's period above the
+/// time step, so the contact is not a spring on a 5 g body that the servo overpowers.
+#[test]
+fn massless_pads_on_a_stiff_servo_hold_as_heavy_pads_do() {
+    let dir = temp("massless");
+    let k = 20_000.0;
+    let right = r#"<axis xyz="-1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint"/>"#;
+    let hand = pinch_hand_of(&dir, right, None, k);
+    let critical = MASS * 9.81 / (2.0 * MU);
+    let p = Protocol::default();
+    for (factor, holds) in [(3.0, true), (1.3, true), (0.7, false)] {
+        let (dofs, theta_ref, palm_pose) = pinched_by(factor * critical, k);
+        let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+        let (e, _) =
+            run(&block(), Some(&at), &gravity(), Vector3::zeros(), true, p.hold_seconds, &p.settings)
+                .unwrap();
+        let passed = e.displacement < p.hold_distance && e.rotation_deg < p.hold_angle.to_degrees();
+        assert_eq!(
+            passed, holds,
+            "μF_n = {factor:.2} × m g/2: moved {:.4} m, {:.2}°",
+            e.displacement, e.rotation_deg
+        );
     }
 }
