@@ -185,3 +185,52 @@ fn validate_reloads_the_hand_file_the_plan_was_made_with() {
     assert_eq!(code, 1);
     assert!(err.contains("plan.json") && err.contains("other_sah") && err.contains("lab_sah"), "{err}");
 }
+
+/// Regression: the plan recorded the object's path as given, so `validate` run from another
+/// folder could not find a relative one. The plan records it absolute.
+#[test]
+fn a_plan_of_a_relative_path_validates_from_another_folder() {
+    let dir = temp("relative");
+    let (a, b, c) = (0.03, 0.025, 0.04);
+    let mut obj = String::new();
+    for i in 0..8 {
+        let s = |bit: i32, v: f64| if i & bit == 0 { -v } else { v };
+        obj += &format!("v {} {} {}\n", s(1, a), s(2, b), s(4, c));
+    }
+    for f in [
+        [1, 3, 2],
+        [2, 3, 4],
+        [5, 6, 7],
+        [6, 8, 7],
+        [1, 2, 5],
+        [2, 6, 5],
+        [3, 7, 4],
+        [4, 7, 8],
+        [1, 5, 3],
+        [3, 5, 7],
+        [2, 4, 6],
+        [4, 8, 6],
+    ] {
+        obj += &format!("f {} {} {}\n", f[0], f[1], f[2]);
+    }
+    std::fs::write(dir.join("block.obj"), obj).unwrap();
+    let bin = env!("CARGO_BIN_EXE_semgrasp");
+    let out = std::process::Command::new(bin)
+        .current_dir(&dir)
+        .args(["plan", "block.obj", "--candidates", "128", "--max-grasps", "1", "--seed", "3", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let recorded = std::fs::canonicalize(dir.join("block.obj")).unwrap();
+    assert_eq!(plan["source"], recorded.to_str().unwrap());
+    let file = dir.join("plan.json");
+    std::fs::write(&file, &out.stdout).unwrap();
+    let elsewhere = temp("relative-elsewhere");
+    let v = std::process::Command::new(bin)
+        .current_dir(&elsewhere)
+        .args(["validate", file.to_str().unwrap(), "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+}

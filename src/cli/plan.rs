@@ -182,7 +182,7 @@ struct StatsJson {
 #[derive(Serialize)]
 struct Report {
     object: String,
-    /// The object's file (or `builtin:mug`) and the unit it was read in: what `validate` loads.
+    /// The object's file (absolute; or `builtin:mug`) and the unit it was read in: what `validate` loads.
     source: String,
     units: &'static str,
     hands: Vec<String>,
@@ -216,6 +216,16 @@ fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
         SideArg::Both => &[Side::Left, Side::Right],
     };
     Ok(builtin::family(name, sides, super::hand_path())?)
+}
+
+/// A source that names a file, made absolute (`validate` and `export` read it again from
+/// wherever they run); `builtin:` sources as they are.
+fn absolute(source: &str) -> String {
+    let p = std::path::Path::new(source);
+    if source.starts_with("builtin:") || !p.is_file() {
+        return source.to_string();
+    }
+    std::fs::canonicalize(p).map_or_else(|_| source.to_string(), |c| c.display().to_string())
 }
 
 /// The absolute path of `--hand` where it names a file rather than a built-in hand.
@@ -272,7 +282,7 @@ fn report(
         .collect();
     Report {
         object: object.to_string(),
-        source: model.source.clone(),
+        source: absolute(&model.source),
         units: model.units.name(),
         hands: hands.iter().map(|h| h.hand.name.clone()).collect(),
         hand_sources: hands.iter().map(|h| h.hand.name.clone()).collect(),
