@@ -34,8 +34,11 @@ pub const ARMATURE_STEPS: f64 = 2.0;
 pub struct Settings {
     /// Time step (s).
     pub dt: f64,
-    /// Solver iterations per step.
+    /// Solver iterations (substeps) per step.
     pub iterations: usize,
+    /// Projected Gauss–Seidel passes per solver iteration (`docs/validation.md`: a gripper's
+    /// squeeze needs them to converge).
+    pub pgs_iterations: usize,
     /// Motor damping as a time constant (s): D = K × this.
     pub damping_time: f64,
     /// rapier's length unit (m): its tolerances scale with it.
@@ -46,7 +49,14 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { dt: 1.0 / 500.0, iterations: 8, damping_time: 0.01, length_unit: 0.1, settle: 0.2 }
+        Settings {
+            dt: 1.0 / 500.0,
+            iterations: 8,
+            pgs_iterations: 8,
+            damping_time: 0.01,
+            length_unit: 0.1,
+            settle: 0.2,
+        }
     }
 }
 
@@ -159,6 +169,7 @@ pub fn build_with(
     let ip = &mut physics.integration_parameters;
     ip.dt = s.dt;
     ip.num_solver_iterations = s.iterations;
+    ip.num_internal_pgs_iterations = s.pgs_iterations;
     ip.length_unit = s.length_unit;
     ip.friction_model = FrictionModel::Coulomb;
     // No continuous collision detection: the bodies move little per step, and rapier's sweep of a

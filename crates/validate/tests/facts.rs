@@ -137,20 +137,25 @@ fn a_free_object_falls_g_t_squared_over_two() {
 #[test]
 fn pads_hold_the_box_when_friction_carries_its_weight_and_not_below() {
     let dir = temp("pinch");
-    let hand = pinch_hand(&dir);
+    assert_pinch_holds(&pinch_hand(&dir), K, &[(1.3, true), (0.7, false)]);
+}
+
+/// The hold test of the pinch squeezing at each factor of the critical squeeze (μF_n = m g/2
+/// per pad), against whether it must hold.
+fn assert_pinch_holds(hand: &semgrasp_core::grasp::hand::Hand, k: f64, cases: &[(f64, bool)]) {
     let critical = MASS * 9.81 / (2.0 * MU);
     let p = Protocol::default();
-    for (factor, holds) in [(1.3, true), (0.7, false)] {
-        let (dofs, theta_ref, palm_pose) = pinched(factor * critical);
-        let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
+    for &(factor, holds) in cases {
+        let (dofs, theta_ref, palm_pose) = pinched_by(factor * critical, k);
+        let at = HandAt { hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
         let (e, _) =
             run(&block(), Some(&at), &gravity(), Vector3::zeros(), true, p.hold_seconds, &p.settings)
                 .unwrap();
         let passed = e.displacement < p.hold_distance && e.rotation_deg < p.hold_angle.to_degrees();
         assert_eq!(
             passed, holds,
-            "μF_n = {:.2} × m g/2: moved {:.4} m, {:.2}°",
-            factor, e.displacement, e.rotation_deg
+            "K {k}, μF_n = {factor:.2} × m g/2: moved {:.4} m, {:.2}°",
+            e.displacement, e.rotation_deg
         );
     }
 }
@@ -234,28 +239,14 @@ fn a_forked_world_steps_as_the_original_would_bit_for_bit() {
 }
 
 /// Regression (Robotiq and Franka grasps slid out where MuJoCo held them): pads whose
-/// description gives them no mass, on a stiff servo (20 000 N/m, a pad's deflection of a tenth of
-/// a millimetre), pinch as heavy pads do: the joint's armature keeps the servo's period above the
-/// time step, so the contact is not a spring on a 5 g body that the servo overpowers.
+/// description gives them no mass, on a stiff servo (5000 N/m: the 1.3 × squeeze deflects it
+/// 0.5 mm, five times rapier's allowed penetration), pinch as heavy pads do: the joint's armature
+/// keeps the servo's period above the time step, so the contact is not a spring on a 5 g body
+/// that the servo overpowers (without it the box turns 10° at 1.3 ×).
 #[test]
 fn massless_pads_on_a_stiff_servo_hold_as_heavy_pads_do() {
     let dir = temp("massless");
-    let k = 20_000.0;
+    let k = 5000.0;
     let right = r#"<axis xyz="-1 0 0"/><limit lower="-0.06" upper="0" effort="100" velocity="1"/><mimic joint="left_joint"/>"#;
-    let hand = pinch_hand_of(&dir, right, None, k);
-    let critical = MASS * 9.81 / (2.0 * MU);
-    let p = Protocol::default();
-    for (factor, holds) in [(3.0, true), (1.3, true), (0.7, false)] {
-        let (dofs, theta_ref, palm_pose) = pinched_by(factor * critical, k);
-        let at = HandAt { hand: &hand, palm_pose, dofs: &dofs, theta_ref: &theta_ref, friction: MU };
-        let (e, _) =
-            run(&block(), Some(&at), &gravity(), Vector3::zeros(), true, p.hold_seconds, &p.settings)
-                .unwrap();
-        let passed = e.displacement < p.hold_distance && e.rotation_deg < p.hold_angle.to_degrees();
-        assert_eq!(
-            passed, holds,
-            "μF_n = {factor:.2} × m g/2: moved {:.4} m, {:.2}°",
-            e.displacement, e.rotation_deg
-        );
-    }
+    assert_pinch_holds(&pinch_hand_of(&dir, right, None, k), k, &[(3.0, true), (1.3, true), (0.7, false)]);
 }
