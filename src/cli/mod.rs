@@ -9,6 +9,7 @@ mod inspect;
 mod open;
 mod plan;
 mod plan_db;
+mod plan_report;
 mod planes;
 mod query;
 mod render;

@@ -6,21 +6,17 @@
 //! grasp with its contacts, quality, forces, torques, θ_ref, stable planes, regrasp and
 //! bimanual partners). A progress bar on a terminal, none with `--json` or off a terminal.
 
-use super::hand::matrix;
+use super::plan_report::{hand_file, report};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use semgrasp_core::grasp::hand::{Hand, Side, builtin};
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan, threads,
+    CancelToken, PlanEvent, PlanHand, PlanObject, PlanOptions, Problem, Rank, plan, threads,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::annotation::{self, Annotation};
-use semgrasp_core::semantics::json::ContactJson;
 use semgrasp_core::semantics::manual_plane;
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};
-use semgrasp_store::batch::RestStatsJson;
-use serde::Serialize;
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -128,86 +124,6 @@ pub struct PlanArgs {
     pub jobs: Option<usize>,
 }
 
-#[derive(Serialize)]
-struct GraspJson {
-    hand: String,
-    side: &'static str,
-    preshape: String,
-    palm_pose: [[f64; 4]; 4],
-    start_palm_pose: [[f64; 4]; 4],
-    start_dofs: Vec<f64>,
-    approach: [f64; 3],
-    dofs: Vec<f64>,
-    contacts: Vec<ContactJson>,
-    epsilon: f64,
-    epsilon_upper: f64,
-    volume: f64,
-    forces: Vec<[f64; 3]>,
-    resisted_force: f64,
-    resisted_torque: f64,
-    planned_disturbance: f64,
-    torques: Vec<f64>,
-    theta_ref: Vec<f64>,
-    stable_planes: Vec<usize>,
-    regrasp_pairs: Vec<[usize; 2]>,
-    bimanual_pairs: Vec<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rest: Option<RestJson>,
-    /// `plan --validate`: the physics check.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    validation: Option<semgrasp_validate::Validation>,
-}
-
-/// A resting pose: the stable plane and the roll (degrees) about a rolling family's axis.
-#[derive(Serialize)]
-struct RestJson {
-    plane: usize,
-    roll_deg: f64,
-}
-
-#[derive(Serialize)]
-struct StatsJson {
-    per_candidate_ms: f64,
-    toc_queries: u64,
-    ca_iterations_mean: f64,
-    rejections: BTreeMap<String, usize>,
-    first_grasp_seconds: Option<f64>,
-    grasp_300_seconds: Option<f64>,
-    superquadrics: usize,
-    decomposition_seconds: f64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    per_plane: Vec<RestStatsJson>,
-}
-
-#[derive(Serialize)]
-struct Report {
-    object: String,
-    /// The object's file (absolute; or `builtin:mug`) and the unit it was read in: what `validate` loads.
-    source: String,
-    units: &'static str,
-    hands: Vec<String>,
-    /// What each hand was loaded from: its built-in name, or the absolute path of the file the
-    /// user gave (`--hand PATH`), so that `validate` and `export` reload the same description.
-    hand_sources: Vec<String>,
-    candidates: usize,
-    force_closure: usize,
-    seconds: f64,
-    threads: usize,
-    torque_radius: f64,
-    friction: Vec<f64>,
-    mass: f64,
-    /// The object's material (the material table's name), if any: what `validate` reloads with.
-    material: Option<String>,
-    gravity: [f64; 3],
-    seed: u64,
-    cancelled: bool,
-    stats: StatsJson,
-    /// The stable planes the grasps' `stable_planes` index (computed ones, the teacher's edits
-    /// in place, then the teacher's new ones).
-    stable_planes: Vec<super::planes::PlaneJson>,
-    grasps: Vec<GraspJson>,
-}
-
 /// The hands for a family name and side ([`builtin::family`]).
 fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
     let sides: &[Side] = match side {
@@ -216,101 +132,6 @@ fn hands(name: &str, side: SideArg) -> anyhow::Result<Vec<Hand>> {
         SideArg::Both => &[Side::Left, Side::Right],
     };
     Ok(builtin::family(name, sides, super::hand_path())?)
-}
-
-/// A source that names a file, made absolute (`validate` and `export` read it again from
-/// wherever they run); `builtin:` sources as they are.
-fn absolute(source: &str) -> String {
-    let p = std::path::Path::new(source);
-    if source.starts_with("builtin:") || !p.is_file() {
-        return source.to_string();
-    }
-    std::fs::canonicalize(p).map_or_else(|_| source.to_string(), |c| c.display().to_string())
-}
-
-/// The absolute path of `--hand` where it names a file rather than a built-in hand.
-fn hand_file(arg: &str) -> Option<String> {
-    let p = std::path::Path::new(arg);
-    p.is_file()
-        .then(|| std::fs::canonicalize(p).map_or_else(|_| arg.to_string(), |c| c.display().to_string()))
-}
-
-fn report(
-    object: &str,
-    model: &ObjectModel,
-    hands: &[PlanHand],
-    r: &PlanResult,
-    opts: &PlanOptions,
-    mass: f64,
-    decomposition_seconds: f64,
-) -> Report {
-    let grasps = r
-        .grasps
-        .iter()
-        .map(|g| {
-            let hand = &hands[g.hand].hand;
-            GraspJson {
-                hand: hand.name.clone(),
-                side: g.side.name(),
-                preshape: g.preshape.clone(),
-                palm_pose: matrix(&g.palm_pose),
-                start_palm_pose: matrix(&g.start_pose),
-                start_dofs: g.start_dofs.clone(),
-                approach: g.approach.into(),
-                dofs: g.dofs.clone(),
-                contacts: g
-                    .contacts
-                    .iter()
-                    .map(|c| ContactJson::new(&c.point, &c.normal, &hand.links[c.link].name))
-                    .collect(),
-                epsilon: g.epsilon,
-                epsilon_upper: g.epsilon_upper,
-                volume: g.volume,
-                forces: g.forces.clone(),
-                resisted_force: g.resisted_force,
-                resisted_torque: g.resisted_torque,
-                planned_disturbance: g.planned_disturbance,
-                torques: g.torques.clone(),
-                theta_ref: g.theta_ref.clone(),
-                stable_planes: g.stable_planes.clone(),
-                regrasp_pairs: g.regrasp_pairs.clone(),
-                bimanual_pairs: g.bimanual_pairs.clone(),
-                rest: g.rest.map(|(plane, roll)| RestJson { plane, roll_deg: roll.to_degrees() }),
-                validation: None,
-            }
-        })
-        .collect();
-    Report {
-        object: object.to_string(),
-        source: absolute(&model.source),
-        units: model.units.name(),
-        hands: hands.iter().map(|h| h.hand.name.clone()).collect(),
-        hand_sources: hands.iter().map(|h| h.hand.name.clone()).collect(),
-        candidates: r.candidates,
-        force_closure: r.force_closure,
-        seconds: r.seconds,
-        threads: rayon::current_num_threads(),
-        torque_radius: r.torque_radius,
-        friction: r.friction.clone(),
-        mass,
-        material: model.material.clone(),
-        gravity: opts.gravity.into(),
-        seed: opts.seed,
-        cancelled: r.cancelled,
-        stats: StatsJson {
-            per_candidate_ms: r.stats.per_candidate_ms,
-            toc_queries: r.stats.toc_queries,
-            ca_iterations_mean: r.stats.ca_iterations_mean,
-            rejections: r.stats.rejections.clone(),
-            first_grasp_seconds: r.stats.first_grasp_seconds,
-            grasp_300_seconds: r.stats.grasp_300_seconds,
-            superquadrics: r.stats.superquadrics,
-            decomposition_seconds,
-            per_plane: r.stats.per_rest.iter().map(RestStatsJson::from).collect(),
-        },
-        stable_planes: Vec::new(),
-        grasps,
-    }
 }
 
 /// Checks `--threads` / `--jobs` (see [`super::check_threads`]).
