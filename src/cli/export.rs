@@ -7,7 +7,7 @@
 //! file, written to a temporary name beside `--out` and renamed, so an existing file is replaced
 //! only by a complete one.
 
-use super::validate::{StoredSet, isometry, read_plan};
+use super::grasp_sets::{StoredSet, isometry, read_plan};
 use anyhow::{Context, bail};
 use nalgebra::{Isometry3, Vector3};
 use semgrasp_core::grasp::hand::Hand;

@@ -4,6 +4,7 @@
 mod analyze;
 mod db;
 mod export;
+mod grasp_sets;
 mod hand;
 mod inspect;
 mod open;

@@ -269,7 +269,7 @@ fn run_single(
     if args.validate {
         let checks = pool.install(|| {
             super::validate::planned(
-                super::validate::object_from_source(&r.source, r.units, mass, r.material.as_deref())?,
+                super::grasp_sets::object_from_source(&r.source, r.units, mass, r.material.as_deref())?,
                 &result.grasps,
                 &hands,
                 &result.friction,
