@@ -3,6 +3,7 @@
 
 mod analyze;
 mod db;
+mod db_export;
 mod export;
 mod grasp_sets;
 mod hand;
