@@ -104,9 +104,7 @@ pub(super) fn absolute(source: &str) -> String {
 
 /// The absolute path of `--hand` where it names a file rather than a built-in hand.
 pub(super) fn hand_file(arg: &str) -> Option<String> {
-    let p = std::path::Path::new(arg);
-    p.is_file()
-        .then(|| std::fs::canonicalize(p).map_or_else(|_| arg.to_string(), |c| c.display().to_string()))
+    std::path::Path::new(arg).is_file().then(|| absolute(arg))
 }
 
 pub(super) fn report(

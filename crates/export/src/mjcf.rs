@@ -13,12 +13,9 @@
 
 use crate::{ExportError, ExportGrasp, ExportObject};
 use nalgebra::{Isometry3, Point3, Vector3};
-use semgrasp_core::grasp::hand::{Hand, JointKind, Shape};
+use semgrasp_core::grasp::hand::{Hand, JointKind, Shape, servo};
 use std::fmt::Write;
 
-/// Damping of each lead joint, as a time constant: damping = this × its stiffness (the
-/// physics check's, `docs/validation.md`).
-pub const DAMPING_SECONDS: f64 = 0.01;
 /// The torsional friction radius (m) of every geom (MuJoCo `condim` 4): the planner's
 /// soft-finger radius.
 pub const TORSIONAL_RADIUS: f64 = 0.005;
@@ -26,10 +23,6 @@ pub const TORSIONAL_RADIUS: f64 = 0.005;
 pub const MIN_LINK_MASS: f64 = 1e-3;
 /// The scene's time step (s).
 pub const TIMESTEP: f64 = 0.002;
-/// Every movable joint's `armature` (reflected rotor inertia) is K/m² × (this × [`TIMESTEP`])²:
-/// the servo's period then spans at least 2π × this steps even on a link of no mass (the
-/// Robotiq URDF's links have none), which MuJoCo's explicit position gain needs to stay stable.
-pub const ARMATURE_STEPS: f64 = 2.0;
 /// The equalities' `solref` time constant (s): 2 × [`TIMESTEP`], the stiffest MuJoCo keeps
 /// stable, so that a coupled finger follows its lead joint under the grip's load (the default
 /// 0.02 s lets a four-bar's far finger lag by tenths of a radian).
@@ -179,8 +172,9 @@ impl Writer<'_> {
                 [(k, m)] => hand.dofs[*k].stiffness / (m * m),
                 _ => 0.0,
             };
-            let damping = DAMPING_SECONDS * stiffness;
-            let armature = stiffness * (ARMATURE_STEPS * TIMESTEP).powi(2);
+            // The physics check's servo (`docs/validation.md`).
+            let damping = servo::DAMPING_SECONDS * stiffness;
+            let armature = servo::armature(stiffness, TIMESTEP);
             let a = j.axis.into_inner();
             writeln!(
                 self.bodies,
@@ -235,7 +229,7 @@ pub fn scene(
         bodies: String::new(),
         qpos: Vec::new(),
         friction,
-        leads: leads.clone(),
+        leads,
     };
     w.body(hand.root, &grasp.root(), 0);
     // Couplings: every other movable joint follows its DOF's lead joint.
@@ -253,7 +247,7 @@ pub fn scene(
                 .ok();
             }
             [(k, m)] => {
-                let Some((lead, ml, cl)) = leads[*k] else { continue };
+                let Some((lead, ml, cl)) = w.leads[*k] else { continue };
                 if lead != i {
                     let c0 = j.coupling.offset - m * cl / ml;
                     writeln!(
@@ -277,7 +271,7 @@ pub fn scene(
     let mut actuators = String::new();
     let mut ctrl = Vec::new();
     for (k, d) in hand.dofs.iter().enumerate() {
-        let Some((lead, m, c)) = leads[k] else {
+        let Some((lead, m, c)) = w.leads[k] else {
             return Err(ExportError::Unsupported(format!(
                 "DOF {} of hand {} moves no joint on its own, so no actuator can drive it",
                 d.name, hand.name

@@ -19,15 +19,11 @@ use crate::object::ObjectBody;
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use semgrasp_core::grasp::hand::kinematics::{joint_motion, link_poses};
-use semgrasp_core::grasp::hand::{Hand, JointKind};
+use semgrasp_core::grasp::hand::{Hand, JointKind, servo};
 use semgrasp_core::grasp::sim::convert;
 
 /// The lightest dynamic hand body (kg); see the module docs.
 pub const MIN_BODY_MASS: f64 = 0.005;
-/// Every hand joint's armature (reflected rotor inertia) is its servo stiffness K/m² ×
-/// (this × dt)², as the MJCF export gives it: the servo's period spans at least 2π × this
-/// steps even on a link of (almost) no mass.
-pub const ARMATURE_STEPS: f64 = 2.0;
 
 /// Solver settings (`docs/validation.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,7 +49,7 @@ impl Default for Settings {
             dt: 1.0 / 500.0,
             iterations: 8,
             pgs_iterations: 8,
-            damping_time: 0.01,
+            damping_time: servo::DAMPING_SECONDS,
             length_unit: 0.1,
             settle: 0.2,
         }
@@ -421,10 +417,10 @@ fn add_joints(
             offset: j.coupling.offset - coeff * poff,
         });
     }
-    // Every joint's armature (reflected rotor inertia): its servo stiffness × (ARMATURE_STEPS·dt)².
+    // Every joint's armature (reflected rotor inertia), as the MJCF export gives it.
     for &(ji, handle, _) in &handles {
         let [(k, m)] = hand.joints[ji].coupling.terms[..] else { continue };
-        let armature = hand.dofs[k].stiffness / (m * m) * (ARMATURE_STEPS * s.dt).powi(2);
+        let armature = servo::armature(hand.dofs[k].stiffness / (m * m), s.dt);
         if let Some((mb, link)) = physics.multibody_joints.get_mut(handle)
             && let Some(id) = mb.link(link).map(|l| l.assembly_id())
             && let Some(a) = mb.armature_mut().get_mut(id)

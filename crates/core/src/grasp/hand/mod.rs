@@ -16,6 +16,7 @@ mod graspit_links;
 pub mod kinematics;
 pub mod model;
 pub mod search;
+pub mod servo;
 pub mod sidecar;
 pub mod urdf;
 mod urdf_tree;
