@@ -220,7 +220,7 @@ fn coupled_jacobians_match_finite_differences() {
 /// (0.73 kg, within 5 %); the Robotiq's URDF gives its base 0.227 kg and comments out its
 /// fingers' CAD inertials (0.364 kg in all), which its hulls match within 5 %. A sidecar's
 /// `mass` is the total, the base keeping its own; one below what the description gives is an
-/// error naming the sidecar.
+/// error naming the sidecar, as is a total for a hand with no link left without an inertial.
 #[test]
 fn links_without_inertials_weigh_their_hulls() {
     let total = |h: &Hand| h.links.iter().map(|l| l.mass).sum::<f64>();
@@ -247,4 +247,19 @@ fn links_without_inertials_weigh_their_hulls() {
     assert!((total(&heavy) - 0.925).abs() < 1e-9 && base(&heavy) == 0.22652, "{}", total(&heavy));
     let e = with_mass("light.json", 0.1).unwrap_err().to_string();
     assert!(e.contains("light.json") && e.contains("mass") && e.contains("0.1"), "{e}");
+    // A total for a hand whose every link has an inertial (the SAH) has nowhere to go: refused,
+    // not ignored.
+    let sah = builtin::load("sah_right", &UrdfOptions::default()).unwrap();
+    assert!(sah.links.iter().filter(|l| !l.convex.is_empty()).all(|l| l.mass > 0.0));
+    let sah_text = std::fs::read_to_string(sah.sidecar.as_ref().unwrap()).unwrap();
+    let urdf = sah.sidecar.as_ref().unwrap().with_file_name("sah_right.urdf");
+    let file = dir.join("sah_mass.json");
+    let text = sah_text.replacen("\"sah_right.urdf\"", &format!("{:?}", urdf.to_str().unwrap()), 1).replacen(
+        '{',
+        "{\n  \"mass\": 2.0,",
+        1,
+    );
+    std::fs::write(&file, text).unwrap();
+    let e = builtin::load(file.to_str().unwrap(), &UrdfOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("sah_mass.json") && e.contains("mass") && e.contains("already has a mass"), "{e}");
 }

@@ -34,7 +34,8 @@ fn volume(hulls: &[Vec<Point3<f64>>]) -> (f64, Point3<f64>) {
 }
 
 /// Gives the massless links with geometry their hulls' weight; `total`: the hand's mass (kg),
-/// shared by those links after what the description gives. `Err` says why `total` cannot be.
+/// shared by those links after what the description gives. `Err` says why `total` cannot be:
+/// it is not above what the description's inertials weigh, or no link is left without one.
 pub fn fill(hand: &mut Hand, total: Option<f64>) -> Result<(), String> {
     let described: f64 = hand.links.iter().map(|l| l.mass).sum();
     let massless: Vec<(usize, f64, Point3<f64>)> = hand
@@ -56,7 +57,11 @@ pub fn fill(hand: &mut Hand, total: Option<f64>) -> Result<(), String> {
                 "the hand's mass {t} kg must be a number above the {described:.3} kg its description's inertials give"
             ));
         }
-        Some(_) if volume <= 0.0 => return Ok(()),
+        Some(t) if volume <= 0.0 => {
+            return Err(format!(
+                "the hand's mass {t} kg has no link to go to: every link with collision geometry already has a mass in the description (they weigh {described:.3} kg); remove `mass`, or the inertials it should replace"
+            ));
+        }
         Some(t) => (t - described) / volume,
     };
     for (i, v, c) in massless {
