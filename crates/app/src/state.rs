@@ -16,8 +16,7 @@ pub use run::{RunState, RunView};
 use super::camera::OrbitCamera;
 use super::document::{Document, History, PlanSettings};
 use super::loaded::{AppError, HandSet, LoadedObject};
-use super::worker::{DEBOUNCE, PlanRequest, PlannerWorker, Wake, WorkerEvent};
-use semgrasp_core::grasp::planner::PlanEvent;
+use super::worker::{DEBOUNCE, PlanRequest, PlannerWorker, Wake};
 use semgrasp_core::semantics::annotation::Annotation;
 use semgrasp_store::Store;
 use semgrasp_view::{Assets, Show};
@@ -380,39 +379,5 @@ impl App {
         }
         self.status = format!("opened {} in {:.2} s", self.object.name, self.object.seconds);
         self.replan();
-    }
-
-    fn on_event(&mut self, e: WorkerEvent) {
-        if let WorkerEvent::Cancelled(g) = e {
-            self.run.cancelled_generations.push(g);
-        }
-        if e.generation() != self.run.generation {
-            return;
-        }
-        match e {
-            WorkerEvent::Started(..) => self.run.state = RunState::Running,
-            WorkerEvent::Plan(_, PlanEvent::Added(g)) => {
-                if self.run.first_grasp.is_none() {
-                    self.run.first_grasp = Some(self.run.asked.elapsed().as_secs_f64());
-                }
-                let at = self
-                    .run
-                    .grasps
-                    .partition_point(|h| h.epsilon > g.epsilon || (h.epsilon == g.epsilon && h.id < g.id));
-                self.run.grasps.insert(at, g);
-            }
-            WorkerEvent::Plan(_, PlanEvent::Removed(id)) => self.run.grasps.retain(|g| g.id != id),
-            WorkerEvent::Plan(_, PlanEvent::Progress { done, total, force_closure }) => {
-                self.run.progress = (done, total, force_closure)
-            }
-            WorkerEvent::Finished(_, result) => {
-                self.run.grasps = result.grasps.iter().cloned().map(Arc::new).collect();
-                self.run.state = RunState::Done;
-                self.run.result = Some(result);
-                self.save_grasps();
-            }
-            WorkerEvent::Cancelled(_) => {}
-            WorkerEvent::Failed(_, message) => self.run.state = RunState::Failed(message),
-        }
     }
 }

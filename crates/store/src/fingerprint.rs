@@ -7,7 +7,7 @@
 
 use super::StoreError;
 use super::codec;
-use super::grasps::hand_files;
+use super::hands::hand_files;
 use semgrasp_core::grasp::hand::Hand;
 use semgrasp_core::grasp::planner::PlanOptions;
 

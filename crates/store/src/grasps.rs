@@ -1,18 +1,18 @@
-//! Hands, planner runs and grasps in the database.
+//! Planner runs and grasps in the database.
 //!
-//! In: the hands (their description files are stored, so a robot needs only the database), a
-//! planner run's parameters and counts, and its grasps. Out: an object's grasp set replaced in
+//! In: a planner run's parameters and counts, its hands (stored by [`super::hands`]) and its
+//! grasps. Out: an object's grasp set replaced in
 //! one transaction (a reader sees the old set or the new one, never a mix), and read back
 //! bit-exact ([`StoredRun`], [`StoredGrasp`]).
 
-use super::codec::{f64s, hash, to_f64s};
+use super::codec::{f64s, to_f64s};
+use super::hands::{hand_files, insert_hand};
 use super::{Store, StoreError, corrupt, now};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rusqlite::{OptionalExtension, params};
-use semgrasp_core::grasp::hand::{Hand, Shape, Side};
+use semgrasp_core::grasp::hand::{Hand, Side};
 use semgrasp_core::grasp::planner::{Half, PlannedGrasp};
 pub use semgrasp_core::grasp::stored::{StoredContact, StoredGrasp, StoredValidation};
-use std::path::{Path, PathBuf};
 
 /// A planner run as stored.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,103 +78,7 @@ fn to_pose(b: &[u8], column: &str) -> Result<Isometry3<f64>, StoreError> {
     ))
 }
 
-/// `p` made absolute against the working folder, `.` and `..` removed lexically (symbolic
-/// links are kept, as the hand loader saw them).
-fn lexical(p: &Path) -> PathBuf {
-    let p =
-        if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(p) };
-    let mut out = PathBuf::new();
-    for c in p.components() {
-        match c {
-            std::path::Component::CurDir => {}
-            std::path::Component::ParentDir => {
-                out.pop();
-            }
-            other => out.push(other),
-        }
-    }
-    out
-}
-
-/// The relative path from folder `from` to `to` (both relative to one root).
-fn relative(from: &Path, to: &Path) -> String {
-    let (f, t): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
-    let same = f.iter().zip(&t).take_while(|(a, b)| a == b).count();
-    let mut out = PathBuf::new();
-    for _ in same..f.len() {
-        out.push("..");
-    }
-    for c in &t[same..] {
-        out.push(c);
-    }
-    out.display().to_string()
-}
-
-/// The files that describe a hand: its description file (first), the URDF or GraspIt! XML a
-/// sidecar names, and the link meshes, as (path relative to their deepest common folder,
-/// bytes). A sidecar's `urdf` / `graspit` is rewritten to the stored description's relative
-/// path, so the stored tree is self-contained (no `search:` references) and loads from wherever
-/// it is restored.
-pub fn hand_files(hand: &Hand) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
-    let entry = hand.sidecar.clone().unwrap_or_else(|| hand.source.clone());
-    let mut paths = vec![entry.clone()];
-    // The sidecar's description is the file the hand was loaded from (`hand.source`).
-    let description = hand.sidecar.is_some().then(|| lexical(&hand.source));
-    if let Some(d) = &description {
-        paths.push(d.clone());
-    }
-    for l in &hand.links {
-        for g in l.visuals.iter().chain(&l.collisions) {
-            if let Shape::Mesh { file, .. } = &g.shape {
-                paths.push(file.clone());
-            }
-        }
-    }
-    let mut abs: Vec<PathBuf> = Vec::new();
-    for p in paths {
-        let c = lexical(&p);
-        if !abs.contains(&c) {
-            abs.push(c);
-        }
-    }
-    let mut common: PathBuf = abs[0].parent().map_or_else(PathBuf::new, Path::to_path_buf);
-    while !abs.iter().all(|p| p.starts_with(&common)) {
-        if !common.pop() {
-            break;
-        }
-    }
-    let rel = |p: &Path| p.strip_prefix(&common).map_or_else(|_| p.to_path_buf(), Path::to_path_buf);
-    abs.iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let mut bytes = std::fs::read(p).map_err(|source| StoreError::Io { path: p.clone(), source })?;
-            if i == 0
-                && let Some(d) = &description
-                && let Ok(mut v) = serde_json::from_slice::<serde_json::Value>(&bytes)
-            {
-                let from = rel(p).parent().map_or_else(PathBuf::new, Path::to_path_buf);
-                for key in ["urdf", "graspit"] {
-                    if v.get(key).is_some() {
-                        v[key] = relative(&from, &rel(d)).into();
-                    }
-                }
-                bytes = serde_json::to_vec_pretty(&v).unwrap_or(bytes);
-            }
-            Ok((rel(p).display().to_string(), bytes))
-        })
-        .collect()
-}
-
 impl Store {
-    /// Stores a hand (once per content hash); returns its id.
-    pub fn add_hand(&mut self, hand: &Hand) -> Result<i64, StoreError> {
-        let files = hand_files(hand)?;
-        let tx = self.conn.transaction()?;
-        let id = insert_hand(&tx, hand, &files)?;
-        tx.commit()?;
-        Ok(id)
-    }
-
     /// Replaces the object's grasp set with a new run's, in one transaction.
     pub fn replace_grasps(
         &mut self,
@@ -421,83 +325,5 @@ impl Store {
             });
         }
         Ok(Some((run, out)))
-    }
-}
-
-fn insert_hand(
-    tx: &rusqlite::Transaction,
-    hand: &Hand,
-    files: &[(String, Vec<u8>)],
-) -> Result<i64, StoreError> {
-    let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
-    let h = hash(&parts);
-    if let Some(id) = tx.query_row("SELECT id FROM hands WHERE hash = ?1", [&h], |r| r.get(0)).optional()? {
-        return Ok(id);
-    }
-    let entry = files.first().map(|f| f.0.clone()).unwrap_or_default();
-    tx.execute(
-        "INSERT INTO hands (name, side, hash, entry) VALUES (?1, ?2, ?3, ?4)",
-        params![hand.name, hand.side.name(), h, entry],
-    )?;
-    let id = tx.last_insert_rowid();
-    for (p, b) in files {
-        tx.execute("INSERT INTO hand_files (hand_id, path, content) VALUES (?1, ?2, ?3)", params![id, p, b])?;
-    }
-    Ok(id)
-}
-
-impl Store {
-    /// The hands `grasps` name, each once (by content hash, in order of first use), loaded from
-    /// the database's copies of their files (restored in a temporary folder, removed after).
-    pub fn grasp_hands(&self, grasps: &[StoredGrasp]) -> Result<Vec<(String, Hand)>, StoreError> {
-        let dir = std::env::temp_dir().join(format!("semgrasp-hands-{}", std::process::id()));
-        let mut hands: Vec<(String, Hand)> = Vec::new();
-        let mut loaded = Ok(());
-        for g in grasps {
-            if !hands.iter().any(|(h, _)| *h == g.hand_hash) {
-                match self.load_hand(&g.hand_hash, &dir) {
-                    Ok(h) => hands.push((g.hand_hash.clone(), h)),
-                    Err(e) => {
-                        loaded = Err(e);
-                        break;
-                    }
-                }
-            }
-        }
-        let _ = std::fs::remove_dir_all(&dir);
-        loaded.map(|()| hands)
-    }
-
-    /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the
-    /// database. A stored path that would leave `dir` (absolute, or with `..`) is an error.
-    pub fn load_hand(&self, hash: &str, dir: &Path) -> Result<Hand, StoreError> {
-        let (id, entry): (i64, String) = self
-            .conn
-            .query_row("SELECT id, entry FROM hands WHERE hash = ?1", [hash], |r| Ok((r.get(0)?, r.get(1)?)))
-            .optional()?
-            .ok_or_else(|| StoreError::Invalid(format!("no hand with hash {hash} in the database")))?;
-        let root = dir.join(hash);
-        let mut st = self.conn.prepare("SELECT path, content FROM hand_files WHERE hand_id = ?1")?;
-        let files = st.query_map([id], |r| Ok((r.get::<_, String>(0)?, r.get::<_, Vec<u8>>(1)?)))?;
-        for f in files {
-            let (rel, bytes) = f?;
-            let p = Path::new(&rel);
-            if p.is_absolute() || p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
-                return Err(StoreError::Invalid(format!(
-                    "hand {hash}: stored file {rel} would be restored outside its folder"
-                )));
-            }
-            let out = root.join(p);
-            if let Some(parent) = out.parent() {
-                std::fs::create_dir_all(parent)
-                    .map_err(|source| StoreError::Io { path: parent.to_path_buf(), source })?;
-            }
-            std::fs::write(&out, bytes).map_err(|source| StoreError::Io { path: out.clone(), source })?;
-        }
-        semgrasp_core::grasp::hand::builtin::load(
-            &root.join(&entry).display().to_string(),
-            &Default::default(),
-        )
-        .map_err(|e| StoreError::Hand { hash: hash.to_string(), source: Box::new(e) })
     }
 }

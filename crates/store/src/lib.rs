@@ -11,6 +11,7 @@ pub mod batch;
 pub mod codec;
 pub mod fingerprint;
 pub mod grasps;
+pub mod hands;
 pub mod merge;
 pub mod objects;
 pub mod planes;
