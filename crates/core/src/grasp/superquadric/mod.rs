@@ -9,6 +9,7 @@ mod cut;
 pub mod decompose;
 pub mod distance;
 pub mod fit;
+mod residual;
 pub mod sample;
 pub mod shape;
 
