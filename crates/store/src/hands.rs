@@ -6,10 +6,10 @@
 //! copies ([`Store::load_hand`], [`Store::grasp_hands`]).
 
 use super::codec::hash;
-use super::grasps::StoredGrasp;
 use super::{Store, StoreError};
 use rusqlite::{OptionalExtension, params};
 use semgrasp_core::grasp::hand::{Hand, Shape};
+use semgrasp_core::grasp::stored::StoredGrasp;
 use std::path::{Path, PathBuf};
 
 /// `p` made absolute against the working folder, `.` and `..` removed lexically (symbolic
