@@ -1,5 +1,5 @@
-//! The SAH model matches the dimension table in docs/hands.md, and its left hand mirrors its
-//! right.
+//! The SAH model matches the dimension table in docs/hands.md, its left hand mirrors its
+//! right, and its fingertip preshapes close on a ball.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -149,6 +149,55 @@ fn sah_left_mirrors_sah_right() {
                     assert!((m(pr[i] * gr.origin * a) - pl[j] * gl.origin * b).norm() < 1e-12);
                 }
             }
+        }
+    }
+}
+
+/// A ball the size of a tennis ball (r = 3.3 cm) is the textbook precision grasp: the SAH's
+/// `precision` and `tripod` preshapes must reach force closure on it. With the thumb base at 90°
+/// they reached it on none of 300 candidates of any shared YCB object, this ball included: the
+/// opposed thumb's tip stood 14 cm ahead of the palm, and the fingers closed behind it.
+#[test]
+fn the_fingertip_preshapes_close_on_a_ball() {
+    use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+    use semgrasp_core::grasp::superquadric::DecomposeOptions;
+    use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units, shapes};
+    let ball = ObjectModel::from_mesh(
+        "ball".into(),
+        shapes::icosphere(0.033, 3),
+        std::path::Path::new("ball"),
+        &LoadOptions {
+            units: Some(Units::M),
+            decode_texture: false,
+            mass: Some(0.058),
+            ..Default::default()
+        },
+        None,
+        None,
+        Vec::new(),
+        std::time::Instant::now(),
+    )
+    .unwrap();
+    let object = PlanObject::new("ball", &ball, &DecomposeOptions::default()).unwrap();
+    let hands = [PlanHand::new(builtin::load("sah_right", &UrdfOptions::default()).unwrap()).unwrap()];
+    for preshape in ["precision", "tripod"] {
+        let options = PlanOptions {
+            candidates: 200,
+            max_grasps: 20,
+            preshapes: vec![preshape.into()],
+            mass: Some(0.058),
+            ..Default::default()
+        };
+        let problem = Problem { object: &object, hands: &hands, annotations: &[], options };
+        let r = plan(&problem, &CancelToken::new(), |_| {}).unwrap();
+        assert!(r.force_closure >= 40, "{preshape}: force closure on {} of 200 candidates", r.force_closure);
+        for g in &r.grasps {
+            let fingers: std::collections::HashSet<_> = g
+                .contacts
+                .iter()
+                .filter_map(|c| hands[0].hand.fingers.iter().position(|f| f.links.contains(&c.link)))
+                .collect();
+            assert!(fingers.contains(&0) && fingers.len() >= 2, "{preshape}: a grasp on fingers {fingers:?}");
         }
     }
 }
