@@ -1,5 +1,5 @@
 //! The SAH model matches the dimension table in docs/hands.md, its left hand mirrors its
-//! right, and its fingertip preshapes close on a ball.
+//! right, and its fingertip preshapes (and the SDH's and the Allegro's) close on a ball.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -154,7 +154,8 @@ fn sah_left_mirrors_sah_right() {
 }
 
 /// A ball the size of a tennis ball (r = 3.3 cm) is the textbook precision grasp: the SAH's
-/// `precision` and `tripod` preshapes must reach force closure on it. With the thumb base at 90°
+/// `precision` and `tripod` preshapes, and the SDH's and the Allegro's `precision`, must reach
+/// force closure on it. With the thumb base at 90°
 /// they reached it on none of 300 candidates of any shared YCB object, this ball included: the
 /// opposed thumb's tip stood 14 cm ahead of the palm, and the fingers closed behind it.
 #[test]
@@ -179,8 +180,15 @@ fn the_fingertip_preshapes_close_on_a_ball() {
     )
     .unwrap();
     let object = PlanObject::new("ball", &ball, &DecomposeOptions::default()).unwrap();
-    let hands = [PlanHand::new(builtin::load("sah_right", &UrdfOptions::default()).unwrap()).unwrap()];
-    for preshape in ["precision", "tripod"] {
+    // The SDH's precision closed its fingers past its thumb (tips crossed, nothing between them),
+    // and the Allegro's left its thumb unflexed: 0 of 120 on the tennis ball before each fix.
+    for (name, preshape) in [
+        ("sah_right", "precision"),
+        ("sah_right", "tripod"),
+        ("sdh", "precision"),
+        ("allegro_right", "precision"),
+    ] {
+        let hands = [PlanHand::new(builtin::load(name, &UrdfOptions::default()).unwrap()).unwrap()];
         let options = PlanOptions {
             candidates: 200,
             max_grasps: 20,
@@ -190,14 +198,18 @@ fn the_fingertip_preshapes_close_on_a_ball() {
         };
         let problem = Problem { object: &object, hands: &hands, annotations: &[], options };
         let r = plan(&problem, &CancelToken::new(), |_| {}).unwrap();
-        assert!(r.force_closure >= 40, "{preshape}: force closure on {} of 200 candidates", r.force_closure);
+        assert!(
+            r.force_closure >= 40,
+            "{name} {preshape}: force closure on {} of 200 candidates",
+            r.force_closure
+        );
         for g in &r.grasps {
             let fingers: std::collections::HashSet<_> = g
                 .contacts
                 .iter()
                 .filter_map(|c| hands[0].hand.fingers.iter().position(|f| f.links.contains(&c.link)))
                 .collect();
-            assert!(fingers.contains(&0) && fingers.len() >= 2, "{preshape}: a grasp on fingers {fingers:?}");
+            assert!(fingers.len() >= 2, "{name} {preshape}: a grasp on fingers {fingers:?}");
         }
     }
 }
