@@ -340,6 +340,29 @@ fn the_final_set_is_the_same_for_one_and_two_threads_and_the_events_replay_it() 
     assert!(removed > 0, "with 40 kept of more found, some were replaced on the way");
 }
 
+/// A preshape whose DOF values equal another's (the DLR Hand II's sidecar had `power` equal to
+/// `open`) is planned once: the hand with a copy of `open` added gives the grasps of the hand
+/// without it, bit for bit, and none names the copy.
+#[test]
+fn a_preshape_equal_to_another_is_planned_once() {
+    let (_, o) = object("ycb_005_tomato_soup_can");
+    let plain = sah(&["right"]);
+    let mut hand = builtin::load("sah_right", &Default::default()).unwrap();
+    let open = hand.preshape("open").unwrap().clone();
+    assert_eq!(hand.preshapes[1].name, "open");
+    hand.preshapes.insert(2, semgrasp_core::grasp::hand::Preshape { name: "open_again".into(), ..open });
+    let doubled = [PlanHand::new(hand).unwrap()];
+    let options = PlanOptions { candidates: 240, max_grasps: 30, seed: 5, ..Default::default() };
+    let go = |hands: &[PlanHand]| run(&o, hands, &[], options.clone());
+    let (a, b) = (go(&plain), go(&doubled));
+    let key = |r: &PlanResult| {
+        r.grasps.iter().map(|g| (g.preshape.clone(), g.epsilon.to_bits())).collect::<Vec<_>>()
+    };
+    assert!(!a.grasps.is_empty());
+    assert_eq!(key(&a), key(&b));
+    assert_eq!(a.candidates, b.candidates);
+}
+
 #[test]
 fn cancelling_from_another_thread_stops_the_run_early() {
     let (_, o) = object("ycb_006_mustard_bottle");

@@ -63,30 +63,40 @@ fn run_seed(seed: u64, run: HandRun) -> u64 {
         ^ run.rest.map_or(0, |r| (r as u64 + 1) << 40)
 }
 
-/// The preshapes (indices) a hand plans with.
+/// The preshapes (indices) a hand plans with: all of its own, or those the options name, each
+/// DOF vector once (a preshape equal to an earlier one, as the DLR Hand II's `power` is to its
+/// `open`, would only simulate every start twice).
 pub fn preshapes(problem: &Problem, hand: usize) -> Result<Vec<usize>, PlanError> {
     let h = &problem.hands[hand].hand;
     if h.preshapes.is_empty() {
         return Err(PlanError::Input(format!("hand {} has no preshapes", h.name)));
     }
-    if problem.options.preshapes.is_empty() {
-        return Ok((0..h.preshapes.len()).collect());
-    }
-    problem
-        .options
-        .preshapes
-        .iter()
-        .map(|n| {
-            h.preshapes.iter().position(|p| &p.name == n).ok_or_else(|| {
-                let known: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
-                PlanError::Input(format!(
-                    "hand {} has no preshape {n:?} (it has {})",
-                    h.name,
-                    known.join(", ")
-                ))
+    let named: Vec<usize> = if problem.options.preshapes.is_empty() {
+        (0..h.preshapes.len()).collect()
+    } else {
+        problem
+            .options
+            .preshapes
+            .iter()
+            .map(|n| {
+                h.preshapes.iter().position(|p| &p.name == n).ok_or_else(|| {
+                    let known: Vec<&str> = h.preshapes.iter().map(|p| p.name.as_str()).collect();
+                    PlanError::Input(format!(
+                        "hand {} has no preshape {n:?} (it has {})",
+                        h.name,
+                        known.join(", ")
+                    ))
+                })
             })
-        })
-        .collect()
+            .collect::<Result<_, _>>()?
+    };
+    let mut out: Vec<usize> = Vec::new();
+    for i in named {
+        if !out.iter().any(|&k| h.preshapes[k].dofs == h.preshapes[i].dofs) {
+            out.push(i);
+        }
+    }
+    Ok(out)
 }
 
 /// The palm rotation that points the hand's approach along `u`, with its finger direction
