@@ -15,6 +15,9 @@ use semgrasp_core::semantics::properties::MassSource;
 use semgrasp_core::semantics::{LoadOptions, Mesh, ObjectModel, Units, shapes};
 use std::f64::consts::PI;
 
+#[path = "common/mesh_model.rs"]
+mod mesh_model;
+use mesh_model::model_from_mesh;
 #[path = "common/cli.rs"]
 mod cli;
 
@@ -86,34 +89,13 @@ fn an_open_hemisphere_shell_balances_halfway_up_and_a_solid_at_three_eighths() {
     // Archimedes: a zone's area is proportional to its height, so the centroid is at r/2.
     assert!((s.center_of_mass.z - r / 2.0).abs() < 0.01 * r, "{}", s.center_of_mass.z);
     assert!(s.center_of_mass.x.abs() < 1e-4 * r && s.center_of_mass.y.abs() < 1e-4 * r);
-    let solid = ObjectModel::from_mesh(
-        "bowl".into(),
-        bowl.clone(),
-        std::path::Path::new("bowl"),
-        &LoadOptions { units: Some(Units::M), decode_texture: false, ..Default::default() },
-        None,
-        None,
-        Vec::new(),
-        std::time::Instant::now(),
-    )
-    .unwrap();
+    let solid = model_from_mesh("bowl", bowl.clone(), LoadOptions::default());
     assert!((solid.properties.center_of_mass.z - 3.0 * r / 8.0).abs() < 0.01 * r);
-    let shell = ObjectModel::from_mesh(
-        "bowl".into(),
+    let shell = model_from_mesh(
+        "bowl",
         bowl,
-        std::path::Path::new("bowl"),
-        &LoadOptions {
-            units: Some(Units::M),
-            decode_texture: false,
-            material: Some(material("plastic-shell").unwrap()),
-            ..Default::default()
-        },
-        None,
-        None,
-        Vec::new(),
-        std::time::Instant::now(),
-    )
-    .unwrap();
+        LoadOptions { material: Some(material("plastic-shell").unwrap()), ..Default::default() },
+    );
     assert_eq!(shell.properties.mass_source, MassSource::Shell);
     assert!((shell.properties.center_of_mass.z - r / 2.0).abs() < 0.01 * r);
     assert!((shell.properties.mass - 950.0 * 0.8e-3 * s.volume).abs() < 1e-12);

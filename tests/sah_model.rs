@@ -9,6 +9,9 @@
     reason = "tests and benches: unwrap, expect and panic are their assertions, and not every helper is used by every test"
 )]
 
+#[path = "common/mesh_model.rs"]
+mod mesh_model;
+use mesh_model::model_from_mesh;
 use nalgebra::Point3;
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
@@ -162,23 +165,12 @@ fn sah_left_mirrors_sah_right() {
 fn the_fingertip_preshapes_close_on_a_ball() {
     use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
     use semgrasp_core::grasp::superquadric::DecomposeOptions;
-    use semgrasp_core::semantics::{LoadOptions, ObjectModel, Units, shapes};
-    let ball = ObjectModel::from_mesh(
-        "ball".into(),
+    use semgrasp_core::semantics::{LoadOptions, shapes};
+    let ball = model_from_mesh(
+        "ball",
         shapes::icosphere(0.033, 3),
-        std::path::Path::new("ball"),
-        &LoadOptions {
-            units: Some(Units::M),
-            decode_texture: false,
-            mass: Some(0.058),
-            ..Default::default()
-        },
-        None,
-        None,
-        Vec::new(),
-        std::time::Instant::now(),
-    )
-    .unwrap();
+        LoadOptions { mass: Some(0.058), ..Default::default() },
+    );
     let object = PlanObject::new("ball", &ball, &DecomposeOptions::default()).unwrap();
     // The SDH's precision closed its fingers past its thumb (tips crossed, nothing between them),
     // and the Allegro's left its thumb unflexed: 0 of 120 on the tennis ball before each fix.
