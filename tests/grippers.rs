@@ -16,7 +16,7 @@ use common::sim::{box_mesh, franka_right_pad, link_clearance, penetration, ycb};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
-use semgrasp_core::grasp::planner::antipodal::pairs;
+use semgrasp_core::grasp::planner::antipodal::{Pair, pairs, reachable_approaches};
 use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
 use semgrasp_core::grasp::sim::{Failure, GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
@@ -92,6 +92,32 @@ fn antipodal_pairs_on_a_box_cross_opposite_faces_at_its_widths() {
     assert!(per_axis.iter().all(|&n| n > 0), "{per_axis:?}");
     // Narrower than the box's length: no pair along it.
     assert!(pairs(&shape, 0.5, 0.05, 300, 7).iter().all(|p| p.axis.x.abs() < 0.5));
+}
+
+/// A pair across a 6 cm box 3 cm from one edge (13 from the other, 10.5 from the ends) is
+/// approached from the near edge first: the fingers reach least far into the box there. With a
+/// block standing in the way of one pad's path from that edge, that approach is not offered.
+#[test]
+fn a_pair_is_approached_from_the_nearest_edge_its_pads_can_come_from() {
+    let half = Vector3::new(0.08, 0.03, 0.105);
+    let mut mesh = box_mesh(Point3::origin(), half);
+    let shape = ObjectShape::new(&mesh).unwrap();
+    let pair = Pair { a: Point3::new(0.05, -0.03, 0.0), b: Point3::new(0.05, 0.03, 0.0), axis: Vector3::y() };
+    let depth = |a: &Vector3<f64>| shape.ray_hit(&Point3::new(0.05, 0.0, 0.0), &-a, 1.0).unwrap();
+    let got = reachable_approaches(&shape, &pair, 0.032, 4, 0.1, 0.15);
+    assert_eq!(got.len(), 4);
+    assert!(got[0].x < -0.97 && got[0].y.abs() < 1e-9, "first approach {}", got[0]);
+    assert!(got.windows(2).all(|w| depth(&w[0]) <= depth(&w[1]) + 1e-12));
+    // A block beside the box on the +y pad's path out along +x.
+    let block = box_mesh(Point3::new(0.105, 0.0375, 0.0), Vector3::new(0.015, 0.0125, 0.02));
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(block.positions);
+    mesh.triangles.extend(block.triangles.iter().map(|t| t.map(|i| i + base)));
+    let blocked = ObjectShape::new(&mesh).unwrap();
+    let got = reachable_approaches(&blocked, &pair, 0.032, 4, 0.1, 0.15);
+    let pad = Point3::new(0.05, 0.032, 0.0);
+    assert!(got.iter().all(|a| blocked.ray_hit(&pad, &-a, 0.15).is_none()), "{got:?}");
+    assert!(got[0].x > -0.93, "first approach {}", got[0]);
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Antipodal candidates for grippers: surface point pairs whose normals lie in each other's
-//! friction cones, the gripper's closing axis along the pair, approaches around it.
+//! friction cones, the gripper's closing axis along the pair, approaches around it that its
+//! pads can come in along ([`reachable_approaches`]).
 //!
 //! In: the object's collision mesh, a [`Gripper`] (a finger pair one DOF closes, measured once
 //! per preshape), the friction coefficient, a count and a seed. Out: [`Pair`]s (two surface
@@ -179,6 +180,48 @@ pub fn palm_start(
     let mid = nalgebra::center(&pair.a, &pair.b);
     let at = mid - a * standoff - rot * gripper.centre.coords;
     Isometry3::from_parts(Translation3::from(at.coords), rot)
+}
+
+/// Directions scored per approach kept ([`reachable_approaches`]).
+pub const APPROACH_CHOICES: usize = 4;
+
+/// How far (m) beyond the standoff a pad's path back from the pair must be free of the object:
+/// about a gripper finger's length.
+pub const PAD_PATH: f64 = 0.1;
+
+/// `count` approaches normal to the pair's axis that the pads can come in along, chosen from
+/// [`APPROACH_CHOICES`] × `count` evenly spaced from the angle `phase`. Along a kept approach
+/// each pad's path back from where it straddles the pair (the pair's midpoint ± `half_gap`
+/// along the axis) is free of the object for `travel`; among those, the shallowest first: the
+/// least distance from the midpoint back along the approach to the object's surface, which is
+/// how far the fingers must reach into the object's extent. A pair in the middle of a box's
+/// face is then approached from the nearest edge, and a pair across a bowl's thin wall from its
+/// rim (an approach along the wall around the bowl runs its inner pad into the curving wall).
+pub fn reachable_approaches(
+    shape: &ObjectShape,
+    pair: &Pair,
+    half_gap: f64,
+    count: usize,
+    phase: f64,
+    travel: f64,
+) -> Vec<Vector3<f64>> {
+    let all = approaches(&pair.axis, APPROACH_CHOICES * count, phase);
+    let mid = nalgebra::center(&pair.a, &pair.b);
+    let hit = |from: &Point3<f64>, dir: &Vector3<f64>| shape.ray_hit(from, dir, travel);
+    let mut scored: Vec<(f64, usize)> = all
+        .iter()
+        .enumerate()
+        .filter_map(|(i, a)| {
+            let back = -a;
+            let pads = [mid - pair.axis * half_gap, mid + pair.axis * half_gap];
+            if pads.iter().any(|p| hit(p, &back).is_some()) {
+                return None;
+            }
+            Some((hit(&mid, &back).unwrap_or(travel), i))
+        })
+        .collect();
+    scored.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    scored.into_iter().take(count).map(|(_, i)| all[i]).collect()
 }
 
 /// Approach directions normal to `axis`: `count` evenly spaced from the angle `phase`.

@@ -193,7 +193,10 @@ fn pair_candidates(
             continue;
         }
         let phase = rng.uniform() * std::f64::consts::TAU / rolls as f64;
-        for a in antipodal::approaches(&pair.axis, rolls, phase) {
+        let half_gap = 0.5 * pair.width() + antipodal::PAD_CLEARANCE;
+        let travel = opts.standoff + antipodal::PAD_PATH;
+        let shape = &problem.object.shape;
+        for a in antipodal::reachable_approaches(shape, &pair, half_gap, rolls, phase, travel) {
             if out.len() >= n {
                 return out;
             }
