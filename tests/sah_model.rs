@@ -159,7 +159,8 @@ fn sah_left_mirrors_sah_right() {
 /// A ball the size of a tennis ball (r = 3.3 cm) is the textbook precision grasp: the SAH's
 /// `precision` and `tripod` preshapes, and the SDH's and the Allegro's `precision`, must reach
 /// force closure on it. With the thumb base at 90° the SAH's reached it on at most 1 (precision)
-/// and 8 (tripod) of 300 candidates on five shared YCB objects, none on the tennis ball: the
+/// and 8 (tripod) of 300 candidates on five shared YCB objects (precision none on the tennis
+/// ball): the
 /// opposed thumb's tip stood 14 cm ahead of the palm, and the fingers closed behind it.
 #[test]
 fn the_fingertip_preshapes_close_on_a_ball() {
