@@ -160,8 +160,8 @@ fn sah_left_mirrors_sah_right() {
 /// `precision` and `tripod` preshapes, and the SDH's and the Allegro's `precision`, must reach
 /// force closure on it. With the thumb base at 90° the SAH's reached it on at most 1 (precision)
 /// and 8 (tripod) of 300 candidates on five shared YCB objects (precision none on the tennis
-/// ball): the
-/// opposed thumb's tip stood 14 cm ahead of the palm, and the fingers closed behind it.
+/// ball): the opposed thumb's tip stood 14 cm ahead of the palm, and the fingers closed behind
+/// it.
 #[test]
 fn the_fingertip_preshapes_close_on_a_ball() {
     use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
