@@ -197,11 +197,8 @@ fn the_fingertip_preshapes_close_on_a_ball() {
             r.force_closure
         );
         for g in &r.grasps {
-            let fingers: std::collections::HashSet<_> = g
-                .contacts
-                .iter()
-                .filter_map(|c| hands[0].hand.fingers.iter().position(|f| f.links.contains(&c.link)))
-                .collect();
+            let fingers: std::collections::HashSet<_> =
+                g.contacts.iter().filter_map(|c| hands[0].body.link_finger[c.link]).collect();
             assert!(fingers.len() >= 2, "{name} {preshape}: a grasp on fingers {fingers:?}");
         }
     }

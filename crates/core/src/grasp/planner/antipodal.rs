@@ -207,13 +207,13 @@ pub fn reachable_approaches(
 ) -> Vec<Vector3<f64>> {
     let all = approaches(&pair.axis, APPROACH_CHOICES * count, phase);
     let mid = nalgebra::center(&pair.a, &pair.b);
+    let pads = [mid - pair.axis * half_gap, mid + pair.axis * half_gap];
     let hit = |from: &Point3<f64>, dir: &Vector3<f64>| shape.ray_hit(from, dir, travel);
     let mut scored: Vec<(f64, usize)> = all
         .iter()
         .enumerate()
         .filter_map(|(i, a)| {
             let back = -a;
-            let pads = [mid - pair.axis * half_gap, mid + pair.axis * half_gap];
             if pads.iter().any(|p| hit(p, &back).is_some()) {
                 return None;
             }

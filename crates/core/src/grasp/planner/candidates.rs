@@ -20,7 +20,7 @@ use crate::grasp::superquadric::distance::area;
 use crate::grasp::superquadric::sample::even_surface;
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
-pub use super::runs::{HandRun, approach_clear, budget, hand_clear, hand_runs, on_half};
+pub use super::runs::{HandRun, approach_clear, budget, hand_runs, on_half};
 
 /// One candidate.
 #[derive(Debug, Clone)]
@@ -182,6 +182,8 @@ fn pair_candidates(
     );
     let mut rng = Rng::new(seed ^ 0x0A71);
     let mut out = Vec::new();
+    let travel = opts.standoff + antipodal::PAD_PATH;
+    let shape = &problem.object.shape;
     for pair in found {
         let mid = nalgebra::center(&pair.a, &pair.b);
         let Some(g) =
@@ -194,8 +196,6 @@ fn pair_candidates(
         }
         let phase = rng.uniform() * std::f64::consts::TAU / rolls as f64;
         let half_gap = 0.5 * pair.width() + antipodal::PAD_CLEARANCE;
-        let travel = opts.standoff + antipodal::PAD_PATH;
-        let shape = &problem.object.shape;
         for a in antipodal::reachable_approaches(shape, &pair, half_gap, rolls, phase, travel) {
             if out.len() >= n {
                 return out;

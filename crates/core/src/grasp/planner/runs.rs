@@ -69,9 +69,11 @@ pub fn on_half(problem: &Problem, half: Option<Half>, p: &Point3<f64>) -> bool {
     }
 }
 
-/// Whether the hand starting at `palm_pose` is clear ([`hand_clear`]) and, on a resting pose,
-/// still clears its table once it has travelled `depth` along `approach`, where the approach
-/// ends at the latest: a hand whose open fingers reach into the table there meets the table
+/// Whether the whole hand (every collision hull vertex) starting at `palm_pose` with `dofs` lies
+/// on the run's half and clears its table by the contact threshold (a start that crosses the
+/// middle plane or the table starts in collision with it) and, on a resting pose, still clears
+/// its table once it has travelled `depth` along `approach`, where the approach ends at the
+/// latest: a hand whose open fingers reach into the table there meets the table
 /// before the object (the SAH on the mustard bottle lying on its broad face: 272 of 829
 /// candidates `obstacle_first`). The middle plane is checked at the start only: a half's hand
 /// can end its approach with a finger over the plane and still close clear of it (the mug's
@@ -98,11 +100,4 @@ pub fn approach_clear(
             let start = clearance(&vertices, &t.point, &t.normal);
             start > tau && start - depth * approach.dot(&t.normal) > tau
         })
-}
-
-/// Whether the whole hand (every collision hull vertex) at the palm pose and DOFs lies on the
-/// run's half and clears its table by the contact threshold: a start that crosses the middle
-/// plane or the table starts in collision with it.
-pub fn hand_clear(problem: &Problem, run: HandRun, palm_pose: &Isometry3<f64>, dofs: &[f64]) -> bool {
-    approach_clear(problem, run, palm_pose, dofs, &Vector3::zeros(), 0.0)
 }
