@@ -22,6 +22,10 @@ const MUSTARD_KG: f64 = 0.603;
 const BLEACH_KG: f64 = 1.131;
 
 fn run(name: &str, mass: f64, rank: Rank) -> (PlanHand, PlanResult) {
+    run_keeping(name, mass, rank, 20, PlanOptions::default().chunk)
+}
+
+fn run_keeping(name: &str, mass: f64, rank: Rank, max_grasps: usize, chunk: usize) -> (PlanHand, PlanResult) {
     let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     let load = LoadOptions { decode_texture: false, mass: Some(mass), ..Default::default() };
     let m = ObjectModel::load(&path, &load).unwrap();
@@ -29,7 +33,8 @@ fn run(name: &str, mass: f64, rank: Rank) -> (PlanHand, PlanResult) {
     let hand = PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap();
     let options = PlanOptions {
         candidates: 300,
-        max_grasps: 20,
+        max_grasps,
+        chunk,
         seed: 3,
         mass: Some(mass),
         rank,
@@ -105,4 +110,29 @@ fn rank_by_disturbance_orders_the_kept_grasps_by_the_force_they_resist() {
             g.resisted_force
         );
     }
+}
+
+/// Grips are solved only for the grasps that rank into the kept set (`planner::kept`), and the
+/// set is still the one of gripping every force closure first: a grasp whose grip is refused
+/// gives its place to the next. On the bleach bottle at its real mass the best-ranked force
+/// closures include grasps the SAH's torque limits refuse; keeping 10 must give the first 10
+/// of keeping every grasp (where every non-duplicate force closure is gripped), while solving
+/// fewer grips. All candidates in one chunk: the set is chosen once, so a refused grip must be
+/// refilled within that choice.
+#[test]
+fn grasps_gripped_only_when_they_rank_in_keep_the_set_of_gripping_all() {
+    let (_, few) = run_keeping("ycb_021_bleach_cleanser", BLEACH_KG, Rank::Epsilon, 10, 1000);
+    let (_, all) = run_keeping("ycb_021_bleach_cleanser", BLEACH_KG, Rank::Epsilon, 100_000, 1000);
+    let ids = |r: &PlanResult| r.grasps.iter().map(|g| g.id).collect::<Vec<_>>();
+    assert_eq!(few.grasps.len(), 10);
+    assert_eq!(ids(&few), ids(&all)[..10].to_vec());
+    for (a, b) in few.grasps.iter().zip(&all.grasps) {
+        assert_eq!(a.theta_ref, b.theta_ref);
+    }
+    let refused = |r: &PlanResult| r.stats.rejections.get("torque_limit").copied().unwrap_or(0);
+    assert!(refused(&few) > 0, "a refused grip among the best ranked: {:?}", few.stats.rejections);
+    assert!(refused(&few) < refused(&all), "{} vs {} refused", refused(&few), refused(&all));
+    // Every candidate is counted once: accepted (gripped or not) or rejected.
+    let rejected: usize = few.stats.rejections.values().sum();
+    assert_eq!(rejected + few.force_closure, few.candidates);
 }

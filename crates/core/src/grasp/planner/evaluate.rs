@@ -2,13 +2,14 @@
 //!
 //! In: a [`Candidate`], the scene of its hand run (and which obstacle is its own table), the
 //! must-touch primitives, friction. Out: an [`Evaluated`]: accepted (contacts, epsilon and its
-//! upper bound, the simulated grasp, the grip forces within the torque limits) or rejected with
+//! upper bound, the simulated grasp; ranked by the disturbance, the grip forces within the torque
+//! limits, else those later, by [`grip_of`], once it ranks into the kept set) or rejected with
 //! a reason, and the counts (CPU time,
 //! queries, iterations).
 
-use super::Problem;
 use super::candidates::Candidate;
 use super::grip::grasp_grip;
+use super::{Problem, Rank};
 use crate::grasp::analysis::grip::{Grip, GripError};
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 use crate::grasp::sim::{Failure, Obstacle, Scene, SimulatedGrasp, simulate};
@@ -55,8 +56,9 @@ pub struct Accepted {
     pub epsilon: f64,
     /// Exact-cone upper bound.
     pub epsilon_upper: f64,
-    /// The commanded forces, torques and the disturbance they resist.
-    pub grip: Grip,
+    /// The commanded forces, torques and the disturbance they resist; `None` until the grasp
+    /// ranks into the kept set ([`grip_of`]), unless it ranks by the disturbance.
+    pub grip: Option<Grip>,
 }
 
 /// The verdict on a candidate and what it cost.
@@ -140,15 +142,27 @@ pub fn evaluate(
     }
     let upper =
         quality.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
-    let grip = match grasp_grip(problem, &h.hand, &sim, &contacts, friction) {
-        Ok(g) => g,
-        Err(GripError::TorqueLimit) => return reject(reason::TORQUE_LIMIT, q, it),
-        Err(GripError::Unbalanced) => return reject(reason::NO_GRIP, q, it),
-    };
-    Evaluated {
-        outcome: Ok(Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper, grip }),
-        cpu: t0.elapsed(),
-        toc_queries: q,
-        iterations: it,
+    let mut accepted = Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper, grip: None };
+    if problem.options.rank == Rank::Disturbance {
+        match grip_of(problem, cand, &accepted, friction) {
+            Ok(g) => accepted.grip = Some(g),
+            Err(why) => return reject(why, q, it),
+        }
     }
+    Evaluated { outcome: Ok(accepted), cpu: t0.elapsed(), toc_queries: q, iterations: it }
+}
+
+/// The grip of an accepted candidate, or why it has none ([`reason::TORQUE_LIMIT`],
+/// [`reason::NO_GRIP`]).
+pub fn grip_of(
+    problem: &Problem,
+    cand: &Candidate,
+    acc: &Accepted,
+    friction: f64,
+) -> Result<Grip, &'static str> {
+    let hand = &problem.hands[cand.run.hand].hand;
+    grasp_grip(problem, hand, &acc.sim, &acc.contacts, friction).map_err(|e| match e {
+        GripError::TorqueLimit => reason::TORQUE_LIMIT,
+        GripError::Unbalanced => reason::NO_GRIP,
+    })
 }

@@ -1,12 +1,14 @@
 //! What a kept grasp carries beyond its quality: the wrench-hull volume, the impedance
 //! references of its grip's torques, and the stable planes it is feasible on.
 //!
-//! In: the candidate, its accepted evaluation, the problem, the table scenes of its hand run.
+//! In: the candidate, its accepted evaluation and grip, the problem, the table scenes of its
+//! hand run.
 //! Out: a [`PlannedGrasp`] (bimanual partners are filled in at the end of the run).
 
 use super::candidates::Candidate;
 use super::evaluate::Accepted;
 use super::{PlannedContact, PlannedGrasp, Problem, tables};
+use crate::grasp::analysis::grip::Grip;
 use crate::grasp::analysis::torques::impedance_reference;
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, hull_volume};
 use crate::grasp::sim::Scene;
@@ -42,11 +44,12 @@ fn spread(c: &[Contact]) -> Vec<Contact> {
     chosen.into_iter().map(|i| c[i]).collect()
 }
 
-/// Completes a kept grasp. `tables[k]` is the scene with stable plane k's table, if planned.
+/// Completes a kept grasp with its grip. `tables[k]` is the scene with stable plane k's table, if planned.
 pub fn finish(
     problem: &Problem,
     cand: &Candidate,
     acc: &Accepted,
+    grip: &Grip,
     friction: f64,
     tables: &[Scene],
 ) -> PlannedGrasp {
@@ -65,7 +68,7 @@ pub fn finish(
     let volume =
         hull_volume(&WrenchSpace { cone_edges: VOLUME_EDGES, ..space }.wrenches(&spread(&acc.contacts)))
             .unwrap_or(0.0);
-    let theta_ref = impedance_reference(hand, &acc.sim.dofs, &acc.grip.torques);
+    let theta_ref = impedance_reference(hand, &acc.sim.dofs, &grip.torques);
     // A grasp planned for a resting pose was simulated with its table: feasible there.
     let rest = cand.run.rest.map(|r| &obj.rests[r]);
     let stable_planes: Vec<usize> = tables
@@ -113,11 +116,11 @@ pub fn finish(
         epsilon: acc.epsilon,
         epsilon_upper: acc.epsilon_upper,
         volume,
-        forces: acc.grip.forces.clone(),
-        resisted_force: acc.grip.resisted_force,
-        resisted_torque: acc.grip.resisted_torque,
-        planned_disturbance: acc.grip.planned,
-        torques: acc.grip.torques.clone(),
+        forces: grip.forces.clone(),
+        resisted_force: grip.resisted_force,
+        resisted_torque: grip.resisted_torque,
+        planned_disturbance: grip.planned,
+        torques: grip.torques.clone(),
         theta_ref,
         stable_planes,
         regrasp_pairs,

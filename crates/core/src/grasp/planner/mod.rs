@@ -16,6 +16,7 @@ pub mod candidates;
 pub mod evaluate;
 pub mod finish;
 pub mod grip;
+pub mod kept;
 pub mod plane_grips;
 pub mod prepared;
 pub mod rests;
@@ -330,7 +331,8 @@ pub struct RestStats {
     pub roll: f64,
     /// Candidates evaluated.
     pub candidates: usize,
-    /// Force-closure grasps meeting every constraint.
+    /// Force-closure grasps meeting every constraint (a grip is checked only for the grasps
+    /// that rank into the kept set: [`kept`]).
     pub force_closure: usize,
     /// Kept grasps.
     pub kept: usize,
@@ -343,7 +345,9 @@ pub struct RestStats {
 pub struct PlanResult {
     /// Candidates evaluated.
     pub candidates: usize,
-    /// Of them, force-closure grasps meeting every constraint.
+    /// Of them, force-closure grasps meeting every constraint (the grip's torque limits are
+    /// checked only for the grasps that rank into the kept set: [`kept`]; `torque_limit` and
+    /// `cannot_hold_weight` count those refused).
     pub force_closure: usize,
     /// Wall time (s).
     pub seconds: f64,

@@ -7,9 +7,10 @@
 //! count. Cancellation is checked before every candidate and every finishing step.
 
 use super::candidates::{Candidate, HandRun, generate, hand_runs};
-use super::evaluate::{Accepted, evaluate, reason};
+use super::evaluate::{evaluate, reason};
 use super::finish::finish;
-use super::select::{Entry, select};
+use super::kept::{Accepts, gripped_best};
+use super::select::Entry;
 use super::{
     CancelToken, Half, PlanError, PlanEvent, PlanResult, PlanStats, PlannedGrasp, Problem, Rank, RestStats,
 };
@@ -191,8 +192,7 @@ pub fn plan(
     }
     let mut cpu = 0.0;
     let mut iterations = 0u64;
-    let mut entries: Vec<Entry> = Vec::new();
-    let mut accepted: HashMap<u64, (usize, Accepted)> = HashMap::new();
+    let mut grips = Accepts::default();
     let mut finished: HashMap<u64, Arc<PlannedGrasp>> = HashMap::new();
     let mut current: Vec<u64> = Vec::new();
     let mut done = 0;
@@ -232,30 +232,33 @@ pub fn plan(
             iterations += u64::from(e.iterations);
             match e.outcome {
                 Ok(a) => {
-                    entries.push(Entry {
+                    grips.entries.push(Entry {
                         id: c.id,
                         run: c.run,
                         score: match opts.rank {
                             Rank::Epsilon => a.epsilon,
-                            Rank::Disturbance => a.grip.resisted_force,
+                            Rank::Disturbance => a.grip.as_ref().map_or(0.0, |g| g.resisted_force),
                         },
                         palm_pose: a.sim.palm_pose,
                         dofs: a.sim.dofs.clone(),
                     });
-                    accepted.insert(c.id, (*r, a));
-                    if entries.len() == 1 {
+                    grips.accepted.insert(c.id, (*r, a));
+                    if grips.entries.len() == 1 {
                         stats.first_grasp_seconds = Some(t0.elapsed().as_secs_f64());
                     }
-                    if entries.len() == 300 {
+                    if grips.entries.len() == 300 {
                         stats.grasp_300_seconds = Some(t0.elapsed().as_secs_f64());
                     }
                 }
                 Err(why) => *stats.rejections.entry(why.into()).or_default() += 1,
             }
         }
-        // The new best set; finish the grasps that joined it (in parallel), then report.
-        let kept: Vec<u64> =
-            select(&entries, &opts.dedup, opts.max_grasps).iter().map(|&i| entries[i].id).collect();
+        // The new best set, every member gripped (a grip refused drops its grasp, and the set
+        // is chosen again); finish the grasps that joined it (in parallel), then report.
+        let Some(kept) = gripped_best(problem, cancel, &cands, &index_of, &mu, &mut grips, &mut stats) else {
+            cancelled = true;
+            break;
+        };
         let fresh: Vec<u64> = kept.iter().filter(|id| !finished.contains_key(id)).copied().collect();
         let made: Vec<Option<PlannedGrasp>> = fresh
             .par_iter()
@@ -263,9 +266,10 @@ pub fn plan(
                 if cancel.is_cancelled() {
                     return None;
                 }
-                let (r, a) = &accepted[id];
+                let (r, a) = &grips.accepted[id];
                 let (_, c) = &cands[index_of[id]];
-                Some(finish(problem, c, a, mu[c.run.hand], &run_scenes[*r].tables))
+                let grip = a.grip.as_ref()?;
+                Some(finish(problem, c, a, grip, mu[c.run.hand], &run_scenes[*r].tables))
             })
             .collect();
         if made.iter().any(Option::is_none) {
@@ -282,7 +286,7 @@ pub fn plan(
             sink(PlanEvent::Added(finished[id].clone()));
         }
         current = kept;
-        sink(PlanEvent::Progress { done, total, force_closure: entries.len() });
+        sink(PlanEvent::Progress { done, total, force_closure: grips.entries.len() });
     }
     let mut grasps: Vec<PlannedGrasp> = current.iter().map(|id| (*finished[id]).clone()).collect();
     // Bimanual partners: every grasp on the other half.
@@ -315,12 +319,13 @@ pub fn plan(
             rs.kept += 1;
         }
     }
+    cpu += grips.grip_cpu;
     stats.per_candidate_ms = if done > 0 { cpu * 1e3 / done as f64 } else { 0.0 };
     stats.ca_iterations_mean =
         if stats.toc_queries > 0 { iterations as f64 / stats.toc_queries as f64 } else { 0.0 };
     Ok(PlanResult {
         candidates: done,
-        force_closure: entries.len(),
+        force_closure: grips.entries.len(),
         seconds: t0.elapsed().as_secs_f64(),
         torque_radius: problem.object.torque_radius,
         friction: mu,

@@ -5,7 +5,9 @@ use super::super::forces::Rows;
 use super::resisted::{MAX_DEFLECTION, MAX_SHIFT, MAX_TURN};
 use super::{DIRECTIONS, GripError, GripProblem, Response, sphere_directions};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettings, DefaultSolution, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 /// What the disturbance set asks of each contact and DOF, constant in the forces.
@@ -152,12 +154,36 @@ pub(super) fn solve(
         *qv = (0..k).map(|i| resp.torque[(3 * i, v)]).sum::<f64>() * 1e-4 / scale;
     }
     let a = CscMatrix::new_from_triplets(rows.b.len(), nx, rows.i, rows.j, rows.v);
-    let settings = DefaultSettings { verbose: false, max_iter: 200, ..DefaultSettings::default() };
-    let mut solver = DefaultSolver::new(&CscMatrix::zeros((nx, nx)), &q, &a, &rows.b, &rows.cones, settings)
-        .map_err(|_| GripError::Unbalanced)?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(DVector::from_vec(solver.solution.x.clone())),
+    // Without iterative refinement first (on these small programs a quarter of the cost, the
+    // same answers to 1e-6); a program that does not end cleanly solved or infeasible that way
+    // is solved again with it, and the better-ended of the two is kept.
+    let run = |refine: bool| -> Result<DefaultSolution<f64>, GripError> {
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 200,
+            iterative_refinement_enable: refine,
+            ..DefaultSettings::default()
+        };
+        let mut solver =
+            DefaultSolver::new(&CscMatrix::zeros((nx, nx)), &q, &a, &rows.b, &rows.cones, settings)
+                .map_err(|_| GripError::Unbalanced)?;
+        solver.solve();
+        Ok(solver.solution)
+    };
+    let clean = |s: SolverStatus| matches!(s, SolverStatus::Solved | SolverStatus::PrimalInfeasible);
+    let usable = |s: SolverStatus| {
+        clean(s) || matches!(s, SolverStatus::AlmostSolved | SolverStatus::AlmostPrimalInfeasible)
+    };
+    let first = run(false)?;
+    let solution = if clean(first.status) {
+        first
+    } else {
+        let second = run(true)?;
+        if usable(second.status) || !usable(first.status) { second } else { first }
+    };
+    let status = solution.status;
+    match status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(DVector::from_vec(solution.x)),
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Err(if limited { GripError::TorqueLimit } else { GripError::Unbalanced })
         }
