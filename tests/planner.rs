@@ -266,12 +266,15 @@ fn grasps_tagged_with_a_stable_plane_never_penetrate_its_table() {
 }
 
 #[test]
-fn bimanual_sets_on_the_cracker_box_lie_on_the_two_sides_of_the_middle_plane() {
+fn bimanual_sets_on_the_cracker_box_lie_on_the_two_sides_of_the_middle_plane_and_stop_fingers_there() {
     let (_, o) = object("ycb_003_cracker_box");
     let hands = sah(&["left", "right"]);
     let r = run(&o, &hands, &[], PlanOptions { candidates: 800, bimanual: Some(0), ..Default::default() });
     let plane = &o.middle_planes[0];
     let mut count = [0, 0];
+    // Grasps with a finger stopped against the middle plane (within the contact threshold
+    // τ = 0.1 mm of it): the plane stops a finger where the other hand's half begins.
+    let mut against = 0;
     for (i, g) in r.grasps.iter().enumerate() {
         let hand = &hands[g.hand].hand;
         let sign = match g.half {
@@ -285,6 +288,11 @@ fn bimanual_sets_on_the_cracker_box_lie_on_the_two_sides_of_the_middle_plane() {
             "left hands hold the positive half"
         );
         count[usize::from(sign < 0.0)] += 1;
+        let gap = hand_vertices(hand, &g.palm_pose, &g.dofs)
+            .iter()
+            .map(|v| sign * (v - plane.point).dot(&plane.normal))
+            .fold(f64::INFINITY, f64::min);
+        against += usize::from(gap <= 1e-4);
         for v in both_poses(hand, g) {
             assert!(
                 sign * (v - plane.point).dot(&plane.normal) > 0.0,
@@ -300,6 +308,8 @@ fn bimanual_sets_on_the_cracker_box_lie_on_the_two_sides_of_the_middle_plane() {
         }
     }
     assert!(count[0] > 0 && count[1] > 0, "{count:?}");
+    assert!(against > 0, "no kept grasp has a finger stopped at the middle plane");
+    println!("{count:?} per half, {against} with a finger against the middle plane");
     let other = |g: &PlannedGrasp| r.grasps.iter().filter(|h| h.half != g.half).count();
     assert!(r.grasps.iter().all(|g| g.bimanual_pairs.len() == other(g)));
 }

@@ -82,11 +82,11 @@ pub fn touches(primitive: &Obstacle, contacts: &[Contact], tol: f64) -> bool {
     })
 }
 
-/// Evaluates one candidate in `scene`; `table` is the index of the scene's obstacle that is its
-/// resting pose's own table (a finger may stop on it), if it has one.
+/// Evaluates one candidate in `scene`; `stops` are the indices of the scene's obstacles a
+/// finger may stop on (its resting pose's own table, its half's middle plane).
 pub fn evaluate(
     problem: &Problem,
-    (scene, table): (&Scene, Option<usize>),
+    (scene, stops): (&Scene, &[usize]),
     must_touch: &[Obstacle],
     friction: f64,
     cand: &Candidate,
@@ -114,9 +114,11 @@ pub fn evaluate(
         };
         return reject(r, q, it);
     }
-    // A resting pose's own table stops a finger that reaches it, as a real table would; the
-    // grasp stands on its object contacts alone.
-    if sim.obstacle_contacts.iter().any(|c| Some(c.obstacle) != table) {
+    // A resting pose's own table stops a finger that reaches it, as a real table would, and a
+    // half's middle plane stops it where the other hand's half begins (its servo holds it
+    // there: no contact, so θ_ref is where it stopped); the grasp stands on its object
+    // contacts alone.
+    if sim.obstacle_contacts.iter().any(|c| !stops.contains(&c.obstacle)) {
         return reject(reason::OBSTACLE_CONTACT, q, it);
     }
     let contacts: Vec<Contact> =

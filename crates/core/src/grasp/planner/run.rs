@@ -23,11 +23,12 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// The static geometry of one hand run: its scene, that scene with each table, and which of
-/// its obstacles is its resting pose's own table.
+/// its obstacles stop a finger rather than reject the grasp: its resting pose's own table, its
+/// half's middle plane.
 struct RunScenes {
     scene: Scene,
     tables: Vec<Scene>,
-    table: Option<usize>,
+    stops: Vec<usize>,
 }
 
 fn check(problem: &Problem) -> Result<(), PlanError> {
@@ -83,10 +84,12 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
     let mut out = Vec::new();
     for &run in runs {
         let mut scene = base.clone();
+        let mut stops = Vec::new();
         if let (Some(half), Some(i)) = (run.half, problem.options.bimanual) {
             let m = &problem.object.middle_planes[i];
             // The other half is solid.
             let n = if half == Half::Positive { -m.normal } else { m.normal };
+            stops.push(scene.obstacles.len());
             scene
                 .obstacles
                 .push(Obstacle::half_space(&format!("middle plane {i}"), m.point, n).map_err(err)?);
@@ -101,7 +104,6 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
                 tables.push(s);
             }
         }
-        let mut table = None;
         if let Some(r) = run.rest {
             let rest = &problem.object.rests[r];
             let name = if rest.roll == 0.0 {
@@ -109,10 +111,10 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
             } else {
                 format!("table {} at {:.0}°", rest.plane, rest.roll.to_degrees())
             };
-            table = Some(scene.obstacles.len());
+            stops.push(scene.obstacles.len());
             scene.obstacles.push(Obstacle::half_space(&name, rest.point, rest.normal).map_err(err)?);
         }
-        out.push(RunScenes { scene, tables, table });
+        out.push(RunScenes { scene, tables, stops });
     }
     Ok((out, must_touch))
 }
@@ -210,7 +212,7 @@ pub fn plan(
                     return None;
                 }
                 let rs = &run_scenes[*r];
-                Some(evaluate(problem, (&rs.scene, rs.table), &must_touch, mu[c.run.hand], c))
+                Some(evaluate(problem, (&rs.scene, &rs.stops), &must_touch, mu[c.run.hand], c))
             })
             .collect();
         for ((r, c), e) in chunk.iter().zip(results) {

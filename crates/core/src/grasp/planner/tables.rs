@@ -42,7 +42,8 @@ pub fn clearance(vertices: &[Point3<f64>], point: &Point3<f64>, normal: &Vector3
     vertices.iter().map(|v| -(v - point).dot(normal)).fold(f64::INFINITY, f64::min)
 }
 
-/// Whether the grasp is feasible on `plane`, simulated again in `scene` (which holds the table).
+/// Whether the grasp is feasible on `plane`, simulated again in `scene` (the run's scene with the
+/// table as its last obstacle).
 pub fn feasible(
     hand: &Hand,
     body: &HandBody,
@@ -69,8 +70,11 @@ pub fn feasible(
     }
     match simulate(hand, body, scene, start, opts) {
         Ok(g) => {
+            // The table is the scene's last obstacle; the run's own stops (a half's middle
+            // plane) may hold a finger as they did in the grasp itself.
+            let table = scene.obstacles.len().saturating_sub(1);
             g.failure.is_none()
-                && g.obstacle_contacts.is_empty()
+                && g.obstacle_contacts.iter().all(|c| c.obstacle != table)
                 && g.dofs.iter().zip(&grasp.dofs).all(|(a, b)| (a - b).abs() <= 1e-9)
                 && (g.palm_pose.translation.vector - grasp.palm_pose.translation.vector).norm() <= 1e-9
         }
