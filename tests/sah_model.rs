@@ -175,11 +175,15 @@ fn the_fingertip_preshapes_close_on_a_ball() {
     let object = PlanObject::new("ball", &ball, &DecomposeOptions::default()).unwrap();
     // The SDH's precision closed its fingers past its thumb (tips crossed, nothing between them),
     // and the Allegro's left its thumb unflexed: 0 of 120 on the tennis ball before each fix.
+    // The Allegro's tripod stood its ring finger straight out of the palm (joint 9 at 1.5 rad,
+    // the rest straight), where the object goes: 1 of 120 on the tennis ball; now the ring is
+    // curled into the palm and the thumb, index and middle are precision's.
     for (name, preshape) in [
         ("sah_right", "precision"),
         ("sah_right", "tripod"),
         ("sdh", "precision"),
         ("allegro_right", "precision"),
+        ("allegro_right", "tripod"),
     ] {
         let hands = [PlanHand::new(builtin::load(name, &UrdfOptions::default()).unwrap()).unwrap()];
         let options = PlanOptions {
