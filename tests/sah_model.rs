@@ -177,13 +177,15 @@ fn the_fingertip_preshapes_close_on_a_ball() {
     // and the Allegro's left its thumb unflexed: 0 of 120 on the tennis ball before each fix.
     // The Allegro's tripod stood its ring finger straight out of the palm (joint 9 at 1.5 rad,
     // the rest straight), where the object goes: 1 of 120 on the tennis ball; now the ring is
-    // curled into the palm and the thumb, index and middle are precision's.
+    // curled into the palm and the thumb, index and middle are precision's. The SDH's open
+    // (every joint at 0) stood its fingers parallel 5.7 cm apart: 14 of 200 here.
     for (name, preshape) in [
         ("sah_right", "precision"),
         ("sah_right", "tripod"),
         ("sdh", "precision"),
         ("allegro_right", "precision"),
         ("allegro_right", "tripod"),
+        ("sdh", "open"),
     ] {
         let hands = [PlanHand::new(builtin::load(name, &UrdfOptions::default()).unwrap()).unwrap()];
         let options = PlanOptions {
