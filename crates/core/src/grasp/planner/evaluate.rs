@@ -1,11 +1,11 @@
 //! One candidate: simulate it, check the teacher's constraints, measure its quality.
 //!
-//! In: a [`Candidate`], the scene of its hand run (and which obstacle is its own table), the
-//! must-touch primitives, friction. Out: an [`Evaluated`]: accepted (contacts, epsilon and its
-//! upper bound, the simulated grasp; ranked by the disturbance, the grip forces within the torque
-//! limits, else those later, by [`grip_of`], once it ranks into the kept set) or rejected with
-//! a reason, and the counts (CPU time,
-//! queries, iterations).
+//! In: a [`Candidate`], the scene of its hand run (and which of its obstacles stop a finger
+//! rather than reject: its own table, its half's middle plane), the must-touch primitives,
+//! friction. Out: an [`Evaluated`]: accepted (contacts, epsilon and its upper bound, the
+//! simulated grasp; ranked by the disturbance, also the grip forces within the torque limits,
+//! else those come later, by [`grip_of`], once it ranks into the kept set) or rejected with a
+//! reason, and the counts (CPU time, queries, iterations).
 
 use super::candidates::Candidate;
 use super::grip::grasp_grip;

@@ -44,7 +44,8 @@ fn spread(c: &[Contact]) -> Vec<Contact> {
     chosen.into_iter().map(|i| c[i]).collect()
 }
 
-/// Completes a kept grasp with its grip. `tables[k]` is the scene with stable plane k's table, if planned.
+/// Completes a kept grasp with its grip. `tables[k]` is the scene with stable plane k's table,
+/// if planned.
 pub fn finish(
     problem: &Problem,
     cand: &Candidate,

@@ -270,6 +270,7 @@ pub fn plan(
                 }
                 let (r, a) = &grips.accepted[id];
                 let (_, c) = &cands[index_of[id]];
+                // `gripped_best` gripped every member of the set.
                 let grip = a.grip.as_ref()?;
                 Some(finish(problem, c, a, grip, mu[c.run.hand], &run_scenes[*r].tables))
             })

@@ -181,8 +181,7 @@ pub(super) fn solve(
         let second = run(true)?;
         if usable(second.status) || !usable(first.status) { second } else { first }
     };
-    let status = solution.status;
-    match status {
+    match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(DVector::from_vec(solution.x)),
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Err(if limited { GripError::TorqueLimit } else { GripError::Unbalanced })
