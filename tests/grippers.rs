@@ -2,8 +2,10 @@
 //! between the Franka's pads (compliant centring: both pads touch, the hand shifts by the
 //! offset, the contact outline is the pads' overlap with the box face), antipodal pairs on a
 //! box (they cross opposite faces at the box's widths), force-closure grasps of the Franka on
-//! the soup can with both pads on it and no penetration, and a start deep inside a large box
-//! that backs off farther than any fixed distance would.
+//! the soup can with both pads on it and no penetration, a start deep inside a large box
+//! that backs off farther than any fixed distance would, the Robotiq's arc-swinging pads both on
+//! an off-centre box, the Franka's grip between its fingertip pads, and a pair no gripper pose
+//! can straddle.
 #![allow(
     clippy::unwrap_used,
     clippy::panic,
@@ -12,11 +14,13 @@
 
 mod common;
 
-use common::sim::{box_mesh, franka_right_pad, link_clearance, penetration, ycb};
-use nalgebra::{Isometry3, Point3, Translation3, Vector3};
+use common::sim::{box_mesh, franka_right_pad, link_clearance, moved, penetration, ycb};
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
-use semgrasp_core::grasp::planner::antipodal::{Pair, pairs, reachable_approaches};
+use semgrasp_core::grasp::planner::antipodal::{
+    Gripper, Pair, grippers, pairs, ranked_approaches, reachable_approaches, straddle,
+};
 use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
 use semgrasp_core::grasp::sim::{Failure, GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
@@ -197,4 +201,98 @@ fn the_robotiq_s_torque_limit_is_its_datasheet_grip_force() {
         let force = effort / (2.0 * lever);
         assert!((force / 235.0 - 1.0).abs() < 0.15, "q {q}: lever {lever:.4} m, {force:.0} N per pad");
     }
+}
+
+/// The Robotiq's pads swing on arcs as it closes. Centring held the first pad still by
+/// cancelling its velocity at each segment's start, so the drifts added up: on the YCB bowl it
+/// ended 0.2 mm off the object (twice the contact threshold, the grasp on one pad), here inside
+/// the box. Each segment now ends with that pad back where it touched.
+#[test]
+fn robotiq_pads_both_touch_an_off_centre_box_after_centring_along_their_arcs() {
+    let hand = builtin::load("robotiq_2f85", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let shapes: Vec<usize> = (0..hand.preshapes.len()).collect();
+    let g = grippers(&hand, &body, &shapes).into_iter().next().unwrap();
+    let axis = hand.palm.rotation * g.axis;
+    let along = hand.palm.rotation * hand.approach.normalize();
+    let rot = Rotation3::from_basis_unchecked(&[axis, along, axis.cross(&along)]);
+    // A box 1 cm across the pads, 2 cm off their centre towards one, 1 cm deep and wide.
+    let at = hand.palm * g.centre + axis * 0.02;
+    let iso =
+        Isometry3::from_parts(Translation3::from(at.coords), UnitQuaternion::from_rotation_matrix(&rot));
+    let mesh = moved(box_mesh(Point3::origin(), Vector3::new(0.005, 0.005, 0.005)), &iso);
+    let scene = Scene::new(ObjectShape::new(&mesh).unwrap());
+    let start = GraspStart {
+        palm_pose: hand.palm,
+        dofs: hand.preshapes[g.preshape].dofs.clone(),
+        approach: None,
+        spin: None,
+        depth: None,
+    };
+    let opts = SimOptions { approach_distance: Some(0.0), ..Default::default() };
+    let grasp = simulate(&hand, &body, &scene, &start, &opts).unwrap();
+    assert_eq!(grasp.failure, None);
+    for name in ["left_inner_finger_pad", "right_inner_finger_pad"] {
+        let l = hand.link_index(name).unwrap();
+        let gap = link_clearance(&body, &scene.object, &grasp.link_poses, &[l]);
+        assert!(gap > 0.0 && gap < TAU, "{name}: gap {gap}");
+        assert!(grasp.contacts.iter().any(|c| c.link == l), "{name} has no contact");
+    }
+    // The hand shifted towards the box by its offset, along the pads' axis.
+    let shift = grasp.palm_pose.translation.vector - hand.palm.translation.vector;
+    assert!((shift.dot(&axis) - 0.02).abs() < 5e-4, "shift {shift}");
+}
+
+/// The Franka's pads are the boxes at its fingertips (4.5 cm along each finger): the gripper
+/// grips between their inner faces, not between the middles of the fingers' four boxes (2.3 cm
+/// shallower, where the palm meets a ball before the pads reach it).
+#[test]
+fn the_franka_grips_between_its_fingertip_pads() {
+    let hand = builtin::load("franka_hand", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let shapes: Vec<usize> = (0..hand.preshapes.len()).collect();
+    let found = grippers(&hand, &body, &shapes);
+    assert!(!found.is_empty());
+    for g in found {
+        let poses = link_poses(&hand, &hand.preshapes[g.preshape].dofs);
+        let pad = franka_right_pad(&hand, &body, &poses);
+        let inner = pad.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
+        let face: Vec<&Point3<f64>> = pad.iter().filter(|p| (p.y - inner).abs() < 1e-9).collect();
+        let (x0, x1) = extent(face.iter().map(|p| p.x));
+        let (z0, z1) = extent(face.iter().map(|p| p.z));
+        let c = hand.palm * g.centre;
+        assert!((c.x - 0.5 * (x0 + x1)).abs() < 1e-9, "x {} vs {}", c.x, 0.5 * (x0 + x1));
+        assert!((c.z - 0.5 * (z0 + z1)).abs() < 1e-9, "z {} vs {}", c.z, 0.5 * (z0 + z1));
+        assert!(c.y.abs() < 1e-9, "the pads' centre is between them: y {}", c.y);
+    }
+}
+
+/// A pair across a 1 cm plate 15 cm in from every edge cannot be straddled: wherever the pads
+/// come from, the Robotiq (16 cm from mount to pads) is inside the plate. A pair 1 cm from an
+/// edge is straddled from that edge.
+#[test]
+fn a_pair_deep_inside_a_plate_is_not_straddled_and_one_near_its_edge_is() {
+    let hand = builtin::load("robotiq_2f85", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    let shapes: Vec<usize> = (0..hand.preshapes.len()).collect();
+    let mut found = grippers(&hand, &body, &shapes);
+    found.reverse();
+    let fitting: Vec<&Gripper> = found.iter().filter(|g| g.opening >= 0.014).collect();
+    assert!(!fitting.is_empty());
+    let shape = ObjectShape::new(&box_mesh(Point3::origin(), Vector3::new(0.15, 0.15, 0.005))).unwrap();
+    let at =
+        |x: f64| Pair { a: Point3::new(x, 0.0, 0.005), b: Point3::new(x, 0.0, -0.005), axis: -Vector3::z() };
+    let straddled = |pair: &Pair| {
+        let all = ranked_approaches(&shape, pair, 0.007, 4, 0.1, 0.15);
+        assert_eq!(all.len(), 16, "in the plate's plane the pads' paths are free");
+        all.into_iter()
+            .filter(|a| straddle(&hand, &body, &shape, &fitting, pair, a, 0.05).is_some())
+            .collect::<Vec<_>>()
+    };
+    assert!(straddled(&at(0.0)).is_empty());
+    let near = straddled(&at(0.14));
+    assert!(!near.is_empty());
+    // From the near edge only, the straightest first (the shallowest reach).
+    assert!(near.iter().all(|a| a.x < -0.4), "{near:?}");
+    assert!(near[0].x < -0.99, "{near:?}");
 }

@@ -1,6 +1,7 @@
 //! Antipodal candidates for grippers: surface point pairs whose normals lie in each other's
 //! friction cones, the gripper's closing axis along the pair, approaches around it that its
-//! pads can come in along ([`reachable_approaches`]).
+//! pads can come in along ([`ranked_approaches`]), and the narrowest preshape whose hand,
+//! straddling the pair there, clears the object ([`straddle`]).
 //!
 //! In: the object's collision mesh, a [`Gripper`] (a finger pair one DOF closes, measured once
 //! per preshape), the friction coefficient, a count and a seed. Out: [`Pair`]s (two surface
@@ -12,7 +13,7 @@
 use crate::grasp::hand::Hand;
 use crate::grasp::hand::kinematics::link_poses;
 use crate::grasp::rng::Rng;
-use crate::grasp::sim::{HandBody, ObjectShape, convert};
+use crate::grasp::sim::{HandBody, ObjectShape, convert, overlap};
 use crate::grasp::superquadric::sample::{self, AreaSampler};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::{Ray, RayCullingMode};
@@ -34,7 +35,7 @@ pub struct Gripper {
     pub dof: usize,
     /// The preshape's index.
     pub preshape: usize,
-    /// The pads' centre in the palm frame.
+    /// The pads' centre in the palm frame: between the centres of their gripping faces.
     pub centre: Point3<f64>,
     /// The closing axis in the palm frame (unit, from the first pad to the second, normal to
     /// the approach).
@@ -63,10 +64,18 @@ pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Grippe
             let (a, b) = (centre_of(pads[0]), centre_of(pads[1]));
             let axis = ((b - a) - approach * (b - a).dot(&approach)).try_normalize(1e-9)?;
             let opening = pad_gap(body, &poses, pads);
+            let face = |l: usize, toward: Vector3<f64>| {
+                let pts: Vec<Point3<f64>> = body.link_geoms[l]
+                    .iter()
+                    .flat_map(|&i| body.geoms[i].points.iter().map(|p| palm_inv * (poses[l] * p)))
+                    .collect();
+                face_centre(&pts, &toward)
+            };
+            let (fa, fb) = (face(pads[0], axis)?, face(pads[1], -axis)?);
             (opening > 0.0).then(|| Gripper {
                 dof,
                 preshape: s,
-                centre: nalgebra::center(&a, &b),
+                centre: nalgebra::center(&fa, &fb),
                 axis,
                 opening,
             })
@@ -74,6 +83,21 @@ pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Grippe
         .collect();
     out.sort_by(|x, y| y.opening.total_cmp(&x.opening));
     out
+}
+
+/// How deep (m) below a pad's innermost point its gripping face reaches.
+const FACE_DEPTH: f64 = 1e-3;
+
+/// The centre of a pad's gripping face: the middle of the box around its vertices within
+/// [`FACE_DEPTH`] of its innermost one along `toward` (the other pad). A finger whose tip
+/// carries the pad (the Franka's) grips there, not at the middle of its pieces.
+fn face_centre(pts: &[Point3<f64>], toward: &Vector3<f64>) -> Option<Point3<f64>> {
+    let inner = pts.iter().map(|p| p.coords.dot(toward)).fold(f64::NEG_INFINITY, f64::max);
+    let mut face = pts.iter().filter(|p| p.coords.dot(toward) >= inner - FACE_DEPTH);
+    let first = face.next()?;
+    let (lo, hi) =
+        face.fold((first.coords, first.coords), |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)));
+    Some(Point3::from((lo + hi) / 2.0))
 }
 
 /// The closing DOF and the two pad links of the hand's first finger pair on one DOF.
@@ -125,43 +149,47 @@ impl Pair {
     }
 }
 
-/// Up to `n` antipodal pairs at most `max_width` wide: from `8n` area-weighted surface points a
-/// ray along the inward normal to the opposite side (a flat pad put there is tangent to the
-/// first point's triangle); kept where the exit normal lies within [`CONE_FRACTION`] of the
-/// friction cone of the axis.
+/// Up to `n` antipodal pairs at most `max_width` wide: the first `n` of [`pair_stream`] over
+/// `8n` surface points.
 pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) -> Vec<Pair> {
+    pair_stream(shape, mu, max_width, 8 * n, seed).take(n).collect()
+}
+
+/// The antipodal pairs at most `max_width` wide from `samples` area-weighted surface points, in
+/// sampling order: from each a ray along the inward normal to the opposite side (a flat pad put
+/// there is tangent to the first point's triangle); kept where the exit normal lies within
+/// [`CONE_FRACTION`] of the friction cone of the axis. The same seed gives the same stream, so
+/// a caller takes as many as it needs.
+pub fn pair_stream(
+    shape: &ObjectShape,
+    mu: f64,
+    max_width: f64,
+    samples: usize,
+    seed: u64,
+) -> impl Iterator<Item = Pair> + '_ {
     let tris = &shape.triangles;
-    if tris.is_empty() || n == 0 || max_width.is_nan() || max_width <= 0.0 {
-        return Vec::new();
-    }
     let corners = |t: &parry3d_f64::shape::Triangle| t.vertices().map(convert::to_point);
-    let Some(sampler) = AreaSampler::new(tris.iter().map(corners)) else { return Vec::new() };
+    let usable = !tris.is_empty() && !max_width.is_nan() && max_width > 0.0;
+    let sampler = if usable { AreaSampler::new(tris.iter().map(corners)) } else { None };
     let cos_cone = (mu.atan() * CONE_FRACTION).cos();
     let mut rng = Rng::new(seed ^ 0xA471_0DA1);
-    let mut out = Vec::new();
-    for _ in 0..8 * n {
-        if out.len() >= n {
-            break;
-        }
+    let count = if sampler.is_some() { samples } else { 0 };
+    (0..count).filter_map(move |_| {
+        let sampler = sampler.as_ref()?;
         let (k, u, v) = sampler.sample(&mut rng);
         let a = sample::at(&corners(&tris[k]), u, v);
         let n_a = shape.normals[k];
         let dir = -n_a;
         // The exit: the first triangle facing along the ray (outward normals, culled fronts).
         let ray = Ray::new(convert::point(&(a + dir * 1e-7)), convert::vec(&dir));
-        let Some(hit) =
-            shape.trimesh.cast_local_ray_with_culling(&ray, max_width, RayCullingMode::IgnoreFrontfaces)
-        else {
-            continue;
-        };
+        let hit =
+            shape.trimesh.cast_local_ray_with_culling(&ray, max_width, RayCullingMode::IgnoreFrontfaces)?;
         let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
         let b = a + dir * (hit.time_of_impact + 1e-7);
-        if hit.time_of_impact < MIN_WIDTH || -n_a.dot(&dir) < cos_cone || n_b.dot(&dir) < cos_cone {
-            continue;
-        }
-        out.push(Pair { a, b, axis: dir });
-    }
-    out
+        let apart =
+            hit.time_of_impact >= MIN_WIDTH && -n_a.dot(&dir) >= cos_cone && n_b.dot(&dir) >= cos_cone;
+        apart.then_some(Pair { a, b, axis: dir })
+    })
 }
 
 /// The palm start that puts `gripper`'s pads' centre on the pair's midpoint, `standoff` back
@@ -182,14 +210,29 @@ pub fn palm_start(
     Isometry3::from_parts(Translation3::from(at.coords), rot)
 }
 
-/// Directions scored per approach kept ([`reachable_approaches`]).
+/// Directions scored per approach kept ([`ranked_approaches`]).
 pub const APPROACH_CHOICES: usize = 4;
 
 /// How far (m) beyond the standoff a pad's path back from the pair must be free of the object:
 /// about a gripper finger's length.
 pub const PAD_PATH: f64 = 0.1;
 
-/// `count` approaches normal to the pair's axis that the pads can come in along, chosen from
+/// `count` approaches normal to the pair's axis that the pads can come in along: the first of
+/// [`ranked_approaches`].
+pub fn reachable_approaches(
+    shape: &ObjectShape,
+    pair: &Pair,
+    half_gap: f64,
+    count: usize,
+    phase: f64,
+    travel: f64,
+) -> Vec<Vector3<f64>> {
+    let mut all = ranked_approaches(shape, pair, half_gap, count, phase, travel);
+    all.truncate(count);
+    all
+}
+
+/// The approaches normal to the pair's axis that the pads can come in along, best first, from
 /// [`APPROACH_CHOICES`] × `count` evenly spaced from the angle `phase`. Along a kept approach
 /// each pad's path back from where it straddles the pair (the pair's midpoint ± `half_gap`
 /// along the axis) is free of the object for `travel`; among those, the shallowest first: the
@@ -197,7 +240,7 @@ pub const PAD_PATH: f64 = 0.1;
 /// how far the fingers must reach into the object's extent. A pair in the middle of a box's
 /// face is then approached from the nearest edge, and a pair across a bowl's thin wall from its
 /// rim (an approach along the wall around the bowl runs its inner pad into the curving wall).
-pub fn reachable_approaches(
+pub fn ranked_approaches(
     shape: &ObjectShape,
     pair: &Pair,
     half_gap: f64,
@@ -221,7 +264,32 @@ pub fn reachable_approaches(
         })
         .collect();
     scored.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    scored.into_iter().take(count).map(|(_, i)| all[i]).collect()
+    scored.into_iter().map(|(_, i)| all[i]).collect()
+}
+
+/// The palm start for `pair` approached along `a` with the narrowest of `fitting` (narrowest
+/// first) whose hand overlaps no part of the object with the pads' centre on the pair's
+/// midpoint, where the approach ends. On a curved wall a pad opened just wider than the pair
+/// meets the wall beside it; where the palm would meet the object first, the pads stop short
+/// of the pair (on the cracker box that cost the Robotiq 40 % of its kept grasps). `None` if
+/// every one overlaps.
+pub fn straddle<'g>(
+    hand: &Hand,
+    body: &HandBody,
+    shape: &ObjectShape,
+    fitting: &[&'g Gripper],
+    pair: &Pair,
+    a: &Vector3<f64>,
+    standoff: f64,
+) -> Option<(&'g Gripper, Isometry3<f64>)> {
+    let end = Translation3::from(a * standoff);
+    fitting.iter().find_map(|&g| {
+        let palm = palm_start(hand, g, pair, a, standoff);
+        let root = end * palm * hand.palm.inverse();
+        let poses: Vec<Isometry3<f64>> =
+            link_poses(hand, &hand.preshapes[g.preshape].dofs).iter().map(|p| root * p).collect();
+        (!overlap::overlaps_at(body, shape, &poses, &mut 0)).then_some((g, palm))
+    })
 }
 
 /// Approach directions normal to `axis`: `count` evenly spaced from the angle `phase`.

@@ -123,17 +123,16 @@ pub fn generate(
     let n = budget(problem, run);
     let n_pairs = if grippers.is_empty() { 0 } else { n * 3 / 4 };
     // Where the whole hand must start on a half or above a table, sample more until the
-    // budget is met (at most 16 times the first try).
-    let (mut on_parts, mut on_pairs) = (Vec::new(), Vec::new());
+    // budget is met (at most 16 times the first try). Pairs are taken from one stream of up
+    // to 16 times the points the budget needs, as far as it takes (on a mug most pairs have
+    // no approach the pads can come in along).
     let mut factor = oversampling(run);
+    let on_pairs = pair_candidates(problem, run, &grippers, mu, n_pairs, 16 * factor);
+    let n_parts = n - on_pairs.len().min(n_pairs);
+    let mut on_parts = Vec::new();
     for _ in 0..5 {
-        if on_parts.len() < n - n_pairs {
-            on_parts = superquadric(problem, run, &shapes, n - n_pairs, factor)?;
-        }
-        if on_pairs.len() < n_pairs {
-            on_pairs = pair_candidates(problem, run, &grippers, mu, n_pairs, factor);
-        }
-        if (on_parts.len() >= n - n_pairs && on_pairs.len() >= n_pairs) || oversampling(run) == 1 {
+        on_parts = superquadric(problem, run, &shapes, n_parts, factor)?;
+        if on_parts.len() >= n_parts || oversampling(run) == 1 {
             break;
         }
         factor *= 2;
@@ -157,8 +156,8 @@ pub fn generate(
         .collect())
 }
 
-/// Antipodal candidates: `n` at most, `rolls` approaches per pair, from `factor` times the
-/// pairs that needs.
+/// Antipodal candidates: `n` at most, `rolls` approaches per pair, from the pairs of up to
+/// `factor` times the surface points that `n` needs if every pair gave `rolls`.
 fn pair_candidates(
     problem: &Problem,
     run: HandRun,
@@ -169,15 +168,17 @@ fn pair_candidates(
 ) -> Vec<Candidate> {
     let opts = &problem.options;
     let Some(widest) = grippers.first() else { return Vec::new() };
-    let hand = &problem.hands[run.hand].hand;
+    let (hand, body) = (&problem.hands[run.hand].hand, &problem.hands[run.hand].body);
+    // The straddle is checked on the proxies where the hand has them: they contain its pieces.
+    let checked = body.proxy.as_deref().unwrap_or(body);
     let rolls = opts.rolls.max(1);
-    let wanted = n.div_ceil(rolls) * factor;
+    let samples = 8 * n.div_ceil(rolls) * factor;
     let seed = run_seed(opts.seed, run);
-    let found = antipodal::pairs(
+    let found = antipodal::pair_stream(
         &problem.object.shape,
         mu,
         widest.opening - 2.0 * antipodal::PAD_CLEARANCE,
-        wanted,
+        samples,
         seed,
     );
     let mut rng = Rng::new(seed ^ 0x0A71);
@@ -186,25 +187,35 @@ fn pair_candidates(
     let shape = &problem.object.shape;
     for pair in found {
         let mid = nalgebra::center(&pair.a, &pair.b);
-        let Some(g) =
-            grippers.iter().rev().find(|g| g.opening >= pair.width() + 2.0 * antipodal::PAD_CLEARANCE)
-        else {
-            continue;
-        };
-        if !on_half(problem, run.half, &mid) {
+        // Narrowest first.
+        let fitting: Vec<&Gripper> = grippers
+            .iter()
+            .rev()
+            .filter(|g| g.opening >= pair.width() + 2.0 * antipodal::PAD_CLEARANCE)
+            .collect();
+        if fitting.is_empty() || !on_half(problem, run.half, &mid) {
             continue;
         }
         let phase = rng.uniform() * std::f64::consts::TAU / rolls as f64;
         let half_gap = 0.5 * pair.width() + antipodal::PAD_CLEARANCE;
-        for a in antipodal::reachable_approaches(shape, &pair, half_gap, rolls, phase, travel) {
+        let mut taken = 0;
+        for a in antipodal::ranked_approaches(shape, &pair, half_gap, rolls, phase, travel) {
             if out.len() >= n {
                 return out;
             }
-            let palm_pose = antipodal::palm_start(hand, g, &pair, &a, opts.standoff);
+            if taken >= rolls {
+                break;
+            }
+            let Some((g, palm_pose)) =
+                antipodal::straddle(hand, checked, shape, &fitting, &pair, &a, opts.standoff)
+            else {
+                continue;
+            };
             if !approach_clear(problem, run, &palm_pose, &hand.preshapes[g.preshape].dofs, &a, opts.standoff)
             {
                 continue;
             }
+            taken += 1;
             out.push(Candidate {
                 id: 0,
                 run,

@@ -28,6 +28,7 @@ pub mod gjk;
 pub mod grasp;
 pub mod motion;
 pub mod object;
+pub mod overlap;
 mod pair;
 mod phases;
 pub mod planar;

@@ -13,10 +13,9 @@ use super::grasp::{Failure, ObstacleContact, SimStats};
 use super::motion::{Motion, Spin};
 use super::scene::Scene;
 use super::toc::{Toc, Touched};
-use super::{SimOptions, TocEngine, cast, convert};
+use super::{SimOptions, TocEngine, cast, overlap};
 use crate::grasp::hand::Hand;
 use nalgebra::{Isometry3, Translation3, Vector3};
-use parry3d_f64::shape::Triangle;
 
 /// How far (m) a placed approach stops short of its first touch.
 const PLACED_CLEARANCE: f64 = 1e-3;
@@ -107,7 +106,9 @@ impl<'a> Candidate<'a> {
         // triangle, where the certified gaps below would measure every nearby triangle.
         // Then a piece wholly inside (one point each); only then the certified gaps, which
         // also see obstacles and other fingers.
-        if crosses_object(hand, body, scene, &probe, &mut self.stats) || inside(hand, body, scene, &probe) {
+        let (mut q, mut poses) = (Vec::new(), Vec::new());
+        probe.poses_at(hand, 0.0, &mut q, &mut poses);
+        if overlap::overlaps_at(body, &scene.object, &poses, &mut self.stats.distance_queries) {
             return true;
         }
         let toc = self.adv.time_of_contact(&probe, &self.all, &[]);
@@ -308,41 +309,6 @@ impl<'a> Candidate<'a> {
         }
         Ok(())
     }
-}
-
-/// Whether some link piece crosses the object's surface: [`ObjectShape::overlaps`] culls
-/// with certified separating planes, and parry's exact intersection test decides each
-/// triangle that is left.
-///
-/// [`ObjectShape::overlaps`]: super::object::ObjectShape::overlaps
-fn crosses_object(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion, stats: &mut SimStats) -> bool {
-    let (mut q, mut poses) = (Vec::new(), Vec::new());
-    m.poses_at(hand, 0.0, &mut q, &mut poses);
-    let mut world = Vec::new();
-    body.geoms.iter().any(|g| {
-        let pose = &poses[g.link];
-        world.clear();
-        world.extend(g.placed(pose));
-        let sphere = g.sphere_at(pose);
-        let ppose = convert::pose(pose);
-        let mut exact = |tri: &Triangle| {
-            stats.distance_queries += 1;
-            parry3d_f64::query::intersection_test(&ppose, &g.shape, &parry3d_f64::math::Pose::IDENTITY, tri)
-                .is_ok_and(|i| i.intersecting)
-        };
-        let mut queries = 0;
-        let hit = scene.object.overlaps(&world, &sphere, &mut exact, &mut queries);
-        stats.distance_queries += queries;
-        hit
-    })
-}
-
-/// Whether some link piece lies inside the object (one hull vertex suffices: a piece that
-/// crosses the surface overlaps a triangle, one that does not is wholly inside or outside).
-fn inside(hand: &Hand, body: &HandBody, scene: &Scene, m: &Motion) -> bool {
-    let (mut q, mut poses) = (Vec::new(), Vec::new());
-    m.poses_at(hand, 0.0, &mut q, &mut poses);
-    body.geoms.iter().any(|g| g.points.first().is_some_and(|p| scene.object.contains(&(poses[g.link] * p))))
 }
 
 fn at_limit(hand: &Hand, q: &[f64], d: usize) -> bool {

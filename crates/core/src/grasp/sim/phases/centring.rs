@@ -12,11 +12,13 @@ use super::super::toc::Touched;
 use super::{Candidate, Failure, at_limit, count};
 use crate::grasp::hand::JointKind;
 use crate::grasp::hand::kinematics::link_poses;
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// Segments of a DOF's travel over which the hand's shift is held constant when the touching
-/// finger moves on an arc: a pad 5 cm from its joint drifts by at most `R·Δθ²/2` ≈ 0.05 mm
-/// from where it touched over a 0.8 rad travel cut in 16.
+/// finger moves on an arc. Each segment's shift brings the touching finger back to where it
+/// touched at the segment's end (the chord, not the tangent), so between the ends it strays by
+/// at most the arc's sagitta, `R·Δθ²/8` ≈ 0.016 mm for a pad 5 cm from its joint over a
+/// 0.8 rad travel cut in 16, and the strays do not add up.
 const SEGMENTS: f64 = 16.0;
 
 /// A DOF's finger pair with a finger touching: which links hold still, which link leads.
@@ -61,9 +63,10 @@ impl Candidate<'_> {
         Ok(())
     }
 
-    /// The centring motion: `d` closes while the root translates against the lead link's
-    /// velocity, in one motion where only prismatic joints move the lead (its velocity is
-    /// constant), else in [`SEGMENTS`] pieces of the DOF's travel.
+    /// The centring motion: `d` closes while the root translates so that the lead link stays
+    /// where it touched, in one motion where only prismatic joints move the lead (its velocity
+    /// is constant), else in [`SEGMENTS`] pieces of the DOF's travel, each ending with the lead
+    /// back at its touch.
     fn centre(&mut self, d: usize, pair: &Pair) -> Result<(), Failure> {
         let (hand, body) = (self.hand, self.body);
         let dof = &hand.dofs[d];
@@ -75,6 +78,9 @@ impl Candidate<'_> {
         let span = (dof.upper - dof.lower).abs();
         let piece = if straight || !span.is_finite() { f64::INFINITY } else { span / SEGMENTS / v.abs() };
         let moving: Vec<usize> = self.all.iter().copied().filter(|l| !pair.held.contains(l)).collect();
+        // Where the lead touched: each piece's shift brings it back there at the piece's end,
+        // so the drift along an arc never adds up over the pieces.
+        let anchor = self.lead_centre(pair.lead, &self.q);
         while !at_limit(hand, &self.q, d) {
             let left = if v > 0.0 { dof.upper - self.q[d] } else { self.q[d] - dof.lower } / v.abs();
             let end = piece.min(if left.is_finite() { left } else { std::f64::consts::TAU / v.abs() });
@@ -84,7 +90,9 @@ impl Candidate<'_> {
             let mut qdot = vec![0.0; self.q.len()];
             qdot[d] = v;
             let mut motion = Motion::new(hand, self.root, self.q.clone(), qdot, end);
-            motion.velocity = -self.lead_velocity(pair.lead, d);
+            let mut q_end = self.q.clone();
+            q_end[d] += v * end;
+            motion.velocity = (anchor - self.lead_centre(pair.lead, &q_end)) / end;
             let toc = self.toc(&motion, &moving, &[]);
             count(&mut self.stats, &toc);
             let mut q = Vec::new();
@@ -115,21 +123,14 @@ impl Candidate<'_> {
         Ok(())
     }
 
-    /// The lead link's velocity (object frame, per unit motion time) when `d` closes at its
-    /// closing velocity and the root stands still, at the centre of its collision pieces.
-    fn lead_velocity(&self, lead: usize, d: usize) -> Vector3<f64> {
-        let (hand, body) = (self.hand, self.body);
-        let v = hand.dofs[d].closing_velocity;
-        let h = 1e-6 / v.abs();
-        let mut q1 = self.q.clone();
-        q1[d] += v * h;
-        let (p0, p1) = (link_poses(hand, &self.q), link_poses(hand, &q1));
+    /// The centre of the lead link's collision pieces (object frame) with the DOFs at `q` and
+    /// the root where it is now.
+    fn lead_centre(&self, lead: usize, q: &[f64]) -> Point3<f64> {
+        let body = self.body;
+        let poses = link_poses(self.hand, q);
         let pieces = &body.link_geoms[lead];
-        let centre = |poses: &[nalgebra::Isometry3<f64>]| {
-            let sum: Vector3<f64> =
-                pieces.iter().map(|&g| (poses[lead] * body.geoms[g].sphere.center).coords).sum();
-            sum / pieces.len().max(1) as f64
-        };
-        self.root.rotation * ((centre(&p1) - centre(&p0)) / h)
+        let sum: Vector3<f64> =
+            pieces.iter().map(|&g| (poses[lead] * body.geoms[g].sphere.center).coords).sum();
+        self.root * Point3::from(sum / pieces.len().max(1) as f64)
     }
 }
