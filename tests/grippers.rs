@@ -5,7 +5,7 @@
 //! the soup can with both pads on it and no penetration, a start deep inside a large box
 //! that backs off farther than any fixed distance would, the Robotiq's arc-swinging pads both on
 //! an off-centre box, the Franka's grip between its fingertip pads, and a pair no gripper pose
-//! can straddle.
+//! can straddle, and pairs that go round a thin-walled box.
 #![allow(
     clippy::unwrap_used,
     clippy::panic,
@@ -295,4 +295,36 @@ fn a_pair_deep_inside_a_plate_is_not_straddled_and_one_near_its_edge_is() {
     // From the near edge only, the straightest first (the shallowest reach).
     assert!(near.iter().all(|a| a.x < -0.4), "{near:?}");
     assert!(near[0].x < -0.99, "{near:?}");
+}
+
+/// A 6 cm box with 1 mm walls round a cavity (the inner surface wound inward): the ray from
+/// each surface point leaves the wall after 1 mm, too thin to squeeze, and goes on through the
+/// cavity to the opposite face, so every pair spans the whole box (before: no pair at all, as
+/// on the YCB mug, whose walls are 1–2 mm).
+#[test]
+fn pairs_on_a_thin_walled_box_go_round_it_whole() {
+    let mut mesh = box_mesh(Point3::origin(), Vector3::new(0.03, 0.03, 0.03));
+    let inner = box_mesh(Point3::origin(), Vector3::new(0.029, 0.029, 0.029));
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(inner.positions);
+    mesh.triangles.extend(inner.triangles.iter().map(|t| [t[0] + base, t[2] + base, t[1] + base]));
+    let shape = ObjectShape::new(&mesh).unwrap();
+    let found = pairs(&shape, 0.5, 0.1, 300, 7);
+    for p in &found {
+        assert!((p.width() - 0.06).abs() < 1e-6, "width {} at {}", p.width(), p.a);
+        assert!(p.axis.amax() > 1.0 - 1e-9, "axis {}", p.axis);
+    }
+    // Half the samples fall on the cavity's faces (their rays leave through the outer wall and
+    // find no exit beyond); of the outer faces', all pair, not only those within a wall's
+    // thickness of an edge, whose rays run inside a side wall (93 of 300 before).
+    let interior = |p: &Pair| {
+        let k = p.axis.iamax();
+        (0..3).filter(|&j| j != k).all(|j| p.a[j].abs() < 0.028)
+    };
+    let inside = found.iter().filter(|p| interior(p)).count();
+    assert!(
+        found.len() >= 250 && inside >= 200,
+        "{} pairs, {inside} inside the faces' edge bands",
+        found.len()
+    );
 }

@@ -25,8 +25,12 @@ pub const CONE_FRACTION: f64 = 0.7;
 /// Clearance (m) each pad keeps from the object at the start.
 pub const PAD_CLEARANCE: f64 = 2e-3;
 
-/// Pairs narrower than this (m) are a scan's thin rims and lips, not something to squeeze.
+/// Pairs narrower than this (m) are a scan's thin rims, lips and walls, not something to
+/// squeeze: a ray that leaves the object this soon goes on to the next exit.
 pub const MIN_WIDTH: f64 = 2e-3;
+
+/// Thin walls a pair's ray passes through at most.
+const MAX_WALLS: usize = 4;
 
 /// A finger pair closed by one DOF, in one preshape.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,7 +161,8 @@ pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) 
 
 /// The antipodal pairs at most `max_width` wide from `samples` area-weighted surface points, in
 /// sampling order: from each a ray along the inward normal to the opposite side (a flat pad put
-/// there is tangent to the first point's triangle); kept where the exit normal lies within
+/// there is tangent to the first point's triangle), the first exit at least [`MIN_WIDTH`] on
+/// (past thinner walls); kept where the exit normal lies within
 /// [`CONE_FRACTION`] of the friction cone of the axis. The same seed gives the same stream, so
 /// a caller takes as many as it needs.
 pub fn pair_stream(
@@ -180,15 +185,27 @@ pub fn pair_stream(
         let a = sample::at(&corners(&tris[k]), u, v);
         let n_a = shape.normals[k];
         let dir = -n_a;
-        // The exit: the first triangle facing along the ray (outward normals, culled fronts).
-        let ray = Ray::new(convert::point(&(a + dir * 1e-7)), convert::vec(&dir));
-        let hit =
-            shape.trimesh.cast_local_ray_with_culling(&ray, max_width, RayCullingMode::IgnoreFrontfaces)?;
-        let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
-        let b = a + dir * (hit.time_of_impact + 1e-7);
-        let apart =
-            hit.time_of_impact >= MIN_WIDTH && -n_a.dot(&dir) >= cos_cone && n_b.dot(&dir) >= cos_cone;
-        apart.then_some(Pair { a, b, axis: dir })
+        // The exit: the first triangle facing along the ray (outward normals, culled fronts),
+        // through walls thinner than MIN_WIDTH (a mug's: its pads go round the whole body).
+        let mut from = 1e-7;
+        for _ in 0..MAX_WALLS {
+            let ray = Ray::new(convert::point(&(a + dir * from)), convert::vec(&dir));
+            let hit = shape.trimesh.cast_local_ray_with_culling(
+                &ray,
+                max_width - from,
+                RayCullingMode::IgnoreFrontfaces,
+            )?;
+            let t = from + hit.time_of_impact;
+            if t < MIN_WIDTH {
+                from = t + 1e-7;
+                continue;
+            }
+            let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
+            let b = a + dir * (t + 1e-7);
+            let apart = -n_a.dot(&dir) >= cos_cone && n_b.dot(&dir) >= cos_cone;
+            return apart.then_some(Pair { a, b, axis: dir });
+        }
+        None
     })
 }
 
