@@ -161,10 +161,10 @@ pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) 
 
 /// The antipodal pairs at most `max_width` wide from `samples` area-weighted surface points, in
 /// sampling order: from each a ray along the inward normal to the opposite side (a flat pad put
-/// there is tangent to the first point's triangle), the first exit at least [`MIN_WIDTH`] on
-/// (past thinner walls); kept where the exit normal lies within
-/// [`CONE_FRACTION`] of the friction cone of the axis. The same seed gives the same stream, so
-/// a caller takes as many as it needs.
+/// there is tangent to the first point's triangle), to the first exit at least [`MIN_WIDTH`]
+/// on (past thinner walls); kept where the exit normal lies within [`CONE_FRACTION`] of the
+/// friction cone of the axis. The same seed gives the same stream, so a caller takes as many
+/// as it needs.
 pub fn pair_stream(
     shape: &ObjectShape,
     mu: f64,

@@ -14,7 +14,8 @@
 //! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`] by
 //! [`gjk`] on vertex sets or parry), [`cast`] the same query by parry's nonlinear shape cast
 //! (the baseline),
-//! [`contacts`] the contact points, [`simulate`](mod@simulate) the approach-and-close algorithm.
+//! [`contacts`] the contact points, [`overlap`] whether a placed hand overlaps the object,
+//! [`simulate`](mod@simulate) the approach-and-close algorithm.
 
 pub mod advance;
 pub mod body;

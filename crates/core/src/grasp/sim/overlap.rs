@@ -1,8 +1,9 @@
 //! Whether a hand placed at link poses overlaps the object: some link piece crosses its
 //! surface or lies wholly inside it.
 //!
-//! In: the hand's body, the object's shape and the link poses (object frame). Out: yes or no, and the distance queries it took. The start check of every
-//! candidate (`phases.rs`) and the planner's check of a gripper straddling a pair use it.
+//! In: the hand's body, the object's shape and the link poses (object frame). Out: yes or no,
+//! and the distance queries it took. The start check of every candidate (`phases.rs`) and the
+//! planner's check of a gripper straddling a pair (`planner::antipodal::straddle`) use it.
 
 use super::body::HandBody;
 use super::convert;
