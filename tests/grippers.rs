@@ -18,9 +18,7 @@ use common::sim::{box_mesh, franka_right_pad, link_clearance, moved, penetration
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
-use semgrasp_core::grasp::planner::antipodal::{
-    Gripper, Pair, grippers, pairs, ranked_approaches, reachable_approaches, straddle,
-};
+use semgrasp_core::grasp::planner::antipodal::{Gripper, Pair, grippers, pairs, ranked_approaches, straddle};
 use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
 use semgrasp_core::grasp::sim::{Failure, GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
@@ -108,7 +106,7 @@ fn a_pair_is_approached_from_the_nearest_edge_its_pads_can_come_from() {
     let shape = ObjectShape::new(&mesh).unwrap();
     let pair = Pair { a: Point3::new(0.05, -0.03, 0.0), b: Point3::new(0.05, 0.03, 0.0), axis: Vector3::y() };
     let depth = |a: &Vector3<f64>| shape.ray_hit(&Point3::new(0.05, 0.0, 0.0), &-a, 1.0).unwrap();
-    let got = reachable_approaches(&shape, &pair, 0.032, 4, 0.1, 0.15);
+    let got: Vec<_> = ranked_approaches(&shape, &pair, 0.032, 4, 0.1, 0.15).into_iter().take(4).collect();
     assert_eq!(got.len(), 4);
     assert!(got[0].x < -0.97 && got[0].y.abs() < 1e-9, "first approach {}", got[0]);
     assert!(got.windows(2).all(|w| depth(&w[0]) <= depth(&w[1]) + 1e-12));
@@ -118,7 +116,7 @@ fn a_pair_is_approached_from_the_nearest_edge_its_pads_can_come_from() {
     mesh.positions.extend(block.positions);
     mesh.triangles.extend(block.triangles.iter().map(|t| t.map(|i| i + base)));
     let blocked = ObjectShape::new(&mesh).unwrap();
-    let got = reachable_approaches(&blocked, &pair, 0.032, 4, 0.1, 0.15);
+    let got: Vec<_> = ranked_approaches(&blocked, &pair, 0.032, 4, 0.1, 0.15).into_iter().take(4).collect();
     let pad = Point3::new(0.05, 0.032, 0.0);
     assert!(got.iter().all(|a| blocked.ray_hit(&pad, &-a, 0.15).is_none()), "{got:?}");
     assert!(got[0].x > -0.93, "first approach {}", got[0]);

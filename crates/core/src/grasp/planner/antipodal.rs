@@ -234,21 +234,6 @@ pub const APPROACH_CHOICES: usize = 4;
 /// about a gripper finger's length.
 pub const PAD_PATH: f64 = 0.1;
 
-/// `count` approaches normal to the pair's axis that the pads can come in along: the first of
-/// [`ranked_approaches`].
-pub fn reachable_approaches(
-    shape: &ObjectShape,
-    pair: &Pair,
-    half_gap: f64,
-    count: usize,
-    phase: f64,
-    travel: f64,
-) -> Vec<Vector3<f64>> {
-    let mut all = ranked_approaches(shape, pair, half_gap, count, phase, travel);
-    all.truncate(count);
-    all
-}
-
 /// The approaches normal to the pair's axis that the pads can come in along, best first, from
 /// [`APPROACH_CHOICES`] × `count` evenly spaced from the angle `phase`. Along a kept approach
 /// each pad's path back from where it straddles the pair (the pair's midpoint ± `half_gap`
