@@ -87,11 +87,11 @@ pub fn gripped_best(
                 Err(why) => {
                     acc.entries.retain(|e| e.id != id);
                     acc.accepted.remove(&id);
-                    *stats.rejections.entry(why.into()).or_default() += 1;
                     let rest = index_of.get(&id).and_then(|&i| cands.get(i)).and_then(|(_, c)| c.run.rest);
+                    stats.reject(why, rest);
+                    // It was counted a force closure when it was accepted.
                     if let Some(rs) = rest.and_then(|r| stats.per_rest.get_mut(r)) {
                         rs.force_closure = rs.force_closure.saturating_sub(1);
-                        *rs.rejections.entry(why.into()).or_default() += 1;
                     }
                 }
             }

@@ -322,6 +322,16 @@ pub struct PlanStats {
     pub per_rest: Vec<RestStats>,
 }
 
+impl PlanStats {
+    /// Counts a rejected candidate by its reason, and for its resting pose, if it has one.
+    pub(crate) fn reject(&mut self, why: &str, rest: Option<usize>) {
+        *self.rejections.entry(why.into()).or_default() += 1;
+        if let Some(rs) = rest.and_then(|r| self.per_rest.get_mut(r)) {
+            *rs.rejections.entry(why.into()).or_default() += 1;
+        }
+    }
+}
+
 /// The counts of one resting pose.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RestStats {

@@ -224,10 +224,7 @@ pub fn plan(
             done += 1;
             if let Some(rs) = c.run.rest.and_then(|i| stats.per_rest.get_mut(i)) {
                 rs.candidates += 1;
-                match &e.outcome {
-                    Ok(_) => rs.force_closure += 1,
-                    Err(why) => *rs.rejections.entry((*why).into()).or_default() += 1,
-                }
+                rs.force_closure += usize::from(e.outcome.is_ok());
             }
             cpu += e.cpu.as_secs_f64();
             stats.toc_queries += u64::from(e.toc_queries);
@@ -252,7 +249,7 @@ pub fn plan(
                         stats.grasp_300_seconds = Some(t0.elapsed().as_secs_f64());
                     }
                 }
-                Err(why) => *stats.rejections.entry(why.into()).or_default() += 1,
+                Err(why) => stats.reject(why, c.run.rest),
             }
         }
         // The new best set, every member gripped (a grip refused drops its grasp, and the set
