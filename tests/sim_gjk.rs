@@ -16,7 +16,7 @@ use nalgebra::{Rotation3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::{self, PointQuery};
 use parry3d_f64::shape::{ConvexPolyhedron, Triangle};
-use semgrasp_core::grasp::sim::gjk::{Outcome, Start, Stop, distance, query};
+use semgrasp_core::grasp::sim::gjk::{Climb, Outcome, Start, Stop, distance, query};
 use semgrasp_core::grasp::sim::object::Sphere;
 use semgrasp_core::grasp::sim::{ObjectShape, convert};
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};
@@ -177,7 +177,7 @@ fn a_separation_test_stops_at_a_certified_plane_and_never_claims_one_through_an_
         let a = random_box(&mut rng);
         let b = random_triangle(&mut rng, 0.03, false).to_vec();
         let full = distance(&a, &b, Vector::ZERO);
-        match (query(&a, &b, None, Start::Toward(Vector::ZERO), Stop::SEPARATION), full) {
+        match (query(&a, Climb::Scan, &b, Climb::Scan, Start::Toward(Vector::ZERO), Stop::SEPARATION), full) {
             (Outcome::Separated { lower, upper, .. }, Outcome::Separated { lower: l, upper: u, .. }) => {
                 apart += 1;
                 assert!(lower > 0.0 && lower <= u + 1e-15, "pair {k}: lower {lower} against [{l}, {u}]");
@@ -236,13 +236,55 @@ fn the_climbing_query_gives_the_scanning_answer_on_cluster_hulls() {
             let a: Vec<Vector> = random_box(&mut rng).into_iter().map(|p| p + centre).collect();
             let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
             let scan = distance(&a, hull, hint);
-            let climb = query(&a, hull, Some(&cl.graph), Start::Toward(hint), Stop::EXACT);
+            let climb = query(&a, Climb::Scan, hull, Climb::Own(&cl.graph), Start::Toward(hint), Stop::EXACT);
             if same_interval(scan, climb, &format!("cluster {c}, box {k}, scan vs climb")) {
                 compared += 1;
             }
         }
     }
     assert!(compared > 400, "{compared} separated pairs compared");
+}
+
+#[test]
+fn a_placed_piece_climbing_its_own_graph_gives_the_scanning_answer() {
+    // A link piece climbs the graph of its hull as built, at whatever pose it is placed: the
+    // mug's cluster hulls (30–120 vertices) turned and moved, measured against random boxes
+    // near them, with A (the placed hull) climbing and the box scanned, and the other way
+    // round against the hull as built. Both must certify the scan's interval, warm or cold.
+    let (_, shape) = mug();
+    let mut rng = Rng(47);
+    let mut compared = 0;
+    for (c, cl) in shape.clusters.iter().enumerate() {
+        let Some(h) = &cl.hull else { continue };
+        for k in 0..20 {
+            let turn = Rotation3::new(rng.unit() * (3.0 * rng.next()));
+            let shift = convert::vec(&(rng.unit() * 0.05));
+            let placed: Vec<Vector> =
+                h.points().iter().map(|p| convert::vec(&(turn * convert::to_vec(*p))) + shift).collect();
+            let centre = placed.iter().copied().sum::<Vector>() / placed.len() as f64
+                + convert::vec(&(rng.unit() * cl.sphere.radius * (0.6 + rng.next())));
+            let b: Vec<Vector> = random_box(&mut rng).into_iter().map(|p| p + centre).collect();
+            let hint = if k % 2 == 0 { Vector::ZERO } else { convert::vec(&rng.unit()) };
+            let scan = distance(&placed, &b, hint);
+            let climb =
+                query(&placed, Climb::Moved(&cl.graph), &b, Climb::Scan, Start::Toward(hint), Stop::EXACT);
+            if same_interval(scan, climb, &format!("cluster {c}, box {k}, placed hull climbing")) {
+                compared += 1;
+            }
+            if let Outcome::Separated { simplex, .. } = climb {
+                let warm = query(
+                    &placed,
+                    Climb::Moved(&cl.graph),
+                    &b,
+                    Climb::Scan,
+                    Start::From(simplex),
+                    Stop::EXACT,
+                );
+                same_interval(scan, warm, &format!("cluster {c}, box {k}, warm"));
+            }
+        }
+    }
+    assert!(compared > 200, "{compared} separated pairs compared");
 }
 
 #[test]
@@ -263,7 +305,7 @@ fn a_warm_started_query_gives_the_cold_answer_after_the_pair_moves() {
             let local = random_box(&mut rng);
             let a: Vec<Vector> = local.iter().map(|&p| p + centre).collect();
             let Outcome::Separated { simplex, .. } =
-                query(&a, hull, Some(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT)
+                query(&a, Climb::Scan, hull, Climb::Own(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT)
             else {
                 continue;
             };
@@ -271,8 +313,16 @@ fn a_warm_started_query_gives_the_cold_answer_after_the_pair_moves() {
             let shift = centre + convert::vec(&(rng.unit() * 0.003 * rng.next()));
             let moved: Vec<Vector> =
                 local.iter().map(|p| convert::vec(&(turn * convert::to_vec(*p))) + shift).collect();
-            let cold = query(&moved, hull, Some(&cl.graph), Start::Toward(Vector::ZERO), Stop::EXACT);
-            let warm = query(&moved, hull, Some(&cl.graph), Start::From(simplex), Stop::EXACT);
+            let cold = query(
+                &moved,
+                Climb::Scan,
+                hull,
+                Climb::Own(&cl.graph),
+                Start::Toward(Vector::ZERO),
+                Stop::EXACT,
+            );
+            let warm =
+                query(&moved, Climb::Scan, hull, Climb::Own(&cl.graph), Start::From(simplex), Stop::EXACT);
             if same_interval(cold, warm, &format!("cluster {c}, box {k}, cold vs warm")) {
                 compared += 1;
             }
@@ -280,7 +330,7 @@ fn a_warm_started_query_gives_the_cold_answer_after_the_pair_moves() {
             // triangle's three, and where they fit they must still give the answer.
             let tri = [hull[0], hull[1], hull[2]];
             let fresh = distance(&moved, &tri, Vector::ZERO);
-            let stale = query(&moved, &tri, None, Start::From(simplex), Stop::EXACT);
+            let stale = query(&moved, Climb::Scan, &tri, Climb::Scan, Start::From(simplex), Stop::EXACT);
             if let (Outcome::Separated { upper: u, .. }, Outcome::Separated { upper, .. }) = (fresh, stale) {
                 assert!((upper - u).abs() <= 1e-9_f64.max(1e-8 * u), "cluster {c}, box {k}: {upper} vs {u}");
             } else {

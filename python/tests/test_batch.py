@@ -41,6 +41,12 @@ def cluster():
     common = ["--node-ip-address=127.0.0.1", "--num-cpus=1", "--disable-usage-stats",
               "--dashboard-agent-listen-port=0", "--object-store-memory=100000000"]
     address = f"127.0.0.1:{port}"
+    # Ray 2.61 authenticates every cluster by a shared token: the nodes started here and this
+    # driver share one made for the run.
+    import secrets
+
+    before = os.environ.get("RAY_AUTH_TOKEN")
+    os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
     _ray("start", "--head", f"--port={port}", "--include-dashboard=false", *common)
     try:
         _ray("start", f"--address={address}", *common)
@@ -50,6 +56,10 @@ def cluster():
     finally:
         ray.shutdown()
         _ray("stop", "--force")
+        if before is None:
+            os.environ.pop("RAY_AUTH_TOKEN", None)
+        else:
+            os.environ["RAY_AUTH_TOKEN"] = before
 
 
 def exported(db, name):

@@ -16,9 +16,10 @@
 //! smallest such time over all pairs; the loop ends when some gap is under τ.
 
 use super::body::HandBody;
+use super::climb::Climb;
 use super::cluster::{ClusterPass, PairState};
 use super::contacts::CoverHint;
-use super::distance::{Piece, StaticShape};
+use super::distance::StaticShape;
 use super::gjk::Seed;
 use super::motion::{LinkBound, Motion};
 use super::object::Sphere;
@@ -30,6 +31,7 @@ use super::{SimOptions, convert};
 use crate::grasp::hand::Hand;
 use nalgebra::{Isometry3, Vector3};
 use parry3d_f64::math::Vector;
+use std::cell::OnceCell;
 
 #[derive(Clone, Copy)]
 enum StaticItem {
@@ -71,18 +73,15 @@ pub struct Advancer<'a> {
 
 struct Static<'s> {
     geoms: &'s [(usize, Isometry3<f64>, Sphere)],
-    /// Each static piece's hull vertices placed at its pose, [`PIECE_POINTS`] slots each.
-    placed: &'s [Vector],
-    counts: &'s [usize],
+    /// Each static piece's hull vertices placed at its pose, placed when first measured.
+    placed: Vec<OnceCell<Vec<Vector>>>,
 }
 
-/// Room for one static piece's vertices; pieces with more are left to parry.
-const PIECE_POINTS: usize = 16;
-
 impl Static<'_> {
-    /// The placed vertices of static piece `k` (empty when it has too many).
-    fn points(&self, k: usize) -> &[Vector] {
-        &self.placed[k * PIECE_POINTS..k * PIECE_POINTS + self.counts[k]]
+    /// The placed vertices of static piece `k` (a piece of `body`).
+    fn points(&self, k: usize, body: &HandBody) -> &[Vector] {
+        let (g, pose, _) = &self.geoms[k];
+        self.placed[k].get_or_init(|| body.geoms[*g].placed(pose).collect())
     }
 }
 
@@ -143,18 +142,8 @@ impl<'a> Advancer<'a> {
             .flat_map(|&l| self.body.link_geoms[l].iter().map(move |&g| (g, l)))
             .map(|(g, l)| (g, self.poses[l], self.body.geoms[g].sphere_at(&self.poses[l])))
             .collect();
-        let mut placed = vec![Vector::ZERO; statics.len() * PIECE_POINTS];
-        let mut counts = vec![0; statics.len()];
-        for (k, (g, p, _)) in statics.iter().enumerate() {
-            let geom = &self.body.geoms[*g];
-            if geom.points.len() <= PIECE_POINTS {
-                for (slot, q) in placed[k * PIECE_POINTS..].iter_mut().zip(geom.placed(p)) {
-                    *slot = q;
-                }
-                counts[k] = geom.points.len();
-            }
-        }
-        let statics = Static { geoms: &statics, placed: &placed, counts: &counts };
+        let statics =
+            Static { geoms: &statics, placed: (0..statics.len()).map(|_| OnceCell::new()).collect() };
         let translation = motion.is_translation();
         let mut s = 0.0;
         loop {
@@ -230,8 +219,7 @@ impl<'a> Advancer<'a> {
         let mut world = std::mem::take(&mut self.world);
         world.clear();
         world.extend(geom.placed(&pose));
-        let piece =
-            Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
+        let piece = geom.piece(&pose, &ppose, &world);
         let mut eval = PieceEval::new(tau, bound, piece, sphere.center);
         let candidates = std::mem::take(&mut self.candidates);
         let mut deferred = std::mem::take(&mut self.deferred);
@@ -253,8 +241,12 @@ impl<'a> Advancer<'a> {
                         continue;
                     }
                     let ob = &self.scene.obstacles[i];
-                    let item =
-                        StaticShape { pose: &ob.pose, shape: ob.shape.as_ref(), points: None, graph: None };
+                    let item = StaticShape {
+                        pose: &ob.pose,
+                        shape: ob.shape.as_ref(),
+                        points: None,
+                        climb: Climb::Scan,
+                    };
                     let clear = eval.pair(&mut dirs[at], &mut seeds[at][0], None, &item, max_step, |d| {
                         toc.touches.push(Touch { link: geom.link, what: Touched::Obstacle(i), distance: d })
                     });
@@ -267,9 +259,9 @@ impl<'a> Advancer<'a> {
                     }
                     let other = &self.body.geoms[og];
                     let op = convert::pose(&statics.geoms[k].1);
-                    let pts = statics.points(k);
-                    let points = (!pts.is_empty()).then_some(pts);
-                    let item = StaticShape { pose: &op, shape: &other.shape, points, graph: None };
+                    let points = Some(statics.points(k, self.body));
+                    let climb = other.graph.as_ref().map_or(Climb::Scan, Climb::Moved);
+                    let item = StaticShape { pose: &op, shape: &other.shape, points, climb };
                     let clear = eval.pair(&mut dirs[at], &mut seeds[at][0], None, &item, max_step, |d| {
                         toc.touches.push(Touch {
                             link: geom.link,

@@ -9,12 +9,14 @@
 //! each other (same finger, parent and child, or overlapping in the home pose or a preshape).
 
 use super::SimError;
+use super::climb::Graph;
 use super::convert;
+use super::distance::Piece;
 use super::object::Sphere;
 use crate::grasp::hand::kinematics::{joint_path, link_poses};
 use crate::grasp::hand::{Hand, JointKind};
 use nalgebra::{Isometry3, Point3};
-use parry3d_f64::math::Vector;
+use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::ConvexPolyhedron;
 
 /// One convex collision piece of a link.
@@ -28,12 +30,29 @@ pub struct LinkGeom {
     pub points: Vec<Point3<f64>>,
     /// Bounding sphere in the link frame.
     pub sphere: Sphere,
+    /// The hull's vertex graph, for pieces with more than [`GRAPH_MIN`] vertices: supports
+    /// by climbing instead of scanning.
+    pub(super) graph: Option<Graph>,
+}
+
+/// Pieces with more vertices than this climb to their supports (fewer are scanned faster).
+pub(super) const GRAPH_MIN: usize = 24;
+
+/// The vertex graph [`LinkGeom::graph`] keeps for `shape`.
+fn graph_of(shape: &ConvexPolyhedron) -> Option<Graph> {
+    (shape.points().len() > GRAPH_MIN).then(|| Graph::of(shape))
 }
 
 impl LinkGeom {
     /// Its hull vertices with the link at `pose` (object frame, parry vectors).
     pub fn placed<'g>(&'g self, pose: &'g Isometry3<f64>) -> impl Iterator<Item = Vector> + 'g {
         self.points.iter().map(move |p| convert::point(&(pose * p)))
+    }
+
+    /// The piece for distance queries with the link at `pose` (`ppose` the same pose for
+    /// parry), its vertices placed there in `world` ([`LinkGeom::placed`]).
+    pub fn piece<'p>(&'p self, pose: &'p Isometry3<f64>, ppose: &'p Pose, world: &'p [Vector]) -> Piece<'p> {
+        Piece { shape: &self.shape, points: &self.points, pose, ppose, world, graph: self.graph.as_ref() }
     }
 
     /// Its bounding sphere with the link at `pose`.
@@ -96,7 +115,7 @@ impl HandBody {
                 let points: Vec<Point3<f64>> = shape.points().iter().map(|&v| convert::to_point(v)).collect();
                 let sphere = Sphere::around(points.iter());
                 link_geoms[li].push(geoms.len());
-                geoms.push(LinkGeom { link: li, shape, points, sphere });
+                geoms.push(LinkGeom { link: li, graph: graph_of(&shape), shape, points, sphere });
             }
         }
         let mut q0 = vec![0.0; hand.dofs.len()];
@@ -200,7 +219,7 @@ impl HandBody {
             let Some(shape) = ConvexPolyhedron::from_convex_hull(&vs) else { continue };
             let points: Vec<Point3<f64>> = shape.points().iter().map(|&v| convert::to_point(v)).collect();
             let sphere = Sphere::around(points.iter());
-            *g = LinkGeom { link: g.link, shape, points, sphere };
+            *g = LinkGeom { link: g.link, graph: graph_of(&shape), shape, points, sphere };
             replaced = true;
         }
         replaced.then(|| HandBody { geoms, proxy: None, ..self.clone() })

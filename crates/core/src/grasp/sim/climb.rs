@@ -11,19 +11,86 @@
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::ConvexPolyhedron;
 
-/// The index of the first point of `pts` with the largest `d·p`.
+/// The index of the first point of `pts` with the largest `d·p`. The maximum is taken in
+/// independent lanes, then its first index found (the same products, so the same answer as
+/// one running comparison).
 #[inline]
 pub(super) fn argmax(pts: &[Vector], d: Vector) -> usize {
-    let mut best = 0;
-    let mut val = f64::NEG_INFINITY;
-    for (i, p) in pts.iter().enumerate() {
-        let x = p.dot(d);
-        if x > val {
-            val = x;
-            best = i;
+    const LANES: usize = 4;
+    if pts.len() < 4 * LANES {
+        let mut best = 0;
+        let mut val = f64::NEG_INFINITY;
+        for (i, p) in pts.iter().enumerate() {
+            let x = p.dot(d);
+            if x > val {
+                val = x;
+                best = i;
+            }
+        }
+        return best;
+    }
+    let mut top = [f64::NEG_INFINITY; LANES];
+    let chunks = pts.chunks_exact(LANES);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for l in 0..LANES {
+            let x = c[l].dot(d);
+            top[l] = if x > top[l] { x } else { top[l] };
         }
     }
-    best
+    let top =
+        tail.iter().map(|p| p.dot(d)).chain(top).fold(f64::NEG_INFINITY, |a, b| if b > a { b } else { a });
+    pts.iter().position(|p| p.dot(d) == top).unwrap_or(0)
+}
+
+/// How a query finds a point set's supports.
+#[derive(Debug, Clone, Copy, Default)]
+pub enum Climb<'g> {
+    /// By scanning every point.
+    #[default]
+    Scan,
+    /// By climbing the graph built from these very points (not moved since), the last
+    /// support confirmed by the graph's own vectorised scan ([`Graph::confirm`]).
+    Own(&'g Graph),
+    /// By climbing a graph built from the points before a rigid motion (a link piece placed
+    /// at its pose), the last support confirmed by scanning the points as given.
+    Moved(&'g Graph),
+}
+
+impl Climb<'_> {
+    /// Whether the graph (if any) was built from `n` points.
+    pub(super) fn fits(&self, n: usize) -> bool {
+        match self {
+            Climb::Scan => true,
+            Climb::Own(g) | Climb::Moved(g) => g.len() == n,
+        }
+    }
+
+    /// Whether supports come from climbing (and need [`Climb::confirm`]).
+    pub(super) fn climbs(&self) -> bool {
+        !matches!(self, Climb::Scan)
+    }
+
+    /// A support along `d`: exact by a scan, or by climbing from `from`.
+    #[inline]
+    pub(super) fn support(&self, pts: &[Vector], d: Vector, from: usize) -> usize {
+        match self {
+            Climb::Scan => argmax(pts, d),
+            Climb::Own(g) | Climb::Moved(g) => g.climb(pts, d, from),
+        }
+    }
+
+    /// The exact support along `d` where it beats `at`'s (a full scan), else `at`.
+    pub(super) fn confirm(&self, pts: &[Vector], d: Vector, at: usize) -> usize {
+        match self {
+            Climb::Scan => at,
+            Climb::Own(g) => g.confirm(pts, d, at),
+            Climb::Moved(_) => {
+                let scan = argmax(pts, d);
+                if pts[scan].dot(d) > pts[at].dot(d) { scan } else { at }
+            }
+        }
+    }
 }
 
 /// The vertex graph of a convex polytope, as compressed neighbour lists.
@@ -79,6 +146,14 @@ impl Graph {
         // The same products as `p.dot(d)` (x·dx + y·dy + z·dz, in that order).
         let [xs, ys, zs] = &self.xyz;
         let dot = |i: usize| xs[i] * d.x + ys[i] * d.y + zs[i] * d.z;
+        let top = self.max_dot(d);
+        if top > start { (0..xs.len()).find(|&i| dot(i) == top).unwrap_or(at) } else { at }
+    }
+
+    /// The largest `d·x` over the polytope's own vertices (as the graph was built from them),
+    /// in vectorised lanes; −∞ for an empty graph.
+    pub fn max_dot(&self, d: Vector) -> f64 {
+        let [xs, ys, zs] = &self.xyz;
         const LANES: usize = 4;
         let mut top = [f64::NEG_INFINITY; LANES];
         let (cx, cy, cz) = (xs.chunks_exact(LANES), ys.chunks_exact(LANES), zs.chunks_exact(LANES));
@@ -89,9 +164,7 @@ impl Graph {
             }
         }
         let tail = cx.remainder().iter().zip(cy.remainder()).zip(cz.remainder());
-        let top =
-            tail.map(|((x, y), z)| x * d.x + y * d.y + z * d.z).chain(top).fold(f64::NEG_INFINITY, f64::max);
-        if top > start { (0..xs.len()).find(|&i| dot(i) == top).unwrap_or(at) } else { at }
+        tail.map(|((x, y), z)| x * d.x + y * d.y + z * d.z).chain(top).fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Number of vertices the graph covers.
@@ -189,6 +262,55 @@ mod tests {
                 let want = if hp[scan].dot(d) > hp[at].dot(d) { scan } else { at };
                 assert_eq!(g.confirm(hp, d, at), want, "direction {k}");
             }
+        }
+    }
+
+    /// The lane scan answers what one running comparison answers (the first index at the
+    /// maximum), ties included, on counts below, at and past its lanes; `max_dot` is the
+    /// maximum itself; a moved set's confirmation finds what a scan finds.
+    #[test]
+    fn lane_scans_answer_what_one_running_comparison_answers() {
+        let running = |pts: &[Vector], d: Vector| {
+            let mut best = 0;
+            for (i, p) in pts.iter().enumerate() {
+                if p.dot(d) > pts[best].dot(d) {
+                    best = i;
+                }
+            }
+            best
+        };
+        // A grid (many ties along the axes) and a sphere, cut to every length up to 40.
+        let grid: Vec<Vector> =
+            (0..64).map(|k| Vector::new((k % 4) as f64, (k / 4 % 4) as f64, (k / 16) as f64)).collect();
+        let ball = sphere(203);
+        let hull = ConvexPolyhedron::from_convex_hull(&ball).unwrap();
+        let g = Graph::of(&hull);
+        let hp = hull.points();
+        let turn =
+            |p: &Vector| Vector::new(0.6 * p.x - 0.8 * p.y + 0.1, 0.8 * p.x + 0.6 * p.y - 0.2, p.z + 0.3);
+        let moved: Vec<Vector> = hp.iter().map(turn).collect();
+        for k in 0..200 {
+            let t = k as f64 * 0.731;
+            let d = if k < 6 {
+                [Vector::X, Vector::Y, Vector::Z, -Vector::X, -Vector::Y, -Vector::Z][k]
+            } else {
+                Vector::new(t.cos() * (1.3 * t).sin(), t.sin(), (0.7 * t).cos())
+            };
+            for n in [1, 3, 15, 16, 17, 40, 64] {
+                assert_eq!(argmax(&grid[..n], d), running(&grid[..n], d), "grid of {n}, direction {k}");
+            }
+            assert_eq!(argmax(hp, d), running(hp, d), "sphere, direction {k}");
+            let scan = hp.iter().map(|p| p.dot(d)).fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(g.max_dot(d), scan, "direction {k}");
+            let at = (k * 7) % hp.len();
+            let want = running(&moved, d);
+            let want = if moved[want].dot(d) > moved[at].dot(d) { want } else { at };
+            assert_eq!(Climb::Moved(&g).confirm(&moved, d, at), want, "moved, direction {k}");
+            let climbed = Climb::Moved(&g).support(&moved, d, at);
+            assert!(
+                (moved[climbed].dot(d) - moved[want].dot(d)).abs() <= 1e-12,
+                "moved climb, direction {k}"
+            );
         }
     }
 }

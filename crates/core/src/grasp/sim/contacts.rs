@@ -10,8 +10,9 @@
 //! link resting flat on a face) only the corners of their outline in the tangent plane stay.
 
 use super::body::HandBody;
+use super::climb::Climb;
 use super::convert;
-use super::distance::{Piece, StaticShape, lowest_of, vertex_gap};
+use super::distance::{StaticShape, lowest_of, vertex_gap};
 use super::gjk::{self, Outcome, Seed};
 use super::object::{ObjectShape, Sphere};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
@@ -96,8 +97,8 @@ pub fn object_contacts(
             world.clear();
             world.extend(geom.placed(&pose));
             face_planes(&geom.shape, &pose, &mut faces);
-            let piece =
-                Piece { shape: &geom.shape, points: &geom.points, pose: &pose, ppose: &ppose, world: &world };
+            let mut lowest_at = 0;
+            let piece = geom.piece(&pose, &ppose, &world);
             for (c, cl) in object.clusters.iter().enumerate().filter(|(_, c)| near(&c.sphere)) {
                 let proofs = hint(g, c);
                 // The last separation plane, then the box's and the hull's certified gaps,
@@ -153,17 +154,24 @@ pub fn object_contacts(
                     // the distance at τ or more, so GJK would find the pair too far apart.
                     let corners = tri.vertices().map(convert::to_point);
                     let n_out = object.normals[t as usize];
-                    let above = world
-                        .iter()
-                        .map(|v| n_out.dot(&(convert::to_point(*v) - corners[0])))
-                        .fold(f64::INFINITY, f64::min);
-                    if above >= tau || beyond(&faces, &corners) >= tau {
+                    let into = convert::vec(&-n_out);
+                    // A detailed piece climbs to its lowest vertex and leaves the face planes to
+                    // GJK, which climbs too (cheaper than a pass over its thousands of faces).
+                    lowest_at = piece.climb().support(&world, into, lowest_at);
+                    let above = n_out.dot(&(convert::to_point(world[lowest_at]) - corners[0]));
+                    if above >= tau || (piece.graph.is_none() && beyond(&faces, &corners) >= tau) {
                         continue;
                     }
                     *queries += 1;
                     // From the piece to a triangle it touches is mostly into the object.
-                    let into = convert::vec(&-n_out);
-                    let (gap, a, b) = match gjk::distance(&world, tri.vertices(), into) {
+                    let (gap, a, b) = match gjk::query(
+                        &world,
+                        piece.climb(),
+                        tri.vertices(),
+                        Climb::Scan,
+                        gjk::Start::Toward(into),
+                        gjk::Stop::EXACT,
+                    ) {
                         Outcome::Separated { upper, .. } if upper >= tau => continue,
                         Outcome::Separated { a, b, upper, .. } => {
                             (upper, convert::to_point(a), convert::to_point(b))
@@ -185,14 +193,14 @@ pub fn object_contacts(
                         };
                         found.push((b, normal, gap));
                     }
-                    for p in &geom.points {
-                        let v = pose * p;
+                    for v in &world {
+                        let v = convert::to_point(*v);
                         let h = (v - corners[0]).dot(&n_out);
                         if h.abs() < tau && inside(&corners, &n_out, &v, 0.0) {
                             found.push((v - n_out * h, -n_out, h.max(0.0)));
                         }
                     }
-                    flat_patch(&geom.shape, &pose, &corners, &n_out, tau, &mut found);
+                    flat_patch(&geom.shape, &faces, &world, &corners, &n_out, tau, &mut found);
                     // A corner beyond τ of the piece's supporting plane along the pair's
                     // direction is beyond τ of the piece.
                     let sep = (gap > 0.0).then(|| {
@@ -201,13 +209,20 @@ pub fn object_contacts(
                     });
                     for (c, v) in corners.iter().zip(tri.vertices()) {
                         if sep.is_some_and(|(n, sup)| n.dot(&c.coords) - sup >= tau)
-                            || beyond(&faces, std::slice::from_ref(c)) >= tau
+                            || (piece.graph.is_none() && beyond(&faces, std::slice::from_ref(c)) >= tau)
                         {
                             continue;
                         }
                         // The corner's nearest point on the piece (`None`: inside it).
                         let hint = sep.map_or(into, |(n, _)| convert::vec(&n));
-                        let near = match gjk::distance(&world, std::slice::from_ref(v), hint) {
+                        let near = match gjk::query(
+                            &world,
+                            piece.climb(),
+                            std::slice::from_ref(v),
+                            Climb::Scan,
+                            gjk::Start::Toward(hint),
+                            gjk::Stop::EXACT,
+                        ) {
                             Outcome::Separated { a, .. } => Some(convert::to_point(a)),
                             _ => {
                                 let proj = geom.shape.project_point(&ppose, *v, true);
@@ -246,7 +261,8 @@ pub fn object_contacts(
 /// cross: the patch.
 fn flat_patch(
     shape: &ConvexPolyhedron,
-    pose: &Isometry3<f64>,
+    faces: &[(Vector3<f64>, f64)],
+    world: &[parry3d_f64::math::Vector],
     corners: &[Point3<f64>; 3],
     n_out: &Vector3<f64>,
     tau: f64,
@@ -254,8 +270,8 @@ fn flat_patch(
 ) {
     let adj = shape.vertices_adj_to_face();
     let cos_same = SAME_NORMAL.cos();
-    for f in shape.faces() {
-        if (pose.rotation * convert::to_vec(f.normal)).dot(n_out) > -cos_same {
+    for (f, (normal, _)) in shape.faces().iter().zip(faces) {
+        if normal.dot(n_out) > -cos_same {
             continue;
         }
         let first = f.first_vertex_or_edge as usize;
@@ -263,7 +279,7 @@ fn flat_patch(
         let mut poly: Vec<Point3<f64>> = Vec::with_capacity(ids.len() + 3);
         let mut height = 0.0;
         for &i in ids {
-            let v = pose * convert::to_point(shape.points()[i as usize]);
+            let v = convert::to_point(world[i as usize]);
             let h = (v - corners[0]).dot(n_out);
             if h.abs() >= tau {
                 poly.clear();

@@ -10,7 +10,7 @@
 //! polyhedra in the object frame go to semgrasp's own [`gjk`](super::gjk) on the vertices
 //! first (no dynamic dispatch, certified the same way); parry answers what it cannot.
 
-use super::climb::Graph;
+use super::climb::{Climb, Graph};
 use super::convert;
 use super::gjk::{self, Outcome, Seed};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -31,14 +31,28 @@ pub struct Piece<'a> {
     pub ppose: &'a Pose,
     /// Its hull vertices placed at `pose` (parry vectors).
     pub world: &'a [Vector],
+    /// The hull's vertex graph, where the piece has one (supports by climbing).
+    pub graph: Option<&'a Graph>,
 }
 
 impl Piece<'_> {
+    /// How GJK finds the placed piece's supports.
+    pub fn climb(&self) -> Climb<'_> {
+        self.graph.map_or(Climb::Scan, Climb::Moved)
+    }
+
     /// The piece's support along `m`: the largest `m·x` over its points.
     pub fn support(&self, m: &Vector3<f64>) -> f64 {
-        let local = self.pose.rotation.inverse() * m;
-        self.points.iter().map(|p| p.coords.dot(&local)).fold(f64::NEG_INFINITY, f64::max)
-            + self.pose.translation.vector.dot(m)
+        self.local_support(&(self.pose.rotation.inverse() * m)) + self.pose.translation.vector.dot(m)
+    }
+
+    /// The largest `m·p` over its points in its own frame (by the graph's vectorised scan
+    /// where it has one).
+    pub fn local_support(&self, m: &Vector3<f64>) -> f64 {
+        match self.graph {
+            Some(g) => g.max_dot(convert::vec(m)),
+            None => self.points.iter().map(|p| p.coords.dot(m)).fold(f64::NEG_INFINITY, f64::max),
+        }
     }
 }
 
@@ -53,8 +67,8 @@ pub struct StaticShape<'a> {
     pub shape: &'a dyn Shape,
     /// Its vertices at `pose` (`None`: parry's support map and queries).
     pub points: Option<&'a [Vector]>,
-    /// The vertex graph of `points` (a polytope's), for climbing supports.
-    pub graph: Option<&'a Graph>,
+    /// How supports on `points` are found (climbing a polytope's vertex graph, or a scan).
+    pub climb: Climb<'a>,
 }
 
 impl<'a> StaticShape<'a> {
@@ -64,12 +78,12 @@ impl<'a> StaticShape<'a> {
             Some(t) => Some(&t.vertices()[..]),
             None => shape.as_shape::<ConvexPolyhedron>().map(|c| c.points()),
         };
-        StaticShape { pose: &IDENTITY, shape, points, graph: None }
+        StaticShape { pose: &IDENTITY, shape, points, climb: Climb::Scan }
     }
 
-    /// The same item with its vertex graph.
+    /// The same item with its vertex graph (built from these very points).
     pub fn with_graph(self, graph: &'a Graph) -> StaticShape<'a> {
-        StaticShape { graph: Some(graph), ..self }
+        StaticShape { climb: Climb::Own(graph), ..self }
     }
 }
 
@@ -148,7 +162,7 @@ pub fn vertex_gap(
     } else {
         gjk::Start::From(*seed)
     };
-    match gjk::query(piece.world, pts, item.graph, start, gjk::Stop::EXACT) {
+    match gjk::query(piece.world, piece.climb(), pts, item.climb, start, gjk::Stop::EXACT) {
         Outcome::Separated { a, b, lower, upper, simplex, .. } if upper > 0.0 => {
             Some(Gap { lower, upper, normal: convert::to_vec((b - a) / upper), seed: simplex })
         }

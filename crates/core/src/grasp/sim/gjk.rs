@@ -18,7 +18,7 @@
 //! new positions, so a pair that moved little needs one or two iterations. The seed only
 //! starts the search; the answer is certified the same way.
 
-use super::climb::{Graph, argmax};
+pub use super::climb::Climb;
 use parry3d_f64::math::Vector;
 
 /// The result of one query.
@@ -101,7 +101,7 @@ pub enum Start {
 /// Distance between hull(`a`) and hull(`b`); `hint` is a guess of the direction from A to B
 /// (any non-zero vector; the last query's separation direction makes it converge fastest).
 pub fn distance(a: &[Vector], b: &[Vector], hint: Vector) -> Outcome {
-    query(a, b, None, Start::Toward(hint), Stop::EXACT)
+    query(a, Climb::Scan, b, Climb::Scan, Start::Toward(hint), Stop::EXACT)
 }
 
 /// When a query may end, besides a repeated support point.
@@ -121,18 +121,24 @@ impl Stop {
     pub const SEPARATION: Stop = Stop { above: 0.0, rel: REL_TOLERANCE };
 }
 
-/// The query behind [`distance`], ending as `stop` says. With `graph` (B's vertex graph, B a
-/// convex polytope's own vertices, as the graph was built from them) B's supports are found
-/// by climbing from the last one, and the support that ends the loop is confirmed by a full
-/// scan ([`Graph::confirm`]), so the answer is certified the same way.
-pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, stop: Stop) -> Outcome {
-    if a.is_empty() || b.is_empty() || graph.is_some_and(|g| g.len() != b.len()) {
+/// The query behind [`distance`], ending as `stop` says. `climb_a` and `climb_b` say how each
+/// set's supports are found: by scanning, or by climbing its vertex graph from the last one
+/// (the points a convex polytope's, in the graph's order, as built or moved rigidly since),
+/// the support that ends the loop then confirmed by a full scan ([`Climb::confirm`]), so the
+/// answer is certified the same way.
+pub fn query(
+    a: &[Vector],
+    climb_a: Climb,
+    b: &[Vector],
+    climb_b: Climb,
+    start: Start,
+    stop: Stop,
+) -> Outcome {
+    if a.is_empty() || b.is_empty() || !climb_a.fits(a.len()) || !climb_b.fits(b.len()) {
         return Outcome::Failed;
     }
-    let support_b = |d: Vector, from: usize| match graph {
-        Some(g) => g.climb(b, d, from),
-        None => argmax(b, d),
-    };
+    let support_b = |d: Vector, from: usize| climb_b.support(b, d, from);
+    let support_a = |d: Vector, from: usize| climb_a.support(a, d, from);
     let vertex = |ia: usize, ib: usize| Vertex { w: a[ia] - b[ib], ia: ia as u32, ib: ib as u32 };
     let mut simplex = [vertex(0, 0); 4];
     let mut lambda = [1.0, 0.0, 0.0, 0.0];
@@ -155,32 +161,40 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, st
             // v is the current point of A − B nearest the origin; start at the support
             // along −hint.
             let d = if hint.length_squared() > 0.0 { hint } else { b[0] - a[0] };
-            simplex[0] = vertex(argmax(a, d), support_b(-d, 0));
+            simplex[0] = vertex(support_a(d, 0), support_b(-d, 0));
             (1, simplex[0].w)
         }
     };
     let mut last_b = simplex[0].ib as usize;
+    let mut last_a = simplex[0].ia as usize;
     for _ in 0..MAX_ITERATIONS {
         let vv = v.length_squared();
         if vv <= 1e-30 {
             return Outcome::Overlap;
         }
         let upper = vv.sqrt();
-        let ia = argmax(a, -v);
+        let mut ia = support_a(-v, last_a);
         let mut ib = support_b(v, last_b);
-        let ends = |ib: usize| {
+        let ends = |ia: usize, ib: usize| {
             let w = a[ia] - b[ib];
             let lower = v.dot(w) / upper;
             let repeated = simplex[..n].iter().any(|s| s.ia == ia as u32 && s.ib == ib as u32);
             let done = repeated || lower > stop.above || upper - lower <= ABS_TOLERANCE.max(stop.rel * upper);
             (w, lower, done)
         };
-        let (mut w, mut lower, mut done) = ends(ib);
-        if done && let Some(g) = graph {
-            let confirmed = g.confirm(b, v, ib);
+        let (mut w, mut lower, mut done) = ends(ia, ib);
+        if done && climb_a.climbs() {
+            let confirmed = climb_a.confirm(a, -v, ia);
+            if confirmed != ia {
+                ia = confirmed;
+                (w, lower, done) = ends(ia, ib);
+            }
+        }
+        if done && climb_b.climbs() {
+            let confirmed = climb_b.confirm(b, v, ib);
             if confirmed != ib {
                 ib = confirmed;
-                (w, lower, done) = ends(ib);
+                (w, lower, done) = ends(ia, ib);
             }
         }
         if done {
@@ -202,6 +216,7 @@ pub fn query(a: &[Vector], b: &[Vector], graph: Option<&Graph>, start: Start, st
             };
         }
         last_b = ib;
+        last_a = ia;
         simplex[n] = Vertex { w, ia: ia as u32, ib: ib as u32 };
         n += 1;
         let Some((m, next)) = reduce(&mut simplex, n, &mut lambda) else {

@@ -10,7 +10,7 @@
 //! take over near contact.
 
 use super::SimError;
-use super::climb::Graph;
+use super::climb::{Climb, Graph};
 use super::convert;
 use super::gjk;
 use super::simplify::collision_surface;
@@ -172,20 +172,20 @@ impl ObjectShape {
         exact: &mut dyn FnMut(&Triangle) -> bool,
         queries: &mut u32,
     ) -> bool {
-        let apart = |pts: &[Vector], graph: Option<&Graph>, towards: &Point3<f64>, queries: &mut u32| {
+        let apart = |pts: &[Vector], climb: Climb, towards: &Point3<f64>, queries: &mut u32| {
             *queries += 1;
             let hint = convert::vec(&(towards - sphere.center));
-            matches!(gjk::query(world, pts, graph, gjk::Start::Toward(hint), gjk::Stop::SEPARATION), gjk::Outcome::Separated { lower, .. } if lower > 0.0)
+            matches!(gjk::query(world, Climb::Scan, pts, climb, gjk::Start::Toward(hint), gjk::Stop::SEPARATION), gjk::Outcome::Separated { lower, .. } if lower > 0.0)
         };
         let near = |s: &Sphere| (s.center - sphere.center).norm() <= s.radius + sphere.radius;
         for c in &self.clusters {
             if !near(&c.sphere) {
                 continue;
             }
-            let clear = |shape: &Option<ConvexPolyhedron>, graph: Option<&Graph>, queries: &mut u32| {
-                shape.as_ref().is_some_and(|h| apart(h.points(), graph, &c.sphere.center, queries))
+            let clear = |shape: &Option<ConvexPolyhedron>, climb: Climb, queries: &mut u32| {
+                shape.as_ref().is_some_and(|h| apart(h.points(), climb, &c.sphere.center, queries))
             };
-            if clear(&c.obb, None, queries) || clear(&c.hull, Some(&c.graph), queries) {
+            if clear(&c.obb, Climb::Scan, queries) || clear(&c.hull, Climb::Own(&c.graph), queries) {
                 continue;
             }
             for (range, s) in &c.groups {
@@ -196,7 +196,7 @@ impl ObjectShape {
                     let t = t as usize;
                     let tri = &self.triangles[t];
                     if near(&self.spheres[t])
-                        && !apart(tri.vertices(), None, &self.spheres[t].center, queries)
+                        && !apart(tri.vertices(), Climb::Scan, &self.spheres[t].center, queries)
                         && exact(tri)
                     {
                         return true;

@@ -5,7 +5,7 @@
 //! item, a touch (gap under τ) or the largest step that keeps it beyond τ/2; bounding-sphere
 //! culling times ([`earliest`]).
 
-use super::climb::Graph;
+use super::climb::{Climb, Graph};
 use super::convert;
 use super::distance::{Gap, Piece, StaticShape, gap, lowest, vertex_gap};
 use super::gjk::{self, Seed};
@@ -197,7 +197,7 @@ impl PieceEval<'_> {
         let w = self.piece.pose.rotation.inverse() * n.cross(&self.bound.omega);
         let c_local = self.piece.pose.inverse_transform_point(&self.center);
         let base = self.bound.velocity_at(&self.center).dot(n);
-        let top = self.piece.points.iter().map(|p| p.coords.dot(&local_n)).fold(f64::NEG_INFINITY, f64::max);
+        let top = self.piece.local_support(&local_n);
         let accel = self.bound.accel_along(n);
         // Each vertex's quadratic bound is a lower bound on its exact crossing time (planar
         // chains), so exact times are computed, nearest first, only where they could lower
@@ -209,34 +209,35 @@ impl PieceEval<'_> {
         let Some(chain) = &self.bound.planar else {
             return self.piece.points.iter().map(|p| quad(p).0).fold(f64::INFINITY, f64::min).max(coarse);
         };
-        let mut buf = [(0.0, 0.0); 16];
-        let mut heap: Vec<(f64, f64)> = Vec::new();
-        let order: &mut [(f64, f64)] = if self.piece.points.len() <= buf.len() {
-            &mut buf[..self.piece.points.len()]
-        } else {
-            heap.resize(self.piece.points.len(), (0.0, 0.0));
-            &mut heap
-        };
-        for (o, p) in order.iter_mut().zip(self.piece.points) {
-            *o = quad(p);
+        // Only vertices whose bound is below `max_step` can need an exact time; of the others
+        // only the least bound matters (it caps the answer). Those below are taken nearest
+        // first and stop once a bound reaches the minimum found; the minimum does not depend
+        // on the order among equal bounds.
+        let mut buf = [(0.0, 0.0, 0usize); 32];
+        let mut heap: Vec<(f64, f64, usize)> = Vec::new();
+        let mut len = 0;
+        let mut above = f64::INFINITY;
+        for (k, p) in self.piece.points.iter().enumerate() {
+            let (q, gap) = quad(p);
+            if q >= max_step {
+                above = above.min(q);
+            } else if len < buf.len() {
+                buf[len] = (q, gap, k);
+                len += 1;
+            } else {
+                if heap.is_empty() {
+                    heap.extend_from_slice(&buf);
+                }
+                heap.push((q, gap, k));
+            }
         }
-        // Nearest first, taken one at a time (usually one or two are needed, so no full sort);
-        // a vertex taken has its bound set to infinity. The minimum found does not depend on
-        // the order among equal bounds.
+        let near: &mut [(f64, f64, usize)] = if heap.is_empty() { &mut buf[..len] } else { &mut heap };
+        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut fine = f64::INFINITY;
-        loop {
-            let (k, &(q, gap)) = order
-                .iter()
-                .enumerate()
-                .fold((0, &(f64::INFINITY, 0.0)), |b, e| if e.1.0 < b.1.0 { e } else { b });
+        for &(q, gap, k) in near.iter() {
             if q >= fine {
                 break;
             }
-            if q >= max_step {
-                fine = fine.min(q);
-                break;
-            }
-            order[k].0 = f64::INFINITY;
             let exact = chain.first_crossing(
                 &(self.piece.pose * self.piece.points[k]),
                 n,
@@ -246,6 +247,7 @@ impl PieceEval<'_> {
             );
             fine = fine.min(exact.max(q));
         }
+        fine = fine.min(above);
         fine.max(coarse)
     }
 
@@ -303,7 +305,7 @@ impl PieceEval<'_> {
             }
             self.queries += 1;
             let gjk::Outcome::Separated { simplex, axis, b_low, .. } =
-                gjk::query(future, item, Some(graph), start, PREDICT_STOP)
+                gjk::query(future, Climb::Scan, item, Climb::Own(graph), start, PREDICT_STOP)
             else {
                 break;
             };
@@ -335,7 +337,7 @@ impl PieceEval<'_> {
     pub(super) fn support_speed(&self, n: &Vector3<f64>) -> f64 {
         let w = self.piece.pose.rotation.inverse() * n.cross(&self.bound.omega);
         let c_local = self.piece.pose.inverse_transform_point(&self.center);
-        let best = self.piece.points.iter().map(|p| (p - c_local).dot(&w)).fold(f64::NEG_INFINITY, f64::max);
+        let best = self.piece.local_support(&w) - c_local.coords.dot(&w);
         self.bound.velocity_at(&self.center).dot(n) + best
     }
 }
