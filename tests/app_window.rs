@@ -18,7 +18,7 @@ mod snapshot;
 use semgrasp_render::srgb_to_linear;
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn have(tool: &str) -> bool {
     Command::new("sh").args(["-c", &format!("command -v {tool}")]).output().is_ok_and(|o| o.status.success())
@@ -80,31 +80,30 @@ impl Xvfb {
             eprintln!("skipping: Xvfb or xwd missing");
             return None;
         }
-        // A display no other server holds: a killed Xvfb leaves its lock and socket behind, and a
-        // new one on that number would fail while the stale socket made it look started.
-        let free = |n: u32| {
-            !std::path::Path::new(&format!("/tmp/.X{n}-lock")).exists()
-                && !std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-        };
-        // Tests of this binary run side by side: each takes its own range.
-        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
-        let mine = NEXT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-        let first_try = 90 + (std::process::id() % 100) * 4 + mine;
-        let number = (first_try..first_try + 400).find(|&n| free(n)).expect("a free X display number");
-        let display = format!(":{number}");
+        // Xvfb picks a display no other server holds and says which on `-displayfd` once it
+        // accepts connections: two servers started side by side (this binary's tests) raced
+        // for the socket folder when the tests chose the numbers, and one came up without its
+        // socket file, so waiting for that file timed out.
         let mut child = Command::new("Xvfb")
-            .args([display.as_str(), "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
-            .stdout(Stdio::null())
+            .args(["-displayfd", "1", "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
+            .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        let socket = format!("/tmp/.X11-unix/X{number}");
-        let t = Instant::now();
-        while !std::path::Path::new(&socket).exists() {
-            assert!(t.elapsed() < Duration::from_secs(20), "Xvfb did not start");
-            assert!(child.try_wait().ok().flatten().is_none(), "Xvfb exited on display {display}");
-            std::thread::sleep(Duration::from_millis(50));
-        }
+        let stdout = child.stdout.take().unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(line);
+        });
+        let said = rx.recv_timeout(Duration::from_secs(60));
+        let Some(number) = said.ok().and_then(|l| l.trim().parse::<u32>().ok()) else {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("Xvfb did not say its display within 60 s");
+        };
+        let display = format!(":{number}");
         Some(Xvfb { child, number, display })
     }
 
