@@ -201,6 +201,28 @@ fn the_robotiq_s_torque_limit_is_its_datasheet_grip_force() {
     }
 }
 
+/// The Franka hand's one DOF drives both fingers (the second a `<mimic>`), so its generalized
+/// force is the sum of the two pads' squeeze: the datasheet's continuous grasping force, 70 N,
+/// is 140 N on the DOF. The URDF's 100 N on the first joint, read as the DOF's limit, allowed
+/// 50 N per pad (cracker box, 2000 candidates: 9 kept grasps, 16 of 21 holding on the bleach
+/// bottle; with 70 N: 18 and 26 of 26).
+#[test]
+fn the_franka_s_force_limit_is_its_datasheet_grasping_force() {
+    use semgrasp_core::grasp::hand::kinematics::point_jacobian;
+    let hand = builtin::load("franka_hand", &Default::default()).unwrap();
+    let effort = hand.dofs[0].effort.unwrap();
+    let poses = link_poses(&hand, &[0.02]);
+    let pads = ["panda_leftfinger", "panda_rightfinger"].map(|n| hand.link_index(n).unwrap());
+    // Per unit of DOF force, each pad pushes along its closing direction by its Jacobian's
+    // length (1 for a prismatic pair with multipliers ±1): the squeeze per pad is effort / Σ.
+    let levers: Vec<f64> = pads
+        .iter()
+        .map(|&l| point_jacobian(&hand, &poses, l, &(poses[l] * Point3::origin())).column(0).norm())
+        .collect();
+    let force = effort / levers.iter().sum::<f64>();
+    assert!((force - 70.0).abs() < 1e-9, "levers {levers:?}: {force} N per pad");
+}
+
 /// The Robotiq's pads swing on arcs as it closes. Centring held the first pad still by
 /// cancelling its velocity at each segment's start, so the drifts added up: on the YCB bowl it
 /// ended 0.2 mm off the object (twice the contact threshold, the grasp on one pad), here inside
