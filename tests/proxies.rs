@@ -78,3 +78,50 @@ fn grasps_with_proxies_end_where_the_full_pieces_end() {
     }
     assert!(same * 10 >= total * 9, "{same} of {total} end as with the full pieces");
 }
+
+/// Building a detailed hand's proxies is most of preparing it (Shadow: 1.26 of 1.46 G
+/// instructions of `PlanHand::new`), so they are cached on disk under a hash of the hand's
+/// pieces. The cached proxies are bit for bit the built ones, a second build reads the file (a
+/// file saying a piece has no proxy is obeyed), and a corrupt file is rebuilt and rewritten.
+#[test]
+fn proxies_are_cached_bit_for_bit_and_a_corrupt_cache_is_rebuilt() {
+    use semgrasp_core::grasp::sim::proxy_cache;
+    let hand = builtin::load("allegro_right", &Default::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("semgrasp-proxy-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let points = |b: &HandBody| -> Vec<Vec<[u64; 3]>> {
+        let proxy = b.proxy.as_deref().unwrap();
+        proxy
+            .geoms
+            .iter()
+            .map(|g| g.points.iter().map(|p| [p.x, p.y, p.z].map(f64::to_bits)).collect())
+            .collect()
+    };
+    let built = HandBody::with_proxy_cache(&hand, None).unwrap();
+    let first = HandBody::with_proxy_cache(&hand, Some(&dir)).unwrap();
+    let pieces: Vec<&[nalgebra::Point3<f64>]> = built.geoms.iter().map(|g| g.points.as_slice()).collect();
+    let file = proxy_cache::file(&pieces, &dir);
+    assert!(file.is_file(), "{} written", file.display());
+    let second = HandBody::with_proxy_cache(&hand, Some(&dir)).unwrap();
+    assert_eq!(points(&first), points(&built));
+    assert_eq!(points(&second), points(&built));
+
+    // The file is what the second build used: one that gives the first detailed piece no proxy
+    // leaves that piece whole.
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut raw: Vec<Option<Vec<[f64; 3]>>> = serde_json::from_str(&text).unwrap();
+    let k = raw.iter().position(Option::is_some).unwrap();
+    raw[k] = None;
+    std::fs::write(&file, serde_json::to_string(&raw).unwrap()).unwrap();
+    let obeyed = HandBody::with_proxy_cache(&hand, Some(&dir)).unwrap();
+    assert_eq!(obeyed.proxy.as_deref().unwrap().geoms[k].points, built.geoms[k].points);
+
+    // Corrupt: rebuilt, and the file rewritten with the built proxies.
+    std::fs::write(&file, "{ not json").unwrap();
+    let rebuilt = HandBody::with_proxy_cache(&hand, Some(&dir)).unwrap();
+    assert_eq!(points(&rebuilt), points(&built));
+    let again: Vec<Option<Vec<[f64; 3]>>> =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(again.iter().filter(|r| r.is_some()).count(), raw.iter().filter(|r| r.is_some()).count() + 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}

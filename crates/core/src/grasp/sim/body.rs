@@ -98,8 +98,14 @@ pub struct HandBody {
 }
 
 impl HandBody {
-    /// Builds the collision view of `hand`.
+    /// Builds the collision view of `hand`, its proxies through the default cache folder
+    /// ([`super::proxy_cache`]).
     pub fn new(hand: &Hand) -> Result<HandBody, SimError> {
+        Self::with_proxy_cache(hand, super::proxy_cache::default_dir().as_deref())
+    }
+
+    /// Builds the collision view of `hand`, its proxies cached in `cache` (`None`: built).
+    pub fn with_proxy_cache(hand: &Hand, cache: Option<&std::path::Path>) -> Result<HandBody, SimError> {
         let n = hand.links.len();
         let mut geoms = Vec::new();
         let mut link_geoms = vec![Vec::new(); n];
@@ -192,29 +198,24 @@ impl HandBody {
             n_links: n,
         };
         body.ignore_pairs(hand, &q0);
-        body.proxy = body.proxies().map(Box::new);
+        body.proxy = body.proxies(cache).map(Box::new);
         Ok(body)
     }
 
     /// This body with every piece of more than [`MIN_VERTICES`] vertices replaced by its proxy
-    /// where one meets the tolerance with a third of the vertices or fewer; `None` if no piece
+    /// where one meets the tolerance with a third of the vertices or fewer (built, or read from
+    /// the cache folder `cache`); `None` if no piece
     /// is replaced. The ignored pairs are this
     /// body's (the proxies are only queried where this body would be).
     ///
     /// [`MIN_VERTICES`]: super::proxy::MIN_VERTICES
-    fn proxies(&self) -> Option<HandBody> {
-        use super::proxy::{MAX_VERTICES, MIN_VERTICES, TOLERANCE, proxy};
+    fn proxies(&self, cache: Option<&std::path::Path>) -> Option<HandBody> {
+        let pieces: Vec<&[Point3<f64>]> = self.geoms.iter().map(|g| g.points.as_slice()).collect();
+        let built = super::proxy_cache::proxies(&pieces, cache);
         let mut geoms = self.geoms.clone();
         let mut replaced = false;
-        for g in &mut geoms {
-            if g.points.len() <= MIN_VERTICES {
-                continue;
-            }
-            let Some((pts, _)) = proxy(&g.points, TOLERANCE, MAX_VERTICES) else { continue };
-            // Worth a second stage only where it cuts the vertices to a third or less.
-            if 3 * pts.len() > g.points.len() {
-                continue;
-            }
+        for (g, pts) in geoms.iter_mut().zip(built) {
+            let Some(pts) = pts else { continue };
             let vs: Vec<_> = pts.iter().map(convert::point).collect();
             let Some(shape) = ConvexPolyhedron::from_convex_hull(&vs) else { continue };
             let points: Vec<Point3<f64>> = shape.points().iter().map(|&v| convert::to_point(v)).collect();

@@ -14,6 +14,7 @@
 //! advancement loop (one piece against one item in `pair`, certified gaps in [`distance`] by
 //! [`gjk`] on vertex sets or parry), [`cast`] the same query by parry's nonlinear shape cast
 //! (the baseline),
+//! [`proxy`] the detailed pieces' proxies and [`proxy_cache`] their cache on disk,
 //! [`contacts`] the contact points, [`overlap`] whether a placed hand overlaps the object,
 //! [`simulate`](mod@simulate) the approach-and-close algorithm.
 
@@ -35,6 +36,7 @@ mod phases;
 pub mod planar;
 mod proof;
 pub mod proxy;
+pub mod proxy_cache;
 pub mod scene;
 pub mod simplify;
 pub mod simulate;
