@@ -120,13 +120,7 @@ pub fn decompose_cached(
         let raw: Vec<Vec<[f64; 3]>> =
             pieces.iter().map(|v| v.iter().map(|p| [p.x, p.y, p.z]).collect()).collect();
         if let Ok(text) = serde_json::to_string(&raw) {
-            let tmp = f.with_extension(format!("tmp{}", std::process::id()));
-            let written = f.parent().is_some_and(|d| std::fs::create_dir_all(d).is_ok())
-                && std::fs::write(&tmp, text).is_ok()
-                && std::fs::rename(&tmp, f).is_ok();
-            if !written {
-                let _ = std::fs::remove_file(&tmp);
-            }
+            semgrasp_core::grasp::hand::assets::write_cache_file(f, &text);
         }
     }
     Ok(pieces)

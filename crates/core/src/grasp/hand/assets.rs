@@ -54,6 +54,23 @@ pub fn cache_roots() -> Vec<PathBuf> {
     roots
 }
 
+/// Writes `text` to the cache file `file` through a temporary sibling renamed into place, so a
+/// reader sees the whole file or none (its folder made first); whether it was written. A cache
+/// that cannot be written is skipped by its callers: the value is rebuilt next time.
+pub fn write_cache_file(file: &Path, text: &str) -> bool {
+    // A name of its own per writer: threads of one process may write the same file.
+    static WRITERS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = WRITERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = file.with_extension(format!("tmp{}.{n}", std::process::id()));
+    let written = file.parent().is_some_and(|d| std::fs::create_dir_all(d).is_ok())
+        && std::fs::write(&tmp, text).is_ok()
+        && std::fs::rename(&tmp, file).is_ok();
+    if !written {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
 /// Writes the files under `root/assets-HASH` (through a temporary sibling renamed into place).
 fn write_under(root: &Path) -> Result<PathBuf, AssetsError> {
     let hash = content_hash();

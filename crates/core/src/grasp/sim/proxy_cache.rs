@@ -75,16 +75,7 @@ pub fn proxies(pieces: &[&[Point3<f64>]], dir: Option<&Path>) -> Vec<Option<Vec<
         let raw: Raw =
             built.iter().map(|b| b.as_ref().map(|v| v.iter().map(|p| [p.x, p.y, p.z]).collect())).collect();
         if let Ok(text) = serde_json::to_string(&raw) {
-            // A name of its own per writer: threads of one process may build the same hand.
-            static WRITERS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-            let n = WRITERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            let tmp = f.with_extension(format!("tmp{}.{n}", std::process::id()));
-            let written = f.parent().is_some_and(|d| std::fs::create_dir_all(d).is_ok())
-                && std::fs::write(&tmp, text).is_ok()
-                && std::fs::rename(&tmp, f).is_ok();
-            if !written {
-                let _ = std::fs::remove_file(&tmp);
-            }
+            crate::grasp::hand::assets::write_cache_file(f, &text);
         }
     }
     built
