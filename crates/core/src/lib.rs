@@ -8,5 +8,6 @@
 //! renderer (`semgrasp-render`, a leaf), the app (`semgrasp-app`) and the `semgrasp` binary are
 //! crates of their own on top.
 
+pub mod fnv;
 pub mod grasp;
 pub mod semantics;

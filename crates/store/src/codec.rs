@@ -47,14 +47,11 @@ pub fn to_u32s(b: &[u8], column: &str) -> Result<Vec<u32>, StoreError> {
 
 /// FNV-1a, 64 bits, as 16 hex digits: a content identity (not a security hash).
 pub fn hash(parts: &[&[u8]]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = semgrasp_core::fnv::Fnv::new();
     for p in parts {
-        for b in p.iter().chain(&(p.len() as u64).to_le_bytes()) {
-            h ^= u64::from(*b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
+        h.eat(p.iter().copied().chain((p.len() as u64).to_le_bytes()));
     }
-    format!("{h:016x}")
+    format!("{:016x}", h.finish())
 }
 
 #[cfg(test)]

@@ -41,13 +41,8 @@ pub struct ObjectBody {
 }
 
 fn hash(positions: &[Point3<f64>], triangles: &[[u32; 3]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for b in bytes {
-            h ^= u64::from(*b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = semgrasp_core::fnv::Fnv::new();
+    let mut eat = |bytes: &[u8]| h.eat(bytes.iter().copied());
     eat(&CACHE_FORMAT.to_le_bytes());
     eat(&RESOLUTION.to_le_bytes());
     eat(&CONCAVITY.to_le_bytes());
@@ -62,7 +57,7 @@ fn hash(positions: &[Point3<f64>], triangles: &[[u32; 3]]) -> u64 {
             eat(&i.to_le_bytes());
         }
     }
-    h
+    h.finish()
 }
 
 /// Decomposes a mesh into convex pieces (no cache).

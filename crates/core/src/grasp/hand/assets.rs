@@ -27,14 +27,11 @@ pub struct AssetsError {
 
 /// FNV-1a over paths and contents: names the folder, so a new build never reads an old copy.
 fn content_hash() -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = crate::fnv::Fnv::new();
     for (path, bytes) in FILES {
-        for b in path.bytes().chain([0]).chain(bytes.iter().copied()).chain([0]) {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        h.eat(path.bytes().chain([0]).chain(bytes.iter().copied()).chain([0]));
     }
-    h
+    h.finish()
 }
 
 /// The folders semgrasp caches files in, first choice first.

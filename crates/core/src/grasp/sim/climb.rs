@@ -43,6 +43,12 @@ pub(super) fn argmax(pts: &[Vector], d: Vector) -> usize {
     pts.iter().position(|p| p.dot(d) == top).unwrap_or(0)
 }
 
+/// The support of `pts` along `d` where it beats `at`'s (a full scan), else `at`.
+fn confirm_by_scan(pts: &[Vector], d: Vector, at: usize) -> usize {
+    let scan = argmax(pts, d);
+    if pts[scan].dot(d) > pts[at].dot(d) { scan } else { at }
+}
+
 /// How a query finds a point set's supports.
 #[derive(Debug, Clone, Copy, Default)]
 pub enum Climb<'g> {
@@ -85,10 +91,7 @@ impl Climb<'_> {
         match self {
             Climb::Scan => at,
             Climb::Own(g) => g.confirm(pts, d, at),
-            Climb::Moved(_) => {
-                let scan = argmax(pts, d);
-                if pts[scan].dot(d) > pts[at].dot(d) { scan } else { at }
-            }
+            Climb::Moved(_) => confirm_by_scan(pts, d, at),
         }
     }
 }
@@ -139,8 +142,7 @@ impl Graph {
     pub fn confirm(&self, pts: &[Vector], d: Vector, at: usize) -> usize {
         let start = pts[at].dot(d);
         if self.xyz[0].len() != pts.len() {
-            let scan = argmax(pts, d);
-            return if pts[scan].dot(d) > start { scan } else { at };
+            return confirm_by_scan(pts, d, at);
         }
         debug_assert!(pts.iter().enumerate().all(|(i, p)| p.x == self.xyz[0][i] && p.y == self.xyz[1][i]));
         // The same products as `p.dot(d)` (x·dx + y·dy + z·dz, in that order).

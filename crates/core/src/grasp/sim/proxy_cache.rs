@@ -29,13 +29,8 @@ pub fn build(points: &[Point3<f64>]) -> Option<Vec<Point3<f64>>> {
 
 /// The cache file of `pieces` in `dir`.
 pub fn file(pieces: &[&[Point3<f64>]], dir: &Path) -> PathBuf {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = crate::fnv::Fnv::new();
+    let mut eat = |x: u64| h.eat(x.to_le_bytes());
     for x in [FORMAT, MIN_VERTICES as u64, MAX_VERTICES as u64, TOLERANCE.to_bits()] {
         eat(x);
     }
@@ -45,7 +40,7 @@ pub fn file(pieces: &[&[Point3<f64>]], dir: &Path) -> PathBuf {
             p.coords.iter().for_each(|c| eat(c.to_bits()));
         }
     }
-    dir.join(format!("proxies-{h:016x}.json"))
+    dir.join(format!("proxies-{:016x}.json", h.finish()))
 }
 
 type Raw = Vec<Option<Vec<[f64; 3]>>>;
@@ -60,8 +55,12 @@ fn fits(raw: &Raw, pieces: &[&[Point3<f64>]]) -> bool {
         })
 }
 
-/// The proxies of `pieces` through the cache folder `dir` (`None`: built, not cached).
+/// The proxies of `pieces` through the cache folder `dir` (`None`: built, not cached). A hand
+/// without a detailed piece (none over [`MIN_VERTICES`]) has none to build and no file.
 pub fn proxies(pieces: &[&[Point3<f64>]], dir: Option<&Path>) -> Vec<Option<Vec<Point3<f64>>>> {
+    if pieces.iter().all(|p| p.len() <= MIN_VERTICES) {
+        return vec![None; pieces.len()];
+    }
     let path = dir.map(|d| file(pieces, d));
     if let Some(f) = &path
         && let Ok(text) = std::fs::read_to_string(f)
