@@ -231,5 +231,4 @@ fn many_contacts_on_cube_faces_and_near_duplicates() {
     let w = s.wrenches(&cube_contacts(10_000, 1e-9, &mut rng));
     let got = epsilon(&w).unwrap_or_else(|e| panic!("near-duplicates: {e}")).epsilon;
     assert!(want > 0.1 && (got - want).abs() < 1e-5, "near-duplicates {got} vs face centres {want}");
-    //DBG assert!(hull_volume(&w).is_ok());
 }

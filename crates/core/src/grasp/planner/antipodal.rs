@@ -52,7 +52,7 @@ pub struct Gripper {
 /// closing velocity that moves links of two fingers; the pads are the last links of those
 /// fingers with collision geometry. Empty for a hand without one.
 pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Gripper> {
-    let Some((dof, pads)) = pair_of(hand, body) else { return Vec::new() };
+    let Some((dof, pads)) = crate::grasp::sim::body::pad_pair(hand, body) else { return Vec::new() };
     let palm_inv = hand.palm.inverse();
     let approach = hand.approach.normalize();
     let mut out: Vec<Gripper> = preshapes
@@ -102,18 +102,6 @@ fn face_centre(pts: &[Point3<f64>], toward: &Vector3<f64>) -> Option<Point3<f64>
     let (lo, hi) =
         face.fold((first.coords, first.coords), |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)));
     Some(Point3::from((lo + hi) / 2.0))
-}
-
-/// The closing DOF and the two pad links of the hand's first finger pair on one DOF.
-fn pair_of(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
-    (0..hand.dofs.len()).filter(|&d| hand.dofs[d].closing_velocity != 0.0).find_map(|d| {
-        let pad =
-            |f: usize| hand.fingers[f].links.iter().rev().copied().find(|&l| !body.link_geoms[l].is_empty());
-        match body.dof_fingers[d][..] {
-            [a, b, ..] => Some((d, [pad(a)?, pad(b)?])),
-            _ => None,
-        }
-    })
 }
 
 /// The distance between the two pads' collision pieces.

@@ -93,6 +93,9 @@ pub struct HandBody {
     /// contain them: queries advance on it first and finish on this one. `None` when no piece
     /// has more than [`super::proxy::MIN_VERTICES`] vertices.
     pub proxy: Option<Box<HandBody>>,
+    /// The pads of the hand's first finger pair on one closing DOF ([`pad_pair`]), whose
+    /// contacts conform ([`super::pad`]).
+    pub pads: Option<[usize; 2]>,
     ignore: Vec<bool>,
     n_links: usize,
 }
@@ -194,10 +197,12 @@ impl HandBody {
             dof_fingers,
             groups,
             proxy: None,
+            pads: None,
             ignore: vec![false; n * n],
             n_links: n,
         };
         body.ignore_pairs(hand, &q0);
+        body.pads = pad_pair(hand, &body).map(|(_, pads)| pads);
         body.proxy = body.proxies(cache).map(Box::new);
         Ok(body)
     }
@@ -307,4 +312,18 @@ fn closing_groups(hand: &Hand, link_dofs: &[Vec<usize>]) -> Vec<ClosingGroup> {
     }
     groups.sort_by_key(|g| g.fingers[0]);
     groups
+}
+
+/// The closing DOF and the two pad links of the hand's first finger pair on one DOF: a DOF
+/// with a closing velocity that moves links of two fingers; the pads are the last links of
+/// those fingers that have collision pieces (the Franka's fingertips, the Robotiq's pads).
+pub fn pad_pair(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
+    (0..hand.dofs.len()).filter(|&d| hand.dofs[d].closing_velocity != 0.0).find_map(|d| {
+        let pad =
+            |f: usize| hand.fingers[f].links.iter().rev().copied().find(|&l| !body.link_geoms[l].is_empty());
+        match body.dof_fingers[d][..] {
+            [a, b, ..] => Some((d, [pad(a)?, pad(b)?])),
+            _ => None,
+        }
+    })
 }

@@ -8,6 +8,7 @@
 //! triangle's corners within τ of the link. Near-duplicates (normals within 1e-3 rad,
 //! points within 0.3 mm) merge, keeping the smallest gap; where many points share a normal (a
 //! link resting flat on a face) only the corners of their outline in the tangent plane stay.
+//! A gripper's pad that touches adds the patch under its gripping face ([`super::pad`]).
 
 use super::body::HandBody;
 use super::climb::Climb;
@@ -240,6 +241,10 @@ pub fn object_contacts(
                     }
                 }
             }
+        }
+        // A pad that touches conforms to the surface under its gripping face.
+        if body.pads.is_some_and(|p| p.contains(&li)) && !found.is_empty() {
+            super::pad::pad_patch(body, object, poses, li, tau, &mut found);
         }
         for (point, normal, distance) in reduce(found) {
             out.push(SimContact {

@@ -31,6 +31,7 @@ pub mod grasp;
 pub mod motion;
 pub mod object;
 pub mod overlap;
+pub mod pad;
 mod pair;
 mod phases;
 pub mod planar;
