@@ -1,5 +1,5 @@
 //! What a robot reads back from the object database: the query among obstacles, a database
-//! of the first schema, and hands restored from the database alone.
+//! of the first schema, hands restored from the database alone, and their proxies read from it.
 
 use super::{load, mesh_path, temp};
 use nalgebra::{Isometry3, Translation3, Vector3};
@@ -218,4 +218,44 @@ fn hands_restore_from_the_database_alone_even_from_the_shared_data() {
         };
         assert_eq!(verts(&back), verts(&h), "{name}: collision hulls");
     }
+}
+
+#[test]
+fn a_detailed_hand_s_proxies_are_stored_with_it_and_read_back_from_the_database() {
+    use semgrasp_core::grasp::sim::HandBody;
+    let dir = temp("proxies");
+    let db = dir.join("p.db");
+    let mut store = Store::open(&db).unwrap();
+    let h = builtin::load("shadow_right", &Default::default()).unwrap();
+    store.add_hand(&h).unwrap();
+    let hash = semgrasp_store::fingerprint::hand_hash(&h).unwrap();
+    let built = HandBody::new(&h).unwrap();
+    let replaced = |b: &HandBody| {
+        b.proxy
+            .as_ref()
+            .map_or(0, |p| p.geoms.iter().zip(&b.geoms).filter(|(x, y)| x.points != y.points).count())
+    };
+    assert!(replaced(&built) > 0, "the Shadow Hand has detailed pieces");
+    // Read back: the same proxies, bit for bit.
+    let (_, back) = store.load_hand_body(&hash, &dir.join("a")).unwrap();
+    assert_eq!(replaced(&back), replaced(&built));
+    for (x, y) in back.proxy.as_ref().unwrap().geoms.iter().zip(&built.proxy.as_ref().unwrap().geoms) {
+        assert_eq!(x.points, y.points);
+    }
+    // Read from the database, not rebuilt: a stored file that gives no piece a proxy leaves
+    // every piece whole.
+    let conn = rusqlite::Connection::open(&db).unwrap();
+    let none = serde_json::to_string(&vec![serde_json::Value::Null; built.geoms.len()]).unwrap();
+    let n = conn
+        .execute(
+            "UPDATE hand_files SET content = ?1 WHERE path LIKE '.semgrasp-proxies/%'",
+            [none.as_bytes()],
+        )
+        .unwrap();
+    assert_eq!(n, 1, "one stored proxies file");
+    drop(conn);
+    let (_, whole) = Store::open(&db).unwrap().load_hand_body(&hash, &dir.join("b")).unwrap();
+    assert!(whole.proxy.is_none(), "the proxies were rebuilt instead of read");
+    // The hand's hash is its description's alone, so adding it again finds it.
+    assert_eq!(store.add_hand(&h).unwrap(), store.add_hand(&h).unwrap());
 }

@@ -8,7 +8,7 @@
 use crate::{ObjectRecord, Store, StoreError};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::analysis::contact::friction;
-use semgrasp_core::grasp::hand::Side;
+use semgrasp_core::grasp::hand::{Hand, Side};
 use semgrasp_core::grasp::query::tasks::Task;
 use semgrasp_core::grasp::query::{Answers, Query, answer_explained};
 use semgrasp_core::grasp::sim::{HandBody, Obstacle};
@@ -228,11 +228,8 @@ pub fn ask(store: &Store, ask: &Ask) -> Result<Asked, AskError> {
     let Some((_, grasps)) = store.grasps(&ask.object)? else {
         return Err(input(format!("object {} has not been planned (run semgrasp plan --db)", ask.object)));
     };
-    let mut hands = Vec::new();
-    for (_, h) in store.grasp_hands(&grasps)? {
-        let b = HandBody::new(&h).map_err(|e| within(format!("hand {}", h.name), e))?;
-        hands.push((h, b));
-    }
+    let hands: Vec<(Hand, HandBody)> =
+        store.grasp_bodies(&grasps)?.into_iter().map(|(_, h, b)| (h, b)).collect();
     let mu = match hands.first() {
         Some((h, _)) => friction(&h.material, o.material.as_deref().unwrap_or("plastic")).unwrap_or(0.5),
         None => 0.5,

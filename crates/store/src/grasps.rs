@@ -6,7 +6,7 @@
 //! bit-exact ([`StoredRun`], [`StoredGrasp`]).
 
 use super::codec::{f64s, to_f64s};
-use super::hands::{hand_files, insert_hand};
+use super::hands::{hand_files, hand_proxies, insert_hand};
 use super::{Store, StoreError, corrupt, now};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rusqlite::{OptionalExtension, params};
@@ -90,9 +90,14 @@ impl Store {
         let oid = self.object_id(object)?;
         let files: Vec<Vec<(String, Vec<u8>)>> =
             hands.iter().map(|h| hand_files(h)).collect::<Result<_, _>>()?;
+        let proxies: Vec<Option<(String, Vec<u8>)>> = hands.iter().map(|h| hand_proxies(h)).collect();
         let tx = self.conn.transaction()?;
-        let hand_ids: Vec<i64> =
-            hands.iter().zip(&files).map(|(h, f)| insert_hand(&tx, h, f)).collect::<Result<_, _>>()?;
+        let hand_ids: Vec<i64> = hands
+            .iter()
+            .zip(&files)
+            .zip(&proxies)
+            .map(|((h, f), p)| insert_hand(&tx, h, f, p.as_ref()))
+            .collect::<Result<_, _>>()?;
         tx.execute("DELETE FROM runs WHERE object_id = ?1", [oid])?;
         tx.execute(
             "INSERT INTO runs (object_id, params, seed, version, constraints, started, seconds, candidates,

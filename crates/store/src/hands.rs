@@ -2,13 +2,17 @@
 //! only the database.
 //!
 //! In: a loaded [`Hand`] (its sidecar, description and link meshes on disk). Out: its files as
-//! one self-contained tree (by content hash, once), and the hand loaded back from the database's
-//! copies ([`Store::load_hand`], [`Store::grasp_hands`]).
+//! one self-contained tree (by content hash, once), with the proxies of its detailed pieces
+//! beside them (under [`PROXY_DIR`], outside the hash: the description alone names the hand),
+//! and the hand loaded back from the database's copies ([`Store::load_hand`],
+//! [`Store::grasp_hands`]; [`Store::grasp_bodies`] with its collision view, the proxies read
+//! from the stored file instead of built).
 
 use super::codec::hash;
 use super::{Store, StoreError};
 use rusqlite::{OptionalExtension, params};
 use semgrasp_core::grasp::hand::{Hand, Shape};
+use semgrasp_core::grasp::sim::{HandBody, proxy_cache};
 use semgrasp_core::grasp::stored::StoredGrasp;
 use std::path::{Path, PathBuf};
 
@@ -99,26 +103,51 @@ pub fn hand_files(hand: &Hand) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
         .collect()
 }
 
+/// The folder of a stored hand's tree that holds its proxies' cache file.
+pub const PROXY_DIR: &str = ".semgrasp-proxies";
+
+/// The proxies' cache file of `hand` (read from, or built through, the default cache folder) as
+/// a stored file: (path under [`PROXY_DIR`], bytes); `None` for a hand without a detailed piece
+/// or one whose collision view cannot be built (it is not planned with).
+pub fn hand_proxies(hand: &Hand) -> Option<(String, Vec<u8>)> {
+    let body = HandBody::new(hand).ok()?;
+    let (name, text) = proxy_cache::entry(&body.pieces(), proxy_cache::default_dir().as_deref())?;
+    Some((format!("{PROXY_DIR}/{name}"), text.into_bytes()))
+}
+
 impl Store {
-    /// Stores a hand (once per content hash); returns its id.
+    /// Stores a hand (once per content hash) with its proxies; returns its id.
     pub fn add_hand(&mut self, hand: &Hand) -> Result<i64, StoreError> {
         let files = hand_files(hand)?;
+        let proxies = hand_proxies(hand);
         let tx = self.conn.transaction()?;
-        let id = insert_hand(&tx, hand, &files)?;
+        let id = insert_hand(&tx, hand, &files, proxies.as_ref())?;
         tx.commit()?;
         Ok(id)
     }
 }
 
+/// Inserts a hand's files (once per content hash, over `files`) and its proxies' file where
+/// the stored hand lacks it (a hand stored before proxies were); returns its id.
 pub(crate) fn insert_hand(
     tx: &rusqlite::Transaction,
     hand: &Hand,
     files: &[(String, Vec<u8>)],
+    proxies: Option<&(String, Vec<u8>)>,
 ) -> Result<i64, StoreError> {
     let parts: Vec<&[u8]> = files.iter().flat_map(|(p, b)| [p.as_bytes(), b.as_slice()]).collect();
     let h = hash(&parts);
+    let add_proxies = |id: i64| -> Result<i64, StoreError> {
+        if let Some((p, b)) = proxies {
+            tx.execute(
+                "INSERT OR IGNORE INTO hand_files (hand_id, path, content) VALUES (?1, ?2, ?3)",
+                params![id, p, b],
+            )?;
+        }
+        Ok(id)
+    };
     if let Some(id) = tx.query_row("SELECT id FROM hands WHERE hash = ?1", [&h], |r| r.get(0)).optional()? {
-        return Ok(id);
+        return add_proxies(id);
     }
     let entry = files.first().map(|f| f.0.clone()).unwrap_or_default();
     tx.execute(
@@ -129,7 +158,7 @@ pub(crate) fn insert_hand(
     for (p, b) in files {
         tx.execute("INSERT INTO hand_files (hand_id, path, content) VALUES (?1, ?2, ?3)", params![id, p, b])?;
     }
-    Ok(id)
+    add_proxies(id)
 }
 
 impl Store {
@@ -152,6 +181,37 @@ impl Store {
         }
         let _ = std::fs::remove_dir_all(&dir);
         loaded.map(|()| hands)
+    }
+
+    /// [`Store::grasp_hands`] with each hand's collision view ([`Store::load_hand_body`]).
+    pub fn grasp_bodies(&self, grasps: &[StoredGrasp]) -> Result<Vec<(String, Hand, HandBody)>, StoreError> {
+        let dir = std::env::temp_dir().join(format!("semgrasp-bodies-{}", std::process::id()));
+        let mut out: Vec<(String, Hand, HandBody)> = Vec::new();
+        let mut loaded = Ok(());
+        for g in grasps {
+            if !out.iter().any(|(h, ..)| *h == g.hand_hash) {
+                match self.load_hand_body(&g.hand_hash, &dir) {
+                    Ok((h, b)) => out.push((g.hand_hash.clone(), h, b)),
+                    Err(e) => {
+                        loaded = Err(e);
+                        break;
+                    }
+                }
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        loaded.map(|()| out)
+    }
+
+    /// [`Store::load_hand`] with the hand's collision view, its proxies read from the database's
+    /// file (restored with the hand's files under `dir`); built where the database has none
+    /// (a hand stored before proxies were) or its file does not fit the pieces.
+    pub fn load_hand_body(&self, hash: &str, dir: &Path) -> Result<(Hand, HandBody), StoreError> {
+        let hand = self.load_hand(hash, dir)?;
+        let cache = dir.join(hash).join(PROXY_DIR);
+        let body = HandBody::with_proxy_cache(&hand, Some(&cache))
+            .map_err(|e| StoreError::Body { hash: hash.to_string(), source: Box::new(e) })?;
+        Ok((hand, body))
     }
 
     /// Restores a stored hand's files under `dir` and loads it, so a robot needs nothing but the

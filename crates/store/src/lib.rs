@@ -77,6 +77,14 @@ pub enum StoreError {
         /// Why.
         source: Box<semgrasp_core::grasp::hand::HandError>,
     },
+    /// A stored hand whose collision view cannot be built.
+    #[error("hand {hash}: {source}")]
+    Body {
+        /// Its content hash.
+        hash: String,
+        /// Why.
+        source: Box<semgrasp_core::grasp::sim::SimError>,
+    },
     /// A file that cannot be read.
     #[error("{path}: {source}")]
     Io {

@@ -215,8 +215,7 @@ impl HandBody {
     ///
     /// [`MIN_VERTICES`]: super::proxy::MIN_VERTICES
     fn proxies(&self, cache: Option<&std::path::Path>) -> Option<HandBody> {
-        let pieces: Vec<&[Point3<f64>]> = self.geoms.iter().map(|g| g.points.as_slice()).collect();
-        let built = super::proxy_cache::proxies(&pieces, cache);
+        let built = super::proxy_cache::proxies(&self.pieces(), cache);
         let mut geoms = self.geoms.clone();
         let mut replaced = false;
         for (g, pts) in geoms.iter_mut().zip(built) {
@@ -229,6 +228,12 @@ impl HandBody {
             replaced = true;
         }
         replaced.then(|| HandBody { geoms, proxy: None, ..self.clone() })
+    }
+
+    /// Every piece's hull vertices (link frame), in piece order: what the proxies are built
+    /// from ([`super::proxy_cache`]).
+    pub fn pieces(&self) -> Vec<&[Point3<f64>]> {
+        self.geoms.iter().map(|g| g.points.as_slice()).collect()
     }
 
     /// Whether links `a` and `b` are never checked against each other.

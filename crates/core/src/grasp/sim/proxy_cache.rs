@@ -29,6 +29,11 @@ pub fn build(points: &[Point3<f64>]) -> Option<Vec<Point3<f64>>> {
 
 /// The cache file of `pieces` in `dir`.
 pub fn file(pieces: &[&[Point3<f64>]], dir: &Path) -> PathBuf {
+    dir.join(file_name(pieces))
+}
+
+/// The cache file's name for `pieces` (`proxies-HASH.json`).
+pub fn file_name(pieces: &[&[Point3<f64>]]) -> String {
     let mut h = crate::fnv::Fnv::new();
     let mut eat = |x: u64| h.eat(x.to_le_bytes());
     for x in [FORMAT, MIN_VERTICES as u64, MAX_VERTICES as u64, TOLERANCE.to_bits()] {
@@ -40,7 +45,7 @@ pub fn file(pieces: &[&[Point3<f64>]], dir: &Path) -> PathBuf {
             p.coords.iter().for_each(|c| eat(c.to_bits()));
         }
     }
-    dir.join(format!("proxies-{:016x}.json", h.finish()))
+    format!("proxies-{:016x}.json", h.finish())
 }
 
 type Raw = Vec<Option<Vec<[f64; 3]>>>;
@@ -70,14 +75,28 @@ pub fn proxies(pieces: &[&[Point3<f64>]], dir: Option<&Path>) -> Vec<Option<Vec<
         return raw.into_iter().map(|r| r.map(|v| v.into_iter().map(Point3::from).collect())).collect();
     }
     let built: Vec<Option<Vec<Point3<f64>>>> = pieces.iter().map(|p| build(p)).collect();
-    if let Some(f) = &path {
-        let raw: Raw =
-            built.iter().map(|b| b.as_ref().map(|v| v.iter().map(|p| [p.x, p.y, p.z]).collect())).collect();
-        if let Ok(text) = serde_json::to_string(&raw) {
-            crate::grasp::hand::assets::write_cache_file(f, &text);
-        }
+    if let Some(f) = &path
+        && let Some(text) = to_json(&built)
+    {
+        crate::grasp::hand::assets::write_cache_file(f, &text);
     }
     built
+}
+
+/// The cache file's text for the proxies `built` ([`proxies`]' answer).
+pub fn to_json(built: &[Option<Vec<Point3<f64>>>]) -> Option<String> {
+    let raw: Raw =
+        built.iter().map(|b| b.as_ref().map(|v| v.iter().map(|p| [p.x, p.y, p.z]).collect())).collect();
+    serde_json::to_string(&raw).ok()
+}
+
+/// The cache file of a hand whose pieces are `pieces`, as (file name, text), its proxies read
+/// from or built through the cache folder `dir`; `None` for a hand without a detailed piece.
+pub fn entry(pieces: &[&[Point3<f64>]], dir: Option<&Path>) -> Option<(String, String)> {
+    if pieces.iter().all(|p| p.len() <= MIN_VERTICES) {
+        return None;
+    }
+    to_json(&proxies(pieces, dir)).map(|text| (file_name(pieces), text))
 }
 
 /// The default cache folder: `proxies` under the first of the semgrasp cache folders
