@@ -28,18 +28,58 @@ const FACING: f64 = 0.5;
 /// (a rounded edge, a bevel) is not pressed flat.
 const SURFACE_FACING: f64 = 0.94;
 
-/// The face of `pad` (at `poses`) that its contacts in `found` press with: of the faces whose
-/// plane passes within τ of a contact point, the one whose outward normal agrees best with that
-/// contact's normal, as its vertices (object frame) and unit outward normal; `None` when none
-/// agrees within 60° (the pad touches with an edge or a corner).
+/// A convex face of a pad's piece, placed (object frame): its centre, unit outward normal, a
+/// tangent basis and its vertices about the centre in that basis, counter-clockwise.
+struct Face {
+    c: Point3<f64>,
+    n: Vector3<f64>,
+    t1: Vector3<f64>,
+    t2: Vector3<f64>,
+    ring: Vec<(f64, f64)>,
+}
+
+impl Face {
+    fn new(poly: &[Point3<f64>], n: Vector3<f64>) -> Option<Face> {
+        if poly.len() < 3 {
+            return None;
+        }
+        let c = Point3::from(poly.iter().map(|p| p.coords).sum::<Vector3<f64>>() / poly.len() as f64);
+        let t1 = n.cross(&if n.x.abs() > 0.9 { Vector3::y() } else { Vector3::x() }).normalize();
+        let t2 = n.cross(&t1);
+        let mut ring: Vec<(f64, f64)> = poly.iter().map(|p| ((p - c).dot(&t1), (p - c).dot(&t2))).collect();
+        ring.sort_by(|a, b| a.1.atan2(a.0).total_cmp(&b.1.atan2(b.0)));
+        Some(Face { c, n, t1, t2, ring })
+    }
+
+    /// `p`'s place in the face's tangent basis.
+    fn uv(&self, p: &Point3<f64>) -> (f64, f64) {
+        ((p - self.c).dot(&self.t1), (p - self.c).dot(&self.t2))
+    }
+
+    /// Whether (u, v) lies inside the face or within `margin` of it: on the inner side of every
+    /// edge's line, `margin` out.
+    fn inside(&self, (u, v): (f64, f64), margin: f64) -> bool {
+        let r = &self.ring;
+        (0..r.len()).all(|i| {
+            let (a, b) = (r[i], r[(i + 1) % r.len()]);
+            let len = (b.0 - a.0).hypot(b.1 - a.1);
+            len == 0.0 || (b.0 - a.0) * (v - a.1) - (b.1 - a.1) * (u - a.0) >= -margin * len
+        })
+    }
+}
+
+/// The face of `pad` (at `poses`) that its contacts in `found` press with: of the faces within
+/// τ of a contact point (its plane, and the face itself seen along its normal), the one whose
+/// outward normal agrees best with that contact's normal; `None` when none agrees within 60°
+/// (the pad touches with an edge or a corner).
 fn gripping_face(
     body: &HandBody,
     poses: &[Isometry3<f64>],
     pad: usize,
     tau: f64,
     found: &[(Point3<f64>, Vector3<f64>, f64)],
-) -> Option<(Vec<Point3<f64>>, Vector3<f64>)> {
-    let mut best: Option<(f64, Vec<Point3<f64>>, Vector3<f64>)> = None;
+) -> Option<Face> {
+    let mut best: Option<(f64, Face)> = None;
     for &g in &body.link_geoms[pad] {
         let shape = &body.geoms[g].shape;
         let adj = shape.vertices_adj_to_face();
@@ -47,21 +87,20 @@ fn gripping_face(
             let n = poses[pad].rotation * convert::to_vec(f.normal);
             let first = f.first_vertex_or_edge as usize;
             let ids = &adj[first..first + f.num_vertices_or_edges as usize];
-            let Some(&v0) = ids.first() else { continue };
-            let on = poses[pad] * convert::to_point(shape.points()[v0 as usize]);
+            let poly: Vec<Point3<f64>> =
+                ids.iter().map(|&i| poses[pad] * convert::to_point(shape.points()[i as usize])).collect();
+            let Some(face) = Face::new(&poly, n) else { continue };
             let score = found
                 .iter()
-                .filter(|(p, ..)| (p - on).dot(&n).abs() <= tau + 1e-9)
+                .filter(|(p, ..)| (p - face.c).dot(&n).abs() <= tau + 1e-9 && face.inside(face.uv(p), tau))
                 .map(|(_, nc, _)| n.dot(&nc.normalize()))
                 .fold(f64::NEG_INFINITY, f64::max);
             if score > FACING && best.as_ref().is_none_or(|b| score > b.0) {
-                let poly =
-                    ids.iter().map(|&i| poses[pad] * convert::to_point(shape.points()[i as usize])).collect();
-                best = Some((score, poly, n));
+                best = Some((score, face));
             }
         }
     }
-    best.map(|(_, poly, n)| (poly, n))
+    best.map(|(_, face)| face)
 }
 
 /// The patch under `pad`'s gripping face (see the module docs), pushed onto `found` as
@@ -74,27 +113,12 @@ pub fn pad_patch(
     tau: f64,
     found: &mut Vec<(Point3<f64>, Vector3<f64>, f64)>,
 ) {
-    let Some((poly, n)) = gripping_face(body, poses, pad, tau, found) else { return };
-    if poly.len() < 3 {
-        return;
-    }
-    let c = Point3::from(poly.iter().map(|p| p.coords).sum::<Vector3<f64>>() / poly.len() as f64);
-    let t1 = n.cross(&if n.x.abs() > 0.9 { Vector3::y() } else { Vector3::x() }).normalize();
-    let t2 = n.cross(&t1);
-    let uv: Vec<(f64, f64)> = poly.iter().map(|p| ((p - c).dot(&t1), (p - c).dot(&t2))).collect();
-    let mut order: Vec<usize> = (0..uv.len()).collect();
-    order.sort_by(|&a, &b| uv[a].1.atan2(uv[a].0).total_cmp(&uv[b].1.atan2(uv[b].0)));
-    let ring: Vec<(f64, f64)> = order.iter().map(|&i| uv[i]).collect();
-    // Inside the convex face: left of every edge of the counter-clockwise ring.
-    let inside = |u: f64, v: f64| {
-        (0..ring.len()).all(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            (b.0 - a.0) * (v - a.1) - (b.1 - a.1) * (u - a.0) >= 0.0
-        })
-    };
-    let (lo, hi) = ring.iter().fold((ring[0], ring[0]), |(lo, hi), &(u, v)| {
-        ((lo.0.min(u), lo.1.min(v)), (hi.0.max(u), hi.1.max(v)))
-    });
+    let Some(face) = gripping_face(body, poses, pad, tau, found) else { return };
+    let (c, n, t1, t2) = (face.c, face.n, face.t1, face.t2);
+    let r = &face.ring;
+    let (lo, hi) = r
+        .iter()
+        .fold((r[0], r[0]), |(lo, hi), &(u, v)| ((lo.0.min(u), lo.1.min(v)), (hi.0.max(u), hi.1.max(v))));
     // From just behind the face (inside the pad) along its normal, so that a surface the face
     // already grazes is found too.
     let back = 1e-3;
@@ -103,7 +127,7 @@ pub fn pad_patch(
         for j in 0..GRID {
             let u = lo.0 + (hi.0 - lo.0) * (i as f64 + 0.5) / GRID as f64;
             let v = lo.1 + (hi.1 - lo.1) * (j as f64 + 0.5) / GRID as f64;
-            if !inside(u, v) {
+            if !face.inside((u, v), 0.0) {
                 continue;
             }
             let p = c + t1 * u + t2 * v;
