@@ -5,7 +5,8 @@
 //! the soup can with both pads on it and no penetration, a start deep inside a large box
 //! that backs off farther than any fixed distance would, the Robotiq's arc-swinging pads both on
 //! an off-centre box, the Franka's grip between its fingertip pads, and a pair no gripper pose
-//! can straddle, and pairs that go round a thin-walled box.
+//! can straddle, pairs that go round a thin-walled box, and its walls squeezed by a gripper too
+//! narrow to go round it.
 #![allow(
     clippy::unwrap_used,
     clippy::panic,
@@ -347,4 +348,25 @@ fn pairs_on_a_thin_walled_box_go_round_it_whole() {
         "{} pairs, {inside} inside the faces' edge bands",
         found.len()
     );
+}
+
+#[test]
+fn a_gripper_narrower_than_a_thin_walled_box_squeezes_its_walls() {
+    // The same hollow box, 1 mm walls, for pads that open 4 cm: nothing goes round it, and the
+    // pairs are its walls, each 1 mm across, along a face normal.
+    let mut mesh = box_mesh(Point3::origin(), Vector3::new(0.03, 0.03, 0.03));
+    let inner = box_mesh(Point3::origin(), Vector3::new(0.029, 0.029, 0.029));
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(inner.positions);
+    mesh.triangles.extend(inner.triangles.iter().map(|t| [t[0] + base, t[2] + base, t[1] + base]));
+    let shape = ObjectShape::new(&mesh).unwrap();
+    let found = pairs(&shape, 0.5, 0.04, 300, 7);
+    assert_eq!(found.len(), 300);
+    for p in &found {
+        assert!((p.width() - 0.001).abs() < 1e-6, "width {} at {}", p.width(), p.a);
+        assert!(p.axis.amax() > 1.0 - 1e-9, "axis {}", p.axis);
+        let k = p.axis.iamax();
+        let (lo, hi) = (p.a[k].abs().min(p.b[k].abs()), p.a[k].abs().max(p.b[k].abs()));
+        assert!((lo - 0.029).abs() < 1e-6 && (hi - 0.03).abs() < 1e-6, "across the wall: {} → {}", p.a, p.b);
+    }
 }

@@ -32,6 +32,10 @@ pub const MIN_WIDTH: f64 = 2e-3;
 /// Thin walls a pair's ray passes through at most.
 const MAX_WALLS: usize = 4;
 
+/// A wall at least this thick (m) and thinner than [`MIN_WIDTH`] (a mug's, a bowl's: 1–1.2 mm
+/// in the YCB scans) is also a pair of its own, squeezed between pads on its two sides.
+pub const MIN_WALL: f64 = 5e-4;
+
 /// A finger pair closed by one DOF, in one preshape.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gripper {
@@ -151,7 +155,9 @@ pub fn pairs(shape: &ObjectShape, mu: f64, max_width: f64, n: usize, seed: u64) 
 /// sampling order: from each a ray along the inward normal to the opposite side (a flat pad put
 /// there is tangent to the first point's triangle), to the first exit at least [`MIN_WIDTH`]
 /// on (past thinner walls); kept where the exit normal lies within [`CONE_FRACTION`] of the
-/// friction cone of the axis. The same seed gives the same stream, so a caller takes as many
+/// friction cone of the axis. Then, from the same samples, the walls between [`MIN_WALL`] and
+/// [`MIN_WIDTH`] thick, squeezed across (a mug's or bowl's side, where what lies beyond is
+/// wider than the gripper opens). The same seed gives the same stream, so a caller takes as many
 /// as it needs.
 pub fn pair_stream(
     shape: &ObjectShape,
@@ -159,6 +165,20 @@ pub fn pair_stream(
     max_width: f64,
     samples: usize,
     seed: u64,
+) -> impl Iterator<Item = Pair> + '_ {
+    let pass = move |walls: bool| one_pass(shape, mu, max_width, samples, seed, walls);
+    pass(false).chain(pass(true))
+}
+
+/// One pass of [`pair_stream`] over its samples: the pairs through thin walls to the exit
+/// beyond them, or (`walls`) the thin walls themselves.
+fn one_pass(
+    shape: &ObjectShape,
+    mu: f64,
+    max_width: f64,
+    samples: usize,
+    seed: u64,
+    walls: bool,
 ) -> impl Iterator<Item = Pair> + '_ {
     let tris = &shape.triangles;
     let corners = |t: &parry3d_f64::shape::Triangle| t.vertices().map(convert::to_point);
@@ -184,13 +204,16 @@ pub fn pair_stream(
                 RayCullingMode::IgnoreFrontfaces,
             )?;
             let t = from + hit.time_of_impact;
+            let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
+            let b = a + dir * (t + 1e-7);
+            let apart = -n_a.dot(&dir) >= cos_cone && n_b.dot(&dir) >= cos_cone;
+            if walls {
+                return ((MIN_WALL..MIN_WIDTH).contains(&t) && apart).then_some(Pair { a, b, axis: dir });
+            }
             if t < MIN_WIDTH {
                 from = t + 1e-7;
                 continue;
             }
-            let n_b = shape.normals[(hit.subshape as usize).min(tris.len() - 1)];
-            let b = a + dir * (t + 1e-7);
-            let apart = -n_a.dot(&dir) >= cos_cone && n_b.dot(&dir) >= cos_cone;
             return apart.then_some(Pair { a, b, axis: dir });
         }
         None

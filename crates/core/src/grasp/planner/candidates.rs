@@ -197,7 +197,13 @@ fn pair_candidates(
             continue;
         }
         let phase = rng.uniform() * std::f64::consts::TAU / rolls as f64;
-        let half_gap = 0.5 * pair.width() + antipodal::PAD_CLEARANCE;
+        // A thin wall's pads come down on its two sides opened as the preshape is: the path
+        // of each must be free past its rim's lip.
+        let half_gap = if pair.width() < antipodal::MIN_WIDTH {
+            0.5 * fitting[0].opening
+        } else {
+            0.5 * pair.width() + antipodal::PAD_CLEARANCE
+        };
         let mut taken = 0;
         for a in antipodal::ranked_approaches(shape, &pair, half_gap, rolls, phase, travel) {
             if out.len() >= n {
