@@ -15,7 +15,9 @@
 
 mod common;
 
-use common::sim::{box_mesh, franka_right_pad, link_clearance, moved, penetration, ycb};
+use common::sim::{
+    box_mesh, franka_inner_face, franka_right_pad, hollow_box, link_clearance, moved, penetration, ycb,
+};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::hand::kinematics::link_poses;
@@ -34,12 +36,7 @@ fn an_off_centre_box_is_centred_and_held_by_both_pads() {
     let right = hand.link_index("panda_rightfinger").unwrap();
     let left = hand.link_index("panda_leftfinger").unwrap();
     // The right pad's innermost collision box at q = 0.04 (root frame): its inner face.
-    let poses = link_poses(&hand, &[0.04]);
-    let pts = franka_right_pad(&hand, &body, &poses);
-    let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
-    let face: Vec<&Point3<f64>> = pts.iter().filter(|p| (-p.y - inner).abs() < 1e-9).collect();
-    let (fx0, fx1) = extent(face.iter().map(|p| p.x));
-    let (fz0, fz1) = extent(face.iter().map(|p| p.z));
+    let (inner, (fx0, fx1), (fz0, fz1)) = franka_inner_face(&hand, &body);
     // A box 4 cm wide between the pads, 8 mm off-centre towards one, smaller than the pad
     // along x and longer along z: the overlap is [box x] × [pad z].
     let (zmid, dy) = (0.5 * (fz0 + fz1), 0.008);
@@ -324,12 +321,7 @@ fn a_pair_deep_inside_a_plate_is_not_straddled_and_one_near_its_edge_is() {
 /// on the YCB mug, whose walls are 1–2 mm).
 #[test]
 fn pairs_on_a_thin_walled_box_go_round_it_whole() {
-    let mut mesh = box_mesh(Point3::origin(), Vector3::new(0.03, 0.03, 0.03));
-    let inner = box_mesh(Point3::origin(), Vector3::new(0.029, 0.029, 0.029));
-    let base = mesh.positions.len() as u32;
-    mesh.positions.extend(inner.positions);
-    mesh.triangles.extend(inner.triangles.iter().map(|t| [t[0] + base, t[2] + base, t[1] + base]));
-    let shape = ObjectShape::new(&mesh).unwrap();
+    let shape = ObjectShape::new(&hollow_box(0.03, 0.001)).unwrap();
     let found = pairs(&shape, 0.5, 0.1, 300, 7);
     for p in &found {
         assert!((p.width() - 0.06).abs() < 1e-6, "width {} at {}", p.width(), p.a);
@@ -354,12 +346,7 @@ fn pairs_on_a_thin_walled_box_go_round_it_whole() {
 fn a_gripper_narrower_than_a_thin_walled_box_squeezes_its_walls() {
     // The same hollow box, 1 mm walls, for pads that open 4 cm: nothing goes round it, and the
     // pairs are its walls, each 1 mm across, along a face normal.
-    let mut mesh = box_mesh(Point3::origin(), Vector3::new(0.03, 0.03, 0.03));
-    let inner = box_mesh(Point3::origin(), Vector3::new(0.029, 0.029, 0.029));
-    let base = mesh.positions.len() as u32;
-    mesh.positions.extend(inner.positions);
-    mesh.triangles.extend(inner.triangles.iter().map(|t| [t[0] + base, t[2] + base, t[1] + base]));
-    let shape = ObjectShape::new(&mesh).unwrap();
+    let shape = ObjectShape::new(&hollow_box(0.03, 0.001)).unwrap();
     let found = pairs(&shape, 0.5, 0.04, 300, 7);
     assert_eq!(found.len(), 300);
     for p in &found {

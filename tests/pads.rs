@@ -12,10 +12,9 @@
 
 mod common;
 
-use common::sim::{box_mesh, franka_right_pad};
+use common::sim::{box_mesh, franka_inner_face};
 use nalgebra::{Point3, Vector3};
 use semgrasp_core::grasp::hand::builtin;
-use semgrasp_core::grasp::hand::kinematics::link_poses;
 use semgrasp_core::grasp::sim::pad::PAD_COMPLIANCE;
 use semgrasp_core::grasp::sim::{GraspStart, HandBody, ObjectShape, Scene, SimOptions, simulate};
 use semgrasp_core::semantics::Mesh;
@@ -71,12 +70,7 @@ fn franka_pads_conform_to_a_scanned_face_over_their_overlap_with_it() {
     let body = HandBody::new(&hand).unwrap();
     let right = hand.link_index("panda_rightfinger").unwrap();
     let left = hand.link_index("panda_leftfinger").unwrap();
-    let poses = link_poses(&hand, &[0.04]);
-    let pts = franka_right_pad(&hand, &body, &poses);
-    let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
-    let face: Vec<&Point3<f64>> = pts.iter().filter(|p| (-p.y - inner).abs() < 1e-9).collect();
-    let (fx0, fx1) = extent(face.iter().map(|p| p.x));
-    let (fz0, fz1) = extent(face.iter().map(|p| p.z));
+    let (_, (fx0, fx1), (fz0, fz1)) = franka_inner_face(&hand, &body);
     // 4 cm wide between the pads, narrower than the pad along x and longer along z: the
     // overlap is [box x] × [pad z].
     let half = Vector3::new(0.4 * (fx1 - fx0), 0.02, fz1 - fz0);

@@ -150,3 +150,27 @@ pub fn franka_right_pad(hand: &Hand, body: &HandBody, poses: &[Isometry3<f64>]) 
         .unwrap();
     pad.points.iter().map(|p| poses[right] * p).collect()
 }
+
+/// The inner (gripping) face of the Franka's right pad at q = 0.04 (root frame): the largest
+/// −y of its innermost collision box (the face's plane), and the face's x and z extents.
+pub fn franka_inner_face(hand: &Hand, body: &HandBody) -> (f64, (f64, f64), (f64, f64)) {
+    let poses = semgrasp_core::grasp::hand::kinematics::link_poses(hand, &[0.04]);
+    let pts = franka_right_pad(hand, body, &poses);
+    let inner = pts.iter().map(|p| -p.y).fold(f64::INFINITY, f64::min);
+    let face: Vec<&Point3<f64>> = pts.iter().filter(|p| (-p.y - inner).abs() < 1e-9).collect();
+    let extent = |v: &mut dyn Iterator<Item = f64>| {
+        v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    };
+    (inner, extent(&mut face.iter().map(|p| p.x)), extent(&mut face.iter().map(|p| p.z)))
+}
+
+/// A closed box of half extents `half` at the origin with a cavity whose walls are `wall`
+/// thick (the cavity's faces wound inward).
+pub fn hollow_box(half: f64, wall: f64) -> Mesh {
+    let mut mesh = box_mesh(Point3::origin(), Vector3::new(half, half, half));
+    let inner = box_mesh(Point3::origin(), Vector3::repeat(half - wall));
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(inner.positions);
+    mesh.triangles.extend(inner.triangles.iter().map(|t| [t[0] + base, t[2] + base, t[1] + base]));
+    mesh
+}
