@@ -116,7 +116,7 @@ fn the_pads_are_the_grippers_fingertips_and_no_dexterous_hand_has_any() {
     for (name, _) in builtin::builtin().unwrap() {
         let hand = builtin::load(&name, &Default::default()).unwrap();
         let body = HandBody::new(&hand).unwrap();
-        let pads = body.pads.map(|p| p.map(|l| hand.links[l].name.clone()));
+        let pads = body.pad_pair.map(|(_, p)| p.map(|l| hand.links[l].name.clone()));
         let want = match name.as_str() {
             "franka_hand" => Some(["panda_leftfinger".to_owned(), "panda_rightfinger".to_owned()]),
             "robotiq_2f85" => Some(["left_inner_finger_pad".to_owned(), "right_inner_finger_pad".to_owned()]),

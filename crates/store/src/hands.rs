@@ -165,42 +165,13 @@ impl Store {
     /// The hands `grasps` name, each once (by content hash, in order of first use), loaded from
     /// the database's copies of their files (restored in a temporary folder, removed after).
     pub fn grasp_hands(&self, grasps: &[StoredGrasp]) -> Result<Vec<(String, Hand)>, StoreError> {
-        let dir = std::env::temp_dir().join(format!("semgrasp-hands-{}", std::process::id()));
-        let mut hands: Vec<(String, Hand)> = Vec::new();
-        let mut loaded = Ok(());
-        for g in grasps {
-            if !hands.iter().any(|(h, _)| *h == g.hand_hash) {
-                match self.load_hand(&g.hand_hash, &dir) {
-                    Ok(h) => hands.push((g.hand_hash.clone(), h)),
-                    Err(e) => {
-                        loaded = Err(e);
-                        break;
-                    }
-                }
-            }
-        }
-        let _ = std::fs::remove_dir_all(&dir);
-        loaded.map(|()| hands)
+        each_hand(grasps, "hands", |hash, dir| self.load_hand(hash, dir))
     }
 
     /// [`Store::grasp_hands`] with each hand's collision view ([`Store::load_hand_body`]).
     pub fn grasp_bodies(&self, grasps: &[StoredGrasp]) -> Result<Vec<(String, Hand, HandBody)>, StoreError> {
-        let dir = std::env::temp_dir().join(format!("semgrasp-bodies-{}", std::process::id()));
-        let mut out: Vec<(String, Hand, HandBody)> = Vec::new();
-        let mut loaded = Ok(());
-        for g in grasps {
-            if !out.iter().any(|(h, ..)| *h == g.hand_hash) {
-                match self.load_hand_body(&g.hand_hash, &dir) {
-                    Ok((h, b)) => out.push((g.hand_hash.clone(), h, b)),
-                    Err(e) => {
-                        loaded = Err(e);
-                        break;
-                    }
-                }
-            }
-        }
-        let _ = std::fs::remove_dir_all(&dir);
-        loaded.map(|()| out)
+        let bodies = each_hand(grasps, "bodies", |hash, dir| self.load_hand_body(hash, dir))?;
+        Ok(bodies.into_iter().map(|(hash, (h, b))| (hash, h, b)).collect())
     }
 
     /// [`Store::load_hand`] with the hand's collision view, its proxies read from the database's
@@ -246,4 +217,30 @@ impl Store {
         )
         .map_err(|e| StoreError::Hand { hash: hash.to_string(), source: Box::new(e) })
     }
+}
+
+/// `load(hash, folder)` for each hand `grasps` name, once per content hash in order of first
+/// use, the files restored in a temporary folder (`semgrasp-{what}-PID`) removed afterwards;
+/// the first error ends it.
+fn each_hand<T>(
+    grasps: &[StoredGrasp],
+    what: &str,
+    load: impl Fn(&str, &Path) -> Result<T, StoreError>,
+) -> Result<Vec<(String, T)>, StoreError> {
+    let dir = std::env::temp_dir().join(format!("semgrasp-{what}-{}", std::process::id()));
+    let mut out: Vec<(String, T)> = Vec::new();
+    let mut loaded = Ok(());
+    for g in grasps {
+        if !out.iter().any(|(h, _)| *h == g.hand_hash) {
+            match load(&g.hand_hash, &dir) {
+                Ok(t) => out.push((g.hand_hash.clone(), t)),
+                Err(e) => {
+                    loaded = Err(e);
+                    break;
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    loaded.map(|()| out)
 }

@@ -56,7 +56,7 @@ pub struct Gripper {
 /// closing velocity that moves links of two fingers; the pads are the last links of those
 /// fingers with collision geometry. Empty for a hand without one.
 pub fn grippers(hand: &Hand, body: &HandBody, preshapes: &[usize]) -> Vec<Gripper> {
-    let Some((dof, pads)) = crate::grasp::sim::body::pad_pair(hand, body) else { return Vec::new() };
+    let Some((dof, pads)) = body.pad_pair else { return Vec::new() };
     let palm_inv = hand.palm.inverse();
     let approach = hand.approach.normalize();
     let mut out: Vec<Gripper> = preshapes

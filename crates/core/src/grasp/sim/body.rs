@@ -93,9 +93,9 @@ pub struct HandBody {
     /// contain them: queries advance on it first and finish on this one. `None` when no piece
     /// has more than [`super::proxy::MIN_VERTICES`] vertices.
     pub proxy: Option<Box<HandBody>>,
-    /// The pads of the hand's first finger pair on one closing DOF ([`pad_pair`]), whose
-    /// contacts conform ([`super::pad`]).
-    pub pads: Option<[usize; 2]>,
+    /// The hand's first finger pair on one closing DOF ([`pad_pair`]): the DOF and its two
+    /// pads, whose contacts conform ([`super::pad`]) and which antipodal candidates straddle.
+    pub pad_pair: Option<(usize, [usize; 2])>,
     ignore: Vec<bool>,
     n_links: usize,
 }
@@ -197,12 +197,12 @@ impl HandBody {
             dof_fingers,
             groups,
             proxy: None,
-            pads: None,
+            pad_pair: None,
             ignore: vec![false; n * n],
             n_links: n,
         };
         body.ignore_pairs(hand, &q0);
-        body.pads = pad_pair(hand, &body).map(|(_, pads)| pads);
+        body.pad_pair = pad_pair(hand, &body);
         body.proxy = body.proxies(cache).map(Box::new);
         Ok(body)
     }
@@ -322,7 +322,7 @@ fn closing_groups(hand: &Hand, link_dofs: &[Vec<usize>]) -> Vec<ClosingGroup> {
 /// The closing DOF and the two pad links of the hand's first finger pair on one DOF: a DOF
 /// with a closing velocity that moves links of two fingers; the pads are the last links of
 /// those fingers that have collision pieces (the Franka's fingertips, the Robotiq's pads).
-pub fn pad_pair(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
+fn pad_pair(hand: &Hand, body: &HandBody) -> Option<(usize, [usize; 2])> {
     (0..hand.dofs.len()).filter(|&d| hand.dofs[d].closing_velocity != 0.0).find_map(|d| {
         let pad =
             |f: usize| hand.fingers[f].links.iter().rev().copied().find(|&l| !body.link_geoms[l].is_empty());

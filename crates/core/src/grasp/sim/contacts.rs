@@ -243,7 +243,7 @@ pub fn object_contacts(
             }
         }
         // A pad that touches conforms to the surface under its gripping face.
-        if body.pads.is_some_and(|p| p.contains(&li)) && !found.is_empty() {
+        if body.pad_pair.is_some_and(|(_, p)| p.contains(&li)) && !found.is_empty() {
             super::pad::pad_patch(body, object, poses, li, tau, &mut found);
         }
         for (point, normal, distance) in reduce(found) {
