@@ -1,7 +1,8 @@
 //! Planning per resting pose with its table, against closed forms: a cylinder's rolling side
 //! is sampled every 30° about its axis (every roll rests: the centre of mass lies on the axis),
 //! each member gets grasps, and no hand vertex reaches below the member's table at the start
-//! or at the grasp; a box's rests are its facets; the budget follows the probabilities.
+//! or at the grasp; a box's rests are its facets; the budget follows the probabilities; a hand
+//! whose fingers meet the table lifts straight up off it and closes again.
 #![allow(
     clippy::unwrap_used,
     clippy::panic,
@@ -11,14 +12,21 @@
 mod common;
 
 use common::hand_vertices;
-use nalgebra::Vector3;
+use common::sim::box_mesh;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use semgrasp_core::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::planner::rests::ROLL_STEP;
 use semgrasp_core::grasp::planner::runs::{budget, hand_runs};
 use semgrasp_core::grasp::planner::{CancelToken, PlanHand, PlanObject, PlanOptions, Problem, plan};
+use semgrasp_core::grasp::sim::{
+    GraspStart, HandBody, MAX_LIFT, ObjectShape, Obstacle, Scene, SimOptions, SimulatedGrasp, simulate,
+    simulate_lifting,
+};
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::stable::PlaneKind;
 use semgrasp_core::semantics::{LoadOptions, Mesh, ObjectModel, shapes};
+use std::f64::consts::FRAC_PI_3;
 use std::fmt::Write as _;
 
 /// The mesh as an OBJ file (metres) in a temporary folder, loaded as a user would.
@@ -130,4 +138,78 @@ fn a_box_rests_on_its_faces_with_the_budget_spread_by_probability() {
         assert_eq!(*b, share.max(floor));
     }
     assert!(budgets.windows(2).all(|w| w[0] >= w[1]), "{budgets:?}");
+}
+
+/// Epsilon of a simulated grasp's contacts on an object whose centre of mass is `com`.
+fn epsilon_of(g: &SimulatedGrasp, com: Point3<f64>) -> f64 {
+    let space = WrenchSpace {
+        center_of_mass: com,
+        torque_radius: 0.1,
+        friction: 0.5,
+        cone_edges: 8,
+        model: ContactModel::Point,
+        torsional_friction: 0.0,
+    };
+    let c: Vec<Contact> = g.contacts.iter().map(|c| Contact { point: c.point, normal: c.normal }).collect();
+    epsilon(&space.wrenches(&c)).map_or(0.0, |q| q.epsilon)
+}
+
+#[test]
+fn a_hand_whose_fingers_meet_the_table_lifts_off_it_and_closes_again() {
+    let hand = builtin::load("sah_right", &Default::default()).unwrap();
+    let body = HandBody::new(&hand).unwrap();
+    // A 12 × 12 × 6 cm box lying on a table at z = 0, the SAH's open hand coming straight down
+    // onto it, 2 cm off its centre, its fingers 60° from the box's edges.
+    let mesh = box_mesh(Point3::new(0.0, 0.0, 0.03), Vector3::new(0.06, 0.06, 0.03));
+    let shape = ObjectShape::new(&mesh).unwrap();
+    let table = || Obstacle::half_space("table", Point3::origin(), -Vector3::z()).unwrap();
+    let stopping = Scene::new(shape.clone()).with(table());
+    let lifting = Scene::new(shape).with_table("table", Point3::origin(), -Vector3::z()).unwrap();
+    assert_eq!(lifting.table.map(|t| (t.obstacle, t.up)), Some((0, Vector3::z())));
+    let down = UnitQuaternion::rotation_between(&hand.approach, &-Vector3::z()).unwrap();
+    let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_3) * down;
+    let at = Point3::new(0.02, 0.0, 0.11) - rot * Vector3::from(hand.palm_center);
+    let start = GraspStart {
+        palm_pose: Isometry3::from_parts(Translation3::from(at.coords), rot),
+        dofs: hand.preshape("open").unwrap().dofs.clone(),
+        approach: Some(-Vector3::z()),
+        spin: None,
+        depth: None,
+    };
+    let opts = SimOptions::default();
+    let com = Point3::new(0.0, 0.0, 0.03);
+    let fingers = |g: &SimulatedGrasp| {
+        let mut f: Vec<usize> = g.contacts.iter().filter_map(|c| c.finger).collect();
+        f.dedup();
+        f.sort_unstable();
+        f.dedup();
+        f
+    };
+    // Stopping on the table: the palm lands on the top, every finger stops on the table
+    // before it reaches the box, and nothing opposes the palm.
+    let stopped = simulate(&hand, &body, &stopping, &start, &opts).unwrap();
+    assert_eq!(stopped.failure, None);
+    assert_eq!(stopped.obstacle_contacts.len(), 4, "{:?}", stopped.obstacle_contacts);
+    assert_eq!(stopped.stats.lifted, 0.0);
+    assert!(fingers(&stopped).len() <= 1, "{:?}", fingers(&stopped));
+    assert_eq!(epsilon_of(&stopped, com), 0.0);
+    // Asked not to lift, the lifting scene gives that same grasp.
+    let kept = simulate_lifting(&hand, &body, &lifting, &start, &opts, &mut |_| false).unwrap();
+    assert_eq!((kept.palm_pose, &kept.dofs), (stopped.palm_pose, &stopped.dofs));
+    // Lifting: the hand rises off the table in steps until the fingers wrap the box's sides.
+    let lifted = simulate(&hand, &body, &lifting, &start, &opts).unwrap();
+    assert_eq!(lifted.failure, None);
+    assert!(lifted.obstacle_contacts.is_empty(), "{:?}", lifted.obstacle_contacts);
+    let rise = lifted.stats.lifted;
+    assert!(rise > 0.0 && rise <= MAX_LIFT + 1e-12, "lifted {rise}");
+    assert_eq!(fingers(&lifted), vec![0, 1, 2, 3]);
+    assert!(epsilon_of(&lifted, com) > 0.0);
+    // The lift is straight up from where the approach ended; the hand never dips into the
+    // table, at the grasp (every hull vertex above it) nor on the way (the same pose lower).
+    let shift = lifted.palm_pose.translation.vector - stopped.palm_pose.translation.vector;
+    assert!((shift - Vector3::z() * rise).norm() < 1e-9, "shift {shift}, lifted {rise}");
+    assert!(lifted.palm_pose.rotation.angle_to(&stopped.palm_pose.rotation) < 1e-12);
+    let lowest =
+        hand_vertices(&hand, &lifted.palm_pose, &lifted.dofs).iter().map(|v| v.z).fold(f64::MAX, f64::min);
+    assert!(lowest > 0.0, "a hull vertex {:.3} mm below the table", -lowest * 1e3);
 }

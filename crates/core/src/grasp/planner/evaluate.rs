@@ -12,7 +12,7 @@ use super::grip::grasp_grip;
 use super::{Problem, Rank};
 use crate::grasp::analysis::grip::{Grip, GripError};
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
-use crate::grasp::sim::{Failure, Obstacle, Scene, SimulatedGrasp, simulate};
+use crate::grasp::sim::{Failure, Obstacle, Scene, SimulatedGrasp, simulate_lifting};
 use std::time::{Duration, Instant};
 
 /// Rejection reasons, as reported in `stats.rejections`.
@@ -83,7 +83,9 @@ pub fn touches(primitive: &Obstacle, contacts: &[Contact], tol: f64) -> bool {
 }
 
 /// Evaluates one candidate in `scene`; `stops` are the indices of the scene's obstacles a
-/// finger may stop on (its resting pose's own table, its half's middle plane).
+/// finger may stop on (its resting pose's own table, its half's middle plane). Where a finger
+/// reaches the resting pose's table ([`Scene::table`]) the closing as it stands is judged first;
+/// only where it has no force closure does the hand lift off the table and close again.
 pub fn evaluate(
     problem: &Problem,
     (scene, stops): (&Scene, &[usize]),
@@ -94,37 +96,58 @@ pub fn evaluate(
     let t0 = Instant::now();
     let h = &problem.hands[cand.run.hand];
     let opts = &problem.options;
-    let reject = |r: &'static str, q: u32, it: u32| Evaluated {
-        outcome: Err(r),
-        cpu: t0.elapsed(),
-        toc_queries: q,
-        iterations: it,
+    // The verdict on the last grasp shown before a lift, and how far the hand had lifted then.
+    let mut judged: Option<(f64, Result<Accepted, &'static str>)> = None;
+    let mut lift = |g: &SimulatedGrasp| {
+        let verdict = judge(problem, stops, must_touch, friction, cand, g.clone());
+        let again = matches!(verdict, Err(reason::NO_FORCE_CLOSURE | reason::LOW_EPSILON));
+        judged = Some((g.stats.lifted, verdict));
+        again
     };
-    let sim = match simulate(&h.hand, &h.body, scene, &cand.start, &opts.sim) {
-        Ok(s) => s,
-        Err(_) => return reject(reason::SIM_ERROR, 0, 0),
+    let (outcome, q, it) = match simulate_lifting(&h.hand, &h.body, scene, &cand.start, &opts.sim, &mut lift)
+    {
+        Ok(sim) => {
+            let (q, it) = (sim.stats.toc_queries, sim.stats.iterations);
+            let outcome = match judged {
+                Some((lifted, verdict)) if lifted == sim.stats.lifted => verdict,
+                _ => judge(problem, stops, must_touch, friction, cand, sim),
+            };
+            (outcome, q, it)
+        }
+        Err(_) => (Err(reason::SIM_ERROR), 0, 0),
     };
-    let (q, it) = (sim.stats.toc_queries, sim.stats.iterations);
+    Evaluated { outcome, cpu: t0.elapsed(), toc_queries: q, iterations: it }
+}
+
+/// The verdict on one simulated closing of a candidate.
+fn judge(
+    problem: &Problem,
+    stops: &[usize],
+    must_touch: &[Obstacle],
+    friction: f64,
+    cand: &Candidate,
+    sim: SimulatedGrasp,
+) -> Result<Accepted, &'static str> {
+    let opts = &problem.options;
     if let Some(f) = &sim.failure {
-        let r = match f {
+        return Err(match f {
             Failure::StartsInCollision { .. } => reason::STARTS_IN_COLLISION,
             Failure::ObstacleFirst { .. } => reason::OBSTACLE_FIRST,
             Failure::MissedObject => reason::MISSED_OBJECT,
             Failure::Stalled => reason::STALLED,
-        };
-        return reject(r, q, it);
+        });
     }
     // A resting pose's own table stops a finger that reaches it, as a real table would, and a
     // half's middle plane stops it where the other hand's half begins (its servo holds it
     // there: no contact, so θ_ref is where it stopped); the grasp stands on its object
     // contacts alone.
     if sim.obstacle_contacts.iter().any(|c| !stops.contains(&c.obstacle)) {
-        return reject(reason::OBSTACLE_CONTACT, q, it);
+        return Err(reason::OBSTACLE_CONTACT);
     }
     let contacts: Vec<Contact> =
         sim.contacts.iter().map(|c| Contact { point: c.point, normal: c.normal }).collect();
     if !must_touch.iter().all(|m| touches(m, &contacts, opts.sim.threshold)) {
-        return reject(reason::MUST_TOUCH_MISSED, q, it);
+        return Err(reason::MUST_TOUCH_MISSED);
     }
     let space = WrenchSpace {
         center_of_mass: problem.object.center_of_mass,
@@ -135,23 +158,20 @@ pub fn evaluate(
         torsional_friction: 0.0,
     };
     let w = space.wrenches(&contacts);
-    let Ok(quality) = epsilon(&w) else { return reject(reason::DEGENERATE, q, it) };
+    let Ok(quality) = epsilon(&w) else { return Err(reason::DEGENERATE) };
     if quality.epsilon <= 0.0 {
-        return reject(reason::NO_FORCE_CLOSURE, q, it);
+        return Err(reason::NO_FORCE_CLOSURE);
     }
     if quality.epsilon <= opts.min_epsilon {
-        return reject(reason::LOW_EPSILON, q, it);
+        return Err(reason::LOW_EPSILON);
     }
     let upper =
         quality.facet_normals.iter().map(|u| space.exact_support(&contacts, u)).fold(f64::INFINITY, f64::min);
     let mut accepted = Accepted { sim, contacts, epsilon: quality.epsilon, epsilon_upper: upper, grip: None };
     if problem.options.rank == Rank::Disturbance {
-        match grip_of(problem, cand, &accepted, friction) {
-            Ok(g) => accepted.grip = Some(g),
-            Err(why) => return reject(why, q, it),
-        }
+        accepted.grip = Some(grip_of(problem, cand, &accepted, friction)?);
     }
-    Evaluated { outcome: Ok(accepted), cpu: t0.elapsed(), toc_queries: q, iterations: it }
+    Ok(accepted)
 }
 
 /// The grip of an accepted candidate, or why it has none ([`reason::TORQUE_LIMIT`],

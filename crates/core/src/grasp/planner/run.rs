@@ -112,7 +112,7 @@ fn scenes(problem: &Problem, runs: &[HandRun]) -> Result<(Vec<RunScenes>, Vec<Ob
                 format!("table {} at {:.0}°", rest.plane, rest.roll.to_degrees())
             };
             stops.push(scene.obstacles.len());
-            scene.obstacles.push(Obstacle::half_space(&name, rest.point, rest.normal).map_err(err)?);
+            scene = scene.with_table(&name, rest.point, rest.normal).map_err(err)?;
         }
         out.push(RunScenes { scene, tables, stops });
     }

@@ -87,6 +87,8 @@ pub struct SimStats {
     pub backoff: f64,
     /// How far behind the start (m) the approach began (0 when the start was free).
     pub began_behind: f64,
+    /// How far (m) the hand lifted off the scene's table while closing (0 without a table).
+    pub lifted: f64,
     /// Wall time.
     pub elapsed: Duration,
 }

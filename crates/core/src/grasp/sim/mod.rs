@@ -34,6 +34,7 @@ pub mod overlap;
 pub mod pad;
 mod pair;
 mod phases;
+pub use phases::{LIFT_STEP, MAX_LIFT};
 pub mod planar;
 mod proof;
 pub mod proxy;
@@ -47,9 +48,10 @@ pub mod within;
 pub use body::HandBody;
 pub use contacts::SimContact;
 pub use object::ObjectShape;
-pub use scene::{Obstacle, Scene};
+pub use scene::{Obstacle, Scene, Table};
 pub use simulate::{
     Failure, GraspStart, SimStats, SimulatedGrasp, default_dofs, default_palm_pose, simulate,
+    simulate_lifting,
 };
 
 /// Bad input to the simulation.

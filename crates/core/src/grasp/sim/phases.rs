@@ -1,5 +1,6 @@
 //! The phases of one grasp candidate, in order: back off if the start collides, approach to
-//! the first touch, close each finger group (`docs/conventions.md`, "Closing").
+//! the first touch, close each finger group, and where a finger met the scene's table lift
+//! off it and close again (`docs/conventions.md`, "Closing").
 //!
 //! In: the hand, its body, the scene, the options and the start (palm, DOFs, approach). Out:
 //! the state after each phase ([`Candidate`]): palm root, DOFs, stopped DOFs, obstacle and
@@ -19,13 +20,17 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 
 /// How far (m) a placed approach stops short of its first touch.
 const PLACED_CLEARANCE: f64 = 1e-3;
+/// How far (m) the hand lifts off its table each time a finger reaches the table.
+pub const LIFT_STEP: f64 = 0.03;
+/// How far (m) the hand lifts off its table at most while closing.
+pub const MAX_LIFT: f64 = 0.15;
 
 /// One candidate between its phases.
 pub(super) struct Candidate<'a> {
-    hand: &'a Hand,
-    body: &'a HandBody,
-    scene: &'a Scene,
-    opts: &'a SimOptions,
+    pub(super) hand: &'a Hand,
+    pub(super) body: &'a HandBody,
+    pub(super) scene: &'a Scene,
+    pub(super) opts: &'a SimOptions,
     pub(super) adv: Advancer<'a>,
     /// The advancer on the body's proxies, where it has them: queries start there.
     proxy_adv: Option<Advancer<'a>>,
@@ -236,6 +241,36 @@ impl<'a> Candidate<'a> {
             self.close_group(&group.dofs)?;
         }
         Ok(())
+    }
+
+    /// Whether a finger reached the scene's table in the last closing and the hand may still
+    /// lift off it: the table's up direction.
+    pub(super) fn may_lift(&self) -> Option<Vector3<f64>> {
+        let table = self.scene.table?;
+        let reached = self.obstacle_contacts.iter().any(|c| c.obstacle == table.obstacle);
+        (reached && MAX_LIFT - self.stats.lifted >= self.opts.threshold).then_some(table.up)
+    }
+
+    /// Lifts the hand along `up` by [`LIFT_STEP`] (less where the budget [`MAX_LIFT`] ends; half
+    /// and a quarter of it where the hand would collide there) and clears what the closing
+    /// found (stopped DOFs, touches, obstacle and finger contacts), so that every group closes
+    /// again from there; false when no lift is free.
+    pub(super) fn lift(&mut self, up: &Vector3<f64>) -> bool {
+        let step = LIFT_STEP.min(MAX_LIFT - self.stats.lifted);
+        for k in 0..3 {
+            let d = step / f64::from(1u32 << k);
+            let to = Translation3::from(up * d) * self.root;
+            if !self.collides(to) {
+                self.root = to;
+                self.stats.lifted += d;
+                self.stopped.iter_mut().for_each(|s| *s = false);
+                self.touching.iter_mut().for_each(|t| *t = false);
+                self.obstacle_contacts.clear();
+                self.finger_contacts.clear();
+                return true;
+            }
+        }
+        false
     }
 
     fn close_group(&mut self, dofs: &[usize]) -> Result<(), Failure> {

@@ -2,7 +2,8 @@
 //!
 //! In: an [`ObjectShape`], half-spaces (a table under a stable plane, a middle plane) and
 //! semantic primitives placed in the object frame. Out: [`Scene`]: parry shapes with their
-//! poses and bounding spheres, ready for distance queries.
+//! poses and bounding spheres, ready for distance queries, and which of them is the table the
+//! object rests on ([`Table`]).
 
 use super::SimError;
 use super::convert;
@@ -83,6 +84,16 @@ impl Obstacle {
     }
 }
 
+/// The table the object rests on, where the hand lifts off it while closing
+/// (`docs/conventions.md`, "Closing").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table {
+    /// Its index among the scene's obstacles.
+    pub obstacle: usize,
+    /// Up: the unit direction from the table to the object (its outward normal negated).
+    pub up: Vector3<f64>,
+}
+
 /// The object and the obstacles around it.
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -90,12 +101,30 @@ pub struct Scene {
     pub object: Arc<ObjectShape>,
     /// Static obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// The table the object rests on, one of the obstacles: a finger that reaches it while
+    /// closing lifts the hand off it. `None`: no obstacle lifts the hand.
+    pub table: Option<Table>,
 }
 
 impl Scene {
     /// A scene with the object alone.
     pub fn new(object: impl Into<Arc<ObjectShape>>) -> Scene {
-        Scene { object: object.into(), obstacles: Vec::new() }
+        Scene { object: object.into(), obstacles: Vec::new(), table: None }
+    }
+
+    /// Adds the table the object rests on: the half-space beyond the plane through `point` with
+    /// outward normal `normal` (object → table), which the hand lifts off while closing.
+    pub fn with_table(
+        mut self,
+        name: &str,
+        point: Point3<f64>,
+        normal: Vector3<f64>,
+    ) -> Result<Scene, SimError> {
+        let o = Obstacle::half_space(name, point, normal)?;
+        let up = -normal.normalize();
+        self.table = Some(Table { obstacle: self.obstacles.len(), up });
+        self.obstacles.push(o);
+        Ok(self)
     }
 
     /// Adds an obstacle.

@@ -1,5 +1,6 @@
 //! The grasp algorithm: back off if the start collides, approach until the first contact,
-//! close each finger group ([`super::phases`]), collect contacts.
+//! close each finger group ([`super::phases`]), lift off the scene's table and close again
+//! while a finger meets it (and the caller asks for it), collect contacts.
 //!
 //! In: a hand and its [`HandBody`], a [`Scene`], a [`GraspStart`] (palm pose in the object
 //! frame, DOF values, approach direction) and [`SimOptions`]. Out: [`SimulatedGrasp`].
@@ -67,44 +68,71 @@ pub fn simulate(
     start: &GraspStart,
     opts: &SimOptions,
 ) -> Result<SimulatedGrasp, SimError> {
+    simulate_lifting(hand, body, scene, start, opts, &mut |_| true)
+}
+
+/// [`simulate`], asking `lift` before each lift off the scene's table whether to lift: it sees
+/// the grasp as the closing left it, a finger on the table (`docs/conventions.md`, "Closing").
+/// Where it says no (or no lift is free, or the budget is spent), that grasp is the result.
+pub fn simulate_lifting(
+    hand: &Hand,
+    body: &HandBody,
+    scene: &Scene,
+    start: &GraspStart,
+    opts: &SimOptions,
+    lift: &mut dyn FnMut(&SimulatedGrasp) -> bool,
+) -> Result<SimulatedGrasp, SimError> {
     let t0 = Instant::now();
     let u = check(hand, start)?;
     let mut c = Candidate::new((hand, body, scene, opts), &start.palm_pose, &start.dofs, u);
-    let failure = c
-        .back_off()
-        .and_then(|extra| c.approach(extra, start.spin, start.depth))
-        .and_then(|()| c.close())
-        .err();
-    let Candidate { adv, q, root, mut stats, obstacle_contacts, finger_contacts, .. } = c;
+    let mut failure = c.back_off().and_then(|extra| c.approach(extra, start.spin, start.depth)).err();
+    while failure.is_none() {
+        if let Err(f) = c.close() {
+            failure = Some(f);
+            break;
+        }
+        let Some(up) = c.may_lift() else { break };
+        let now = grasp_of(&mut c, None, t0);
+        if !lift(&now) || !c.lift(&up) {
+            return Ok(now);
+        }
+    }
+    Ok(grasp_of(&mut c, failure, t0))
+}
 
-    let link_poses: Vec<Isometry3<f64>> = link_poses(hand, &q).into_iter().map(|p| root * p).collect();
+/// The grasp the candidate is in now: its links placed, its contacts on the object collected.
+fn grasp_of(c: &mut Candidate, failure: Option<Failure>, t0: Instant) -> SimulatedGrasp {
+    let (hand, body, scene, opts) = (c.hand, c.body, c.scene, c.opts);
+    let link_poses: Vec<Isometry3<f64>> = link_poses(hand, &c.q).into_iter().map(|p| c.root * p).collect();
     let mut queries = 0;
     // A rejected start never reached the object: its pose may be deep inside, where contacts
     // would mean nothing (and cost every nearby triangle).
     let contacts = if matches!(failure, Some(Failure::StartsInCollision { .. })) {
         Vec::new()
     } else {
+        let adv = &c.adv;
         object_contacts(
             body,
             &scene.object,
             &link_poses,
             opts.threshold,
-            &|g, c| adv.cover_hint(g, c),
+            &|g, k| adv.cover_hint(g, k),
             &mut queries,
         )
     };
-    stats.distance_queries += queries;
+    c.stats.distance_queries += queries;
+    let mut stats = c.stats.clone();
     stats.elapsed = t0.elapsed();
-    Ok(SimulatedGrasp {
-        palm_pose: root * hand.palm,
-        dofs: q,
+    SimulatedGrasp {
+        palm_pose: c.root * hand.palm,
+        dofs: c.q.clone(),
         link_poses,
         contacts,
-        obstacle_contacts,
-        finger_contacts,
+        obstacle_contacts: c.obstacle_contacts.clone(),
+        finger_contacts: c.finger_contacts.clone(),
         failure,
         stats,
-    })
+    }
 }
 
 /// The default start of `semgrasp simulate`: the hand's approach turned onto +x, its palm
