@@ -1,7 +1,8 @@
 //! Planning per resting pose with its table, against closed forms: a cylinder's rolling side
 //! is sampled every 30° about its axis (every roll rests: the centre of mass lies on the axis),
 //! each member gets grasps, and no hand vertex reaches below the member's table at the start
-//! or at the grasp; a box's rests are its facets; the budget follows the probabilities; a hand
+//! or at the grasp, each grip holds the weight along the member's table normal; a box's rests
+//! are its facets; the budget follows the probabilities; a hand
 //! whose fingers meet the table lifts straight up off it and closes again.
 #![allow(
     clippy::unwrap_used,
@@ -100,6 +101,26 @@ fn a_cylinder_on_its_side_gets_grasps_at_every_roll_above_each_table() {
         per_member[i] += 1;
         assert!(g.stable_planes.contains(&plane));
         let table = &object.rests[i];
+        // Its grip holds the weight as the object is when lifted from that pose: |g| along the
+        // member's table normal, the forces on the object balancing it; the grip stored for its
+        // own plane is solved under the same gravity.
+        let down = table.normal.normalize() * 9.81;
+        assert!(
+            (g.gravity - down).norm() < 1e-9,
+            "grasp {}: gravity {} on a table {}",
+            g.id,
+            g.gravity,
+            table.normal
+        );
+        let sum: Vector3<f64> = g.forces.iter().map(|f| Vector3::from(*f)).sum();
+        let weight = down * object.mass;
+        assert!(
+            (sum + weight).norm() < 1e-6 * weight.norm(),
+            "grasp {}: forces {sum} against {weight}",
+            g.id
+        );
+        let own = g.plane_grips.iter().find(|p| p.plane == plane).expect("its own plane's grip");
+        assert!((Vector3::from(own.gravity) - down).norm() < 1e-9);
         let mut v = hand_vertices(hand, &g.palm_pose, &g.dofs);
         v.extend(hand_vertices(hand, &g.start_pose, &g.start_dofs));
         let deepest =

@@ -19,8 +19,9 @@ from ._native import SemgraspError
 class Grasp:
     """A planned grasp (the plan JSON's grasp, contacts as arrays): the palm pose and DOFs
     where the fingers touch, contacts (points on the object, normals into it, the touching
-    links), ε and its upper bound, grip forces (N) and joint torques τ, the impedance
-    references θ_ref, and the stable planes it is feasible on."""
+    links), ε and its upper bound, the gravity its grip holds against (m/s², object frame; a
+    resting pose's for a grasp planned for one), grip forces (N) and joint torques τ, the
+    impedance references θ_ref, and the stable planes it is feasible on."""
 
     hand: str
     side: str
@@ -36,6 +37,7 @@ class Grasp:
     epsilon: float
     epsilon_upper: float
     volume: float
+    gravity: np.ndarray
     forces: np.ndarray
     resisted_force: float
     resisted_torque: float

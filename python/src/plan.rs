@@ -282,6 +282,7 @@ fn report<'py>(
         e.set_item("epsilon", g.epsilon)?;
         e.set_item("epsilon_upper", g.epsilon_upper)?;
         e.set_item("volume", g.volume)?;
+        e.set_item("gravity", arrays::vector(py, g.gravity.as_slice()))?;
         e.set_item("forces", arrays::rows(py, &g.forces)?)?;
         e.set_item("resisted_force", g.resisted_force)?;
         e.set_item("resisted_torque", g.resisted_torque)?;

@@ -7,7 +7,7 @@ import pytest
 import semgrasp
 from conftest import cli_json, same
 
-GRASP_ARRAYS = ["palm_pose", "start_palm_pose", "start_dofs", "approach", "dofs", "forces", "torques", "theta_ref"]
+GRASP_ARRAYS = ["palm_pose", "start_palm_pose", "start_dofs", "approach", "dofs", "gravity", "forces", "torques", "theta_ref"]
 GRASP_FLOATS = ["epsilon", "epsilon_upper", "volume", "resisted_force", "resisted_torque", "planned_disturbance"]
 
 

@@ -57,6 +57,8 @@ struct Owned {
     dofs: Vec<f64>,
     theta_ref: Vec<f64>,
     friction: f64,
+    /// The gravity its grip holds against (a resting pose's for a grasp planned for one).
+    gravity: Vector3<f64>,
 }
 
 /// What an export reads: the object, its hands and grasps.
@@ -67,7 +69,6 @@ struct Source {
     body: ObjectBody,
     hands: Vec<Hand>,
     grasps: Vec<Owned>,
-    gravity: Vector3<f64>,
 }
 
 fn from_plan(path: &Path) -> anyhow::Result<Source> {
@@ -92,6 +93,7 @@ fn from_plan(path: &Path) -> anyhow::Result<Source> {
                 .friction
                 .get(k)
                 .with_context(|| format!("{name}: no friction for hand {}", g.hand))?,
+            gravity: Vector3::from(g.gravity.unwrap_or(plan.gravity)),
         });
     }
     Ok(Source {
@@ -100,7 +102,6 @@ fn from_plan(path: &Path) -> anyhow::Result<Source> {
         body,
         hands,
         grasps,
-        gravity: Vector3::from(plan.gravity),
     })
 }
 
@@ -120,13 +121,13 @@ fn from_db(db: &Path, object: &str) -> anyhow::Result<Source> {
                 dofs: g.dofs.clone(),
                 theta_ref: g.theta_ref.clone(),
                 friction,
+                gravity: g.gravity(&set.gravity),
             })
         })
         .collect::<anyhow::Result<_>>()?;
     Ok(Source {
         name: set.object.name.clone(),
         file: set.object.source.clone(),
-        gravity: set.gravity,
         hands: set.hands.into_iter().map(|(_, h)| h).collect(),
         body: set.body,
         grasps,
@@ -188,7 +189,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
         pieces: &src.body.pieces,
     };
     let bytes = match args.format {
-        Format::Mjcf => mjcf::scene(&object, &grasps[0], &src.gravity)?.into_bytes(),
+        Format::Mjcf => mjcf::scene(&object, &grasps[0], &chosen[0].gravity)?.into_bytes(),
         Format::Graspit => graspit::world(&src.file, &grasps[0], args.start)?.into_bytes(),
         Format::Dexgraspnet => dataset::dexgraspnet(&src.file, &grasps)?,
         Format::Bodex => dataset::bodex(&src.file, &grasps)?,

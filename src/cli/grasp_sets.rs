@@ -45,6 +45,9 @@ pub(crate) struct PlanGrasp {
     pub start_dofs: Option<Vec<f64>>,
     pub dofs: Vec<f64>,
     pub theta_ref: Vec<f64>,
+    /// The gravity its grip holds against (a resting pose's); older plans: the plan's.
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
 }
 
 /// A row-major 4×4 pose as a plan writes it (`PoseJson`'s rigidity checks).
@@ -114,11 +117,7 @@ impl StoredSet {
         let inertia = Matrix3::from_fn(|i, j| p.inertia[i][j]);
         let body = body(&o.mesh, o.mass, Point3::from(p.center_of_mass), inertia)?;
         let hands = store.grasp_hands(&grasps)?;
-        let gravity = run
-            .params
-            .get("gravity")
-            .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
-            .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from);
+        let gravity = run.gravity();
         Ok(StoredSet { object: o, body, gravity, grasps, hands, run })
     }
 

@@ -273,7 +273,6 @@ fn run_single(
                 &result.grasps,
                 &hands,
                 &result.friction,
-                &opts.gravity,
             )
         })?;
         for (g, c) in r.grasps.iter_mut().zip(checks) {

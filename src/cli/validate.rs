@@ -93,8 +93,8 @@ pub(crate) fn planned(
     grasps: &[semgrasp_core::grasp::planner::PlannedGrasp],
     hands: &[semgrasp_core::grasp::planner::PlanHand],
     friction: &[f64],
-    gravity: &Vector3<f64>,
 ) -> anyhow::Result<Vec<Validation>> {
+    let gravity: Vec<Vector3<f64>> = grasps.iter().map(|g| g.gravity).collect();
     let todo: Vec<HandAt> = grasps
         .iter()
         .map(|g| {
@@ -108,20 +108,21 @@ pub(crate) fn planned(
         })
         .collect::<anyhow::Result<_>>()?;
     quiet_diverged_runs();
-    check_all(&object, &todo, gravity, &Protocol::default())
+    check_all(&object, &todo, &gravity, &Protocol::default())
         .into_iter()
         .map(|r| r.context("checking a grasp in the physics engine"))
         .collect()
 }
 
-/// Checks every grasp in parallel.
+/// Checks every grasp in parallel, each under its gravity (`gravity[i]`: the one its grip holds
+/// against, a resting pose's for a grasp planned for one).
 fn check_all(
     object: &ObjectBody,
     grasps: &[HandAt],
-    gravity: &Vector3<f64>,
+    gravity: &[Vector3<f64>],
     protocol: &Protocol,
 ) -> Vec<Result<Validation, semgrasp_validate::ValidateError>> {
-    grasps.par_iter().map(|at| validate(object, Some(at), gravity, protocol)).collect()
+    grasps.par_iter().zip(gravity).map(|(at, g)| validate(object, Some(at), g, protocol)).collect()
 }
 
 /// rapier can panic inside a step of a world gone non-finite; the check catches that as a
@@ -169,7 +170,8 @@ fn run_db(args: &ValidateArgs, db: &std::path::Path, object: &str) -> anyhow::Re
     }
     let protocol = protocol(args);
     let pool = pool(args)?;
-    let results = pool.install(|| check_all(&set.body, &todo, &set.gravity, &protocol));
+    let gravity: Vec<Vector3<f64>> = grasps.iter().map(|g| g.gravity(&set.gravity)).collect();
+    let results = pool.install(|| check_all(&set.body, &todo, &gravity, &protocol));
     let mut checks = Vec::new();
     for (g, r) in grasps.iter().zip(results) {
         let validation = r.with_context(|| format!("checking grasp {}", g.rank))?;
@@ -208,7 +210,8 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         });
     }
     let protocol = protocol(args);
-    let gravity = Vector3::from(plan.gravity);
+    let gravity: Vec<Vector3<f64>> =
+        plan.grasps[..limit].iter().map(|g| Vector3::from(g.gravity.unwrap_or(plan.gravity))).collect();
     let pool = pool(args)?;
     let results = pool.install(|| check_all(&object, &todo, &gravity, &protocol));
     let mut checks = Vec::new();

@@ -165,7 +165,7 @@ fn a_bimanual_pair_is_drawn_as_two_hands_and_a_regrasp_as_the_object_on_both_pla
     settings.side = semgrasp_app::document::SideChoice::Right;
     settings.bimanual = None;
     settings.stable_planes = true;
-    settings.candidates = 600;
+    settings.candidates = 1200;
     h.state_mut().app.push(Action::SetSettings(settings));
     h.step();
     step_until(&mut h, "the run with tables", |a| {

@@ -144,10 +144,17 @@ fn objects_and_grasps_round_trip_bit_exact_and_a_new_set_replaces_the_old() {
         assert!(s.plane_grips.len() <= s.stable_planes.len());
         for pg in &s.plane_grips {
             assert!(s.stable_planes.contains(&pg.plane));
-            let n = po.stable_planes[pg.plane].normal.normalize();
+            // Along the plane's normal; on the grasp's own resting pose along that pose's (a
+            // rolling family's member: the plane's normal turned by its roll).
+            let n = match s.rest {
+                Some((k, roll)) if k == pg.plane => {
+                    po.rests.iter().find(|r| r.plane == k && r.roll == roll).unwrap().normal.normalize()
+                }
+                _ => po.stable_planes[pg.plane].normal.normalize(),
+            };
             assert!(
                 (nalgebra::Vector3::from(pg.gravity) - n * 9.81).norm() < 1e-12,
-                "gravity along the plane's normal"
+                "gravity along the resting pose's table normal"
             );
             let fresh = semgrasp_core::grasp::query::regrip::regrip(
                 &hands[0].hand,

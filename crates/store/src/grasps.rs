@@ -39,6 +39,17 @@ pub struct StoredRun {
     pub stats: serde_json::Value,
 }
 
+impl StoredRun {
+    /// The gravity (m/s², object frame) it planned under: its options' `gravity`, else the
+    /// default `(0, 0, −9.81)`.
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.params
+            .get("gravity")
+            .and_then(|g| serde_json::from_value::<[f64; 3]>(g.clone()).ok())
+            .map_or(Vector3::new(0.0, 0.0, -9.81), Vector3::from)
+    }
+}
+
 /// A new run's description.
 #[derive(Debug, Clone)]
 pub struct NewRun {

@@ -128,8 +128,8 @@ impl App {
     /// instead of replanning; any edit replans. Grasps of hands not loaded are left out.
     pub fn restore_grasps(&mut self) {
         let Some(link) = &self.store else { return };
-        let stored = match link.store.grasps(&self.object.name) {
-            Ok(Some((_, grasps))) => grasps,
+        let (gravity, stored) = match link.store.grasps(&self.object.name) {
+            Ok(Some((run, grasps))) => (run.gravity(), grasps),
             Ok(None) => return,
             Err(e) => {
                 self.status = format!("{}: stored grasps not read: {e}", link.path.display());
@@ -140,7 +140,7 @@ impl App {
             .iter()
             .filter_map(|g| {
                 let hand = self.hands.hands.iter().position(|h| h.hand.name == g.hand)?;
-                g.to_planned(hand, &self.hands.hands[hand].hand)
+                g.to_planned(hand, &self.hands.hands[hand].hand, &gravity)
             })
             .map(Arc::new)
             .collect();

@@ -102,10 +102,25 @@ pub struct StoredGrasp {
 }
 
 impl StoredGrasp {
+    /// The gravity (object frame) its grip holds against, for a run planned under `run_gravity`:
+    /// a grasp planned for a resting pose holds against its own plane's grip's gravity (the
+    /// pose's), any other the run's.
+    pub fn gravity(&self, run_gravity: &Vector3<f64>) -> Vector3<f64> {
+        self.rest
+            .and_then(|(k, _)| self.plane_grips.iter().find(|p| p.plane == k))
+            .map_or(*run_gravity, |p| Vector3::from(p.gravity))
+    }
+
     /// The planner's grasp this row was written from, for `hand` (at index `hand_index` of the
-    /// caller's hand list; it must be the hand the row names). None when a contact names a link
-    /// the hand does not have. Bimanual partners are not stored: they come back empty.
-    pub fn to_planned(&self, hand_index: usize, hand: &Hand) -> Option<PlannedGrasp> {
+    /// caller's hand list; it must be the hand the row names), planned in a run under
+    /// `run_gravity`. None when a contact names a link the hand does not have. Bimanual
+    /// partners are not stored: they come back empty.
+    pub fn to_planned(
+        &self,
+        hand_index: usize,
+        hand: &Hand,
+        run_gravity: &Vector3<f64>,
+    ) -> Option<PlannedGrasp> {
         let contacts = self
             .contacts
             .iter()
@@ -129,6 +144,7 @@ impl StoredGrasp {
             epsilon: self.epsilon,
             epsilon_upper: self.epsilon_upper,
             volume: self.volume,
+            gravity: self.gravity(run_gravity),
             forces: self.forces.clone(),
             resisted_force: self.resisted_force,
             resisted_torque: self.resisted_torque,

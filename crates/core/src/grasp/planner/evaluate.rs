@@ -7,7 +7,7 @@
 //! else those come later, by [`grip_of`], once it ranks into the kept set) or rejected with a
 //! reason, and the counts (CPU time, queries, iterations).
 
-use super::candidates::Candidate;
+use super::candidates::{Candidate, run_gravity};
 use super::grip::grasp_grip;
 use super::{Problem, Rank};
 use crate::grasp::analysis::grip::{Grip, GripError};
@@ -183,7 +183,8 @@ pub fn grip_of(
     friction: f64,
 ) -> Result<Grip, &'static str> {
     let hand = &problem.hands[cand.run.hand].hand;
-    grasp_grip(problem, hand, &acc.sim, &acc.contacts, friction).map_err(|e| match e {
+    let gravity = run_gravity(problem, cand.run);
+    grasp_grip(problem, hand, (&acc.sim, &acc.contacts), friction, &gravity).map_err(|e| match e {
         GripError::TorqueLimit => reason::TORQUE_LIMIT,
         GripError::Unbalanced => reason::NO_GRIP,
     })

@@ -117,6 +117,7 @@ pub fn finish(
         epsilon: acc.epsilon,
         epsilon_upper: acc.epsilon_upper,
         volume,
+        gravity: super::runs::run_gravity(problem, cand.run),
         forces: grip.forces.clone(),
         resisted_force: grip.resisted_force,
         resisted_torque: grip.resisted_torque,

@@ -60,22 +60,22 @@ pub fn grip_options(opts: &PlanOptions, mass: f64) -> GripOptions {
     }
 }
 
-/// The grip of a simulated grasp.
+/// The grip of a simulated grasp under `gravity` (object frame; [`super::runs::run_gravity`]).
 pub fn grasp_grip(
     problem: &Problem,
     hand: &Hand,
-    sim: &SimulatedGrasp,
-    contacts: &[Contact],
+    (sim, contacts): (&SimulatedGrasp, &[Contact]),
     friction: f64,
+    gravity: &nalgebra::Vector3<f64>,
 ) -> Result<Grip, GripError> {
     let opts = &problem.options;
     let mass = opts.mass.unwrap_or(problem.object.mass);
-    let gh = grip_hand(hand, sim, &opts.gravity);
+    let gh = grip_hand(hand, sim, gravity);
     grip(&GripProblem {
         contacts,
         center_of_mass: problem.object.center_of_mass,
         friction,
-        weight: opts.gravity * mass,
+        weight: gravity * mass,
         hand: &gh,
         options: grip_options(opts, mass),
     })

@@ -258,6 +258,9 @@ pub struct PlannedGrasp {
     pub epsilon_upper: f64,
     /// Wrench-hull volume (computed for kept grasps).
     pub volume: f64,
+    /// The gravity (m/s², object frame) the grip holds the object against: the plan's, or for
+    /// a grasp planned for a resting pose the plan's magnitude along that pose's table normal.
+    pub gravity: Vector3<f64>,
     /// The commanded contact forces (N, object frame): they hold the weight with margin and
     /// resist the disturbance (`docs/conventions.md`, "Grip").
     pub forces: Vec<[f64; 3]>,

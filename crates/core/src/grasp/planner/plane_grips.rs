@@ -20,7 +20,8 @@ use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// A grasp's grip with the object resting on one stable plane (gravity along its outward normal).
+/// A grasp's grip with the object resting on one stable plane (gravity along its outward normal;
+/// on the resting pose the grasp was planned for, that pose's gravity, [`PlannedGrasp::gravity`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlaneGrip {
     /// The stable plane (index into the object's effective list).
@@ -125,8 +126,12 @@ pub fn add_plane_grips(
             .stable_planes
             .iter()
             .filter_map(|&k| {
-                let n = planes.get(k)?.normal.try_normalize(1e-12)?;
-                let w = n * gravity;
+                // The resting pose it was planned for: under that pose's gravity (a rolling
+                // family's member is turned from the plane's own normal).
+                let w = match g.rest {
+                    Some((r, _)) if r == k => g.gravity,
+                    _ => planes.get(k)?.normal.try_normalize(1e-12)? * gravity,
+                };
                 let (grip, theta_ref) =
                     regrip_at(hand, &g.palm_pose, &g.dofs, &contacts, &w, mass, center_of_mass, mu).ok()?;
                 Some(PlaneGrip {

@@ -58,6 +58,17 @@ pub fn budget(problem: &Problem, run: HandRun) -> usize {
     ((n as f64 * share).ceil() as usize).max(n.div_ceil(4 * rests.len())).max(1)
 }
 
+/// The gravity (m/s², object frame) a run's grasps hold the object against: the plan's, or for
+/// a resting pose the plan's magnitude along that pose's table normal (object → table), as the
+/// object is when the robot lifts it from that pose.
+pub fn run_gravity(problem: &Problem, run: HandRun) -> Vector3<f64> {
+    let g = problem.options.gravity;
+    match run.rest.and_then(|r| problem.object.rests.get(r)) {
+        Some(rest) => rest.normal.try_normalize(1e-12).map_or(g, |n| n * g.norm()),
+        None => g,
+    }
+}
+
 /// Whether a point lies on the half (strictly).
 pub fn on_half(problem: &Problem, half: Option<Half>, p: &Point3<f64>) -> bool {
     let (Some(h), Some(i)) = (half, problem.options.bimanual) else { return true };
