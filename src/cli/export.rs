@@ -93,7 +93,7 @@ fn from_plan(path: &Path) -> anyhow::Result<Source> {
                 .friction
                 .get(k)
                 .with_context(|| format!("{name}: no friction for hand {}", g.hand))?,
-            gravity: Vector3::from(g.gravity.unwrap_or(plan.gravity)),
+            gravity: plan.gravity_of(g),
         });
     }
     Ok(Source {

@@ -50,6 +50,14 @@ pub(crate) struct PlanGrasp {
     pub gravity: Option<[f64; 3]>,
 }
 
+impl PlanFile {
+    /// The gravity grasp `g`'s grip holds against: its own (a resting pose's), else (older
+    /// plans) the plan's.
+    pub fn gravity_of(&self, g: &PlanGrasp) -> Vector3<f64> {
+        Vector3::from(g.gravity.unwrap_or(self.gravity))
+    }
+}
+
 /// A row-major 4×4 pose as a plan writes it (`PoseJson`'s rigidity checks).
 pub(crate) fn isometry(m: &[[f64; 4]; 4], what: &str) -> anyhow::Result<Isometry3<f64>> {
     PoseJson::Matrix(*m).to_isometry().with_context(|| what.to_string())

@@ -210,8 +210,7 @@ pub fn run(args: &ValidateArgs) -> anyhow::Result<()> {
         });
     }
     let protocol = protocol(args);
-    let gravity: Vec<Vector3<f64>> =
-        plan.grasps[..limit].iter().map(|g| Vector3::from(g.gravity.unwrap_or(plan.gravity))).collect();
+    let gravity: Vec<Vector3<f64>> = plan.grasps[..limit].iter().map(|g| plan.gravity_of(g)).collect();
     let pool = pool(args)?;
     let results = pool.install(|| check_all(&object, &todo, &gravity, &protocol));
     let mut checks = Vec::new();

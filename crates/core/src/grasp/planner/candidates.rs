@@ -20,7 +20,7 @@ use crate::grasp::superquadric::distance::area;
 use crate::grasp::superquadric::sample::even_surface;
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
-pub use super::runs::{HandRun, approach_clear, budget, hand_runs, on_half, run_gravity};
+pub use super::runs::{HandRun, approach_clear, budget, hand_runs, on_half};
 
 /// One candidate.
 #[derive(Debug, Clone)]

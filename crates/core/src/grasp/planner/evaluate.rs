@@ -7,8 +7,9 @@
 //! else those come later, by [`grip_of`], once it ranks into the kept set) or rejected with a
 //! reason, and the counts (CPU time, queries, iterations).
 
-use super::candidates::{Candidate, run_gravity};
+use super::candidates::Candidate;
 use super::grip::grasp_grip;
+use super::runs::run_gravity;
 use super::{Problem, Rank};
 use crate::grasp::analysis::grip::{Grip, GripError};
 use crate::grasp::analysis::{Contact, ContactModel, WrenchSpace, epsilon};
