@@ -6,11 +6,11 @@ cd "$(dirname "$0")/.."
 
 # System packages the tests need (Debian names): g++ for meshoptimizer (the simulation's
 # collision surface of fine scans), libclang-dev for qhull's bindings (the hull
-# reference the epsilon tests compare against), libopenblas-dev and gfortran for clarabel's PSD
-# cone (the `lmi` feature: the LMI cross-check of the contact forces), mesa-vulkan-drivers for
+# reference the epsilon tests compare against), libopenblas-dev for clarabel's PSD cone
+# (the `lmi` feature: the LMI cross-check of the contact forces), mesa-vulkan-drivers for
 # lavapipe, the software Vulkan adapter the screenshot tests render on (under CI they fail
 # rather than skip when no adapter is found), xvfb and x11-apps (xwd) for the app's window test.
-PACKAGES=(g++ libclang-dev libopenblas-dev gfortran mesa-vulkan-drivers xvfb x11-apps)
+PACKAGES=(g++ libclang-dev libopenblas-dev mesa-vulkan-drivers xvfb x11-apps)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

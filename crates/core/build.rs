@@ -1,6 +1,8 @@
 //! Embeds the project's own assets (`assets/` at the workspace root: the SAH, the built-in
 //! hands' sidecars) in the library, so a copied binary needs no checkout: writes
 //! `$OUT_DIR/assets.rs`, a slice of `(relative path, include_bytes!(…))`, sorted by path.
+//! With the `lmi` feature it also links the system OpenBLAS, which clarabel's PSD cone calls
+//! for BLAS and LAPACK.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -18,6 +20,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    if std::env::var_os("CARGO_FEATURE_LMI").is_some() {
+        println!("cargo:rustc-link-lib=dylib=openblas");
+    }
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
     let assets = manifest.join("../../assets").canonicalize()?;
     println!("cargo:rerun-if-changed={}", assets.display());
