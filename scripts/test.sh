@@ -40,14 +40,16 @@ bash scripts/check-layers.sh
 # The lints ride on the test build: clippy's driver compiles the workspace's own crates while
 # the dependencies are compiled by rustc as ever, so `clippy --all-targets -D warnings` needs no
 # second, check-only build of every dependency. CLIPPY_ARGS is what `cargo clippy -- -D warnings`
-# hands the driver (every target: the benches are built, not run). Exported: the Python build
-# below reuses these compiled crates (the dev and test profiles are the same) and lints its own.
+# hands the driver (every target: the benches are built, not run; the targets of
+# `--all-targets` but the unit-test harnesses of the libraries that say `test = false`, the
+# Python module's among them, which the Python build lints). Exported: the Python build below
+# reuses these compiled crates (the dev and test profiles are the same) and lints its own.
 RUSTC_WORKSPACE_WRAPPER="$(command -v clippy-driver)" || {
   echo "error: clippy-driver not found (rustup component add clippy)" >&2
   exit 1
 }
 export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS="-Dwarnings"
-cargo test --workspace --all-targets --features lmi --locked --no-run
+cargo test --workspace --bins --tests --benches --examples --features lmi --locked --no-run
 cargo test --workspace --features lmi --locked
 
 # The Python package (python/): built by maturin (`pip install ./python`, the dev profile so it
