@@ -40,10 +40,11 @@ bash scripts/check-layers.sh
 # The lints ride on the test build: clippy's driver compiles the workspace's own crates while
 # the dependencies are compiled by rustc as ever, so `clippy --all-targets -D warnings` needs no
 # second, check-only build of every dependency. CLIPPY_ARGS is what `cargo clippy -- -D warnings`
-# hands the driver (every target: the benches are built, not run; the targets of
-# `--all-targets` but the unit-test harnesses of the libraries that say `test = false`, the
-# Python module's among them, which the Python build lints). Exported: the Python build below
-# reuses these compiled crates (the dev and test profiles are the same) and lints its own.
+# hands the driver (every target: the benches are built, not run). The targets are those of
+# `--all-targets` but the test harnesses of the libraries that have no tests (`test = false`,
+# `bench = false`: `--lib` and `--benches` would build one anyway), the Python module's among
+# them, which the Python build lints. Exported: the Python build below reuses these compiled
+# crates (the dev and test profiles are the same) and lints its own.
 RUSTC_WORKSPACE_WRAPPER="$(command -v clippy-driver)" || {
   echo "error: clippy-driver not found (rustup component add clippy)" >&2
   exit 1
