@@ -89,6 +89,39 @@ fn plan_json_has_the_documented_fields_and_the_same_grasps_for_any_thread_count(
 }
 
 #[test]
+fn a_bimanual_plan_names_each_grasps_half_and_its_contacts_lie_on_it() {
+    let (code, out, err) = run(&["inspect", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let plane = &serde_json::from_str::<Value>(&out).unwrap()["middle_planes"][0];
+    let (point, normal) = (nums(&plane["point"]), nums(&plane["normal"]));
+    let (code, out, err) = run(&["plan", "--bimanual", "--candidates", "800", "--seed", "3", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let grasps = v["grasps"].as_array().unwrap();
+    let mut sides = std::collections::BTreeSet::new();
+    for g in grasps {
+        // Left hands grasp the positive half, right hands the negative one (docs/conventions.md).
+        let (side, half) = (g["side"].as_str().unwrap(), g["half"].as_str().unwrap());
+        assert_eq!(half, if side == "left" { "positive" } else { "negative" }, "{side}");
+        sides.insert(side);
+        let sign = if half == "positive" { 1.0 } else { -1.0 };
+        for c in g["contacts"].as_array().unwrap() {
+            let p = nums(&c["point"]);
+            let s: f64 = (0..3).map(|i| (p[i] - point[i]) * normal[i]).sum();
+            // A contact lies within the contact threshold (0.1 mm) of its link, which stays on
+            // its half.
+            assert!(sign * s > -2e-4, "a {half} grasp's contact {s} m beyond the middle plane");
+        }
+    }
+    assert_eq!(sides.len(), 2, "grasps on both halves");
+    // Without --bimanual there is no half.
+    let (code, out, err) = run(&["plan", "--candidates", "24", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert!(v["grasps"].as_array().unwrap().iter().all(|g| g.get("half").is_none()));
+}
+
+#[test]
 fn plan_honours_an_obstacle_annotation_and_rejects_bad_files() {
     let dir = std::env::temp_dir().join(format!("semgrasp-cli-plan-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -16,6 +16,9 @@ use std::collections::BTreeMap;
 pub(super) struct GraspJson {
     pub(super) hand: String,
     pub(super) side: &'static str,
+    /// `--bimanual`: the half of the middle plane it grasps (`positive`, `negative`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) half: Option<&'static str>,
     pub(super) preshape: String,
     pub(super) palm_pose: [[f64; 4]; 4],
     pub(super) start_palm_pose: [[f64; 4]; 4],
@@ -125,6 +128,7 @@ pub(super) fn report(
             GraspJson {
                 hand: hand.name.clone(),
                 side: g.side.name(),
+                half: g.half.map(|h| h.name()),
                 preshape: g.preshape.clone(),
                 palm_pose: matrix(&g.palm_pose),
                 start_palm_pose: matrix(&g.start_pose),
