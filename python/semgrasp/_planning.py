@@ -21,10 +21,12 @@ class Grasp:
     where the fingers touch, contacts (points on the object, normals into it, the touching
     links), ε and its upper bound, the gravity its grip holds against (m/s², object frame; a
     resting pose's for a grasp planned for one), grip forces (N) and joint torques τ, the
-    impedance references θ_ref, and the stable planes it is feasible on."""
+    impedance references θ_ref, and the stable planes it is feasible on. ``half`` is the half
+    of the middle plane a bimanual grasp holds (``"positive"``, ``"negative"``), else ``None``."""
 
     hand: str
     side: str
+    half: Optional[str]
     preshape: str
     palm_pose: np.ndarray
     start_palm_pose: np.ndarray

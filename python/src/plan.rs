@@ -265,6 +265,7 @@ fn report<'py>(
         let e = PyDict::new(py);
         e.set_item("hand", &hand.name)?;
         e.set_item("side", g.side.name())?;
+        e.set_item("half", g.half.map(|h| h.name()))?;
         e.set_item("preshape", &g.preshape)?;
         e.set_item("palm_pose", arrays::pose(py, &g.palm_pose)?)?;
         e.set_item("start_palm_pose", arrays::pose(py, &g.start_pose)?)?;

@@ -20,6 +20,7 @@ def assert_same_plan(p: semgrasp.Plan, j: dict) -> None:
     assert len(p.grasps) == len(j["grasps"]) > 0
     for g, h in zip(p.grasps, j["grasps"]):
         assert (g.hand, g.side, g.preshape) == (h["hand"], h["side"], h["preshape"])
+        assert g.half == h.get("half")
         for k in GRASP_ARRAYS:
             assert same(getattr(g, k), h[k]), k
         for k in GRASP_FLOATS:
@@ -90,3 +91,12 @@ def test_the_grasps_theta_ref_is_theta_plus_k_inverse_tau():
 def test_bad_options_raise_semgrasp_errors(kwargs, message):
     with pytest.raises(semgrasp.SemgraspError, match=message):
         semgrasp.plan(semgrasp.Object.load(), candidates=10, **kwargs)
+
+
+def test_bimanual_grasps_name_their_half_as_the_cli_does():
+    j = cli_json("plan", "--bimanual", "--candidates", "800", "--seed", "3", "--json")
+    p = semgrasp.plan(semgrasp.Object.load(), bimanual=True, candidates=800, seed=3)
+    assert_same_plan(p, j)
+    assert {(g.side, g.half) for g in p.grasps} == {("left", "positive"), ("right", "negative")}
+    for g in p.grasps:
+        assert all(p.grasps[k].half != g.half for k in g.bimanual_pairs)
