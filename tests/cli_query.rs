@@ -340,3 +340,47 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     assert_eq!(code, 1);
     assert!(err.contains("tasks.json") && err.contains("both avoids and touches"), "{err}");
 }
+
+#[test]
+fn a_bimanual_runs_answers_name_the_half_each_grasp_holds() {
+    let dir = std::env::temp_dir().join(format!("semgrasp-cli-query-half-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let db = dir.join("q.db");
+    let dbs = db.to_str().unwrap();
+    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
+    let (code, _, err) =
+        run(&["plan", "--db", dbs, "--object", "can", "--candidates", "1000", "--seed", "3", "--bimanual"]);
+    assert_eq!(code, 0, "{err}");
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
+    let identity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
+    let (code, out, err) = run(&[
+        "query",
+        "--db",
+        dbs,
+        "--object",
+        "can",
+        "--scene",
+        empty.to_str().unwrap(),
+        "--pose",
+        identity,
+        "--no-table",
+        "--limit",
+        "1000",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let answers = v["grasps"].as_array().unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    for g in answers {
+        let (side, half) = (g["side"].as_str().unwrap(), g["half"].as_str().unwrap());
+        // Left hands hold the positive half, right hands the negative one, as they were planned.
+        assert_eq!(half, if side == "left" { "positive" } else { "negative" }, "{side}");
+        seen.insert(half);
+    }
+    assert_eq!(seen.len(), 2, "answers on both halves: {answers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -16,11 +16,14 @@ from ._common import PathLike, _jsonable
 @dataclass(frozen=True)
 class Answer:
     """A stored grasp that answers the robot's query, in the world frame: the palm pose,
-    the start pose, approach, DOFs and the grip solved under world gravity."""
+    the start pose, approach, DOFs and the grip solved under world gravity. ``half`` is the
+    half of the middle plane a grasp of a bimanual run holds (``"positive"``,
+    ``"negative"``), else ``None``."""
 
     rank: int
     hand: str
     side: str
+    half: Optional[str]
     preshape: str
     epsilon: float
     palm_pose: np.ndarray

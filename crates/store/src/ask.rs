@@ -281,7 +281,8 @@ impl Asked {
             .map(|a| {
                 let g = &self.grasps[a.rank];
                 serde_json::json!({
-                    "rank": a.rank, "hand": g.hand, "side": g.side, "preshape": g.preshape, "epsilon": g.epsilon,
+                    "rank": a.rank, "hand": g.hand, "side": g.side, "half": g.half.map(|h| h.name()),
+                    "preshape": g.preshape, "epsilon": g.epsilon,
                     "palm_pose": matrix(&a.palm_pose), "start_palm_pose": matrix(&a.start_pose),
                     "approach": <[f64; 3]>::from(self.at.pose.rotation * g.approach), "dofs": g.dofs,
                     "start_dofs": g.start_dofs, "theta_ref": a.theta_ref, "torques": a.torques, "forces": a.forces,
