@@ -17,25 +17,47 @@ mod motion;
 use cli::run;
 use motion::{floats, lowest};
 
+/// A fresh database in a temporary folder named after `tag` with the YCB soup can stored as
+/// `can`, and an empty scene file beside it.
+struct CanDb {
+    dir: std::path::PathBuf,
+    db: String,
+    empty: String,
+}
+
+impl CanDb {
+    fn new(tag: &str) -> CanDb {
+        let dir = std::env::temp_dir().join(format!("semgrasp-cli-query{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let db = dir.join("q.db").to_str().unwrap().to_string();
+        let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
+        assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", &db, "--name", "can"]).0, 0);
+        let empty = dir.join("empty.json");
+        std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
+        CanDb { dir, db, empty: empty.to_str().unwrap().to_string() }
+    }
+
+    /// `plan --db … --object can` with `args`; it must succeed.
+    fn plan(&self, args: &[&str]) {
+        let (code, _, err) = run(&[&["plan", "--db", &self.db, "--object", "can"], args].concat());
+        assert_eq!(code, 0, "{err}");
+    }
+
+    /// `query --db … --object can --scene EMPTY --json` with `extra`.
+    fn query(&self, extra: &[&str]) -> (i32, String, String) {
+        run(&[&["query", "--db", &self.db, "--object", "can", "--scene", &self.empty, "--json"], extra]
+            .concat())
+    }
+}
+
 #[test]
 fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it() {
-    let dir = std::env::temp_dir().join(format!("semgrasp-cli-query-table-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let db = dir.join("q.db");
-    let dbs = db.to_str().unwrap();
-    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
-    assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
-    let (code, _, err) =
-        run(&["plan", "--db", dbs, "--object", "can", "--candidates", "300", "--stable-planes"]);
-    assert_eq!(code, 0, "{err}");
-    let empty = dir.join("empty.json");
-    std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
+    let can = CanDb::new("-table");
+    let (dir, dbs) = (&can.dir, can.db.as_str());
+    can.plan(&["--candidates", "300", "--stable-planes"]);
     let q = |extra: &[&str]| {
-        let mut a =
-            vec!["query", "--db", dbs, "--object", "can", "--scene", empty.to_str().unwrap(), "--json"];
-        a.extend_from_slice(extra);
-        let (code, out, err) = run(&a);
+        let (code, out, err) = can.query(extra);
         assert_eq!(code, 0, "{err}");
         serde_json::from_str::<Value>(&out).unwrap()
     };
@@ -159,11 +181,8 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
 
 #[test]
 fn query_answers_from_the_database_and_rejects_bad_input() {
-    let dir = std::env::temp_dir().join(format!("semgrasp-cli-query-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let db = dir.join("q.db");
-    let dbs = db.to_str().unwrap();
+    let can = CanDb::new("");
+    let (dir, dbs, empty) = (&can.dir, can.db.as_str(), can.empty.as_str());
     let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
     let lid = dir.join("lid.json");
     // The can's top at z ≈ 0.1 m (scanner frame): an "opening" primitive over it.
@@ -173,17 +192,8 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
             "pose": {"translation": [-0.009, 0.084, 0.102], "rotation": [1, 0, 0, 0]}, "role": "must_touch", "tag": "opening"}]}"#,
     )
     .unwrap();
-    assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
-    let (code, _, err) = run(&["plan", "--db", dbs, "--object", "can", "--candidates", "200"]);
-    assert_eq!(code, 0, "{err}");
-    let empty = dir.join("empty.json");
-    std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
-    let q = |extra: &[&str]| {
-        let mut a =
-            vec!["query", "--db", dbs, "--object", "can", "--scene", empty.to_str().unwrap(), "--json"];
-        a.extend_from_slice(extra);
-        run(&a)
-    };
+    can.plan(&["--candidates", "200"]);
+    let q = |extra: &[&str]| can.query(extra);
     let identity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
     let (code, out, err) = q(&["--pose", identity, "--limit", "1000"]);
     assert_eq!(code, 0, "{err}");
@@ -268,17 +278,8 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
     ]);
     assert_eq!(code, 1);
     assert!(err.contains("bad.json"), "{err}");
-    let (code, _, err) = run(&[
-        "query",
-        "--db",
-        dbs,
-        "--object",
-        "nothing",
-        "--pose",
-        "stable:0@0,0,0",
-        "--scene",
-        empty.to_str().unwrap(),
-    ]);
+    let (code, _, err) =
+        run(&["query", "--db", dbs, "--object", "nothing", "--pose", "stable:0@0,0,0", "--scene", empty]);
     assert_eq!(code, 1);
     assert!(err.contains("nothing"), "{err}");
     // A task that avoids the lid's tag answers fewer grasps (the primitive is must-touch: the
@@ -343,34 +344,10 @@ fn query_answers_from_the_database_and_rejects_bad_input() {
 
 #[test]
 fn a_bimanual_runs_answers_name_the_half_each_grasp_holds() {
-    let dir = std::env::temp_dir().join(format!("semgrasp-cli-query-half-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let db = dir.join("q.db");
-    let dbs = db.to_str().unwrap();
-    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
-    assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", dbs, "--name", "can"]).0, 0);
-    let (code, _, err) =
-        run(&["plan", "--db", dbs, "--object", "can", "--candidates", "1000", "--seed", "3", "--bimanual"]);
-    assert_eq!(code, 0, "{err}");
-    let empty = dir.join("empty.json");
-    std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
+    let can = CanDb::new("-half");
+    can.plan(&["--candidates", "1000", "--seed", "3", "--bimanual"]);
     let identity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
-    let (code, out, err) = run(&[
-        "query",
-        "--db",
-        dbs,
-        "--object",
-        "can",
-        "--scene",
-        empty.to_str().unwrap(),
-        "--pose",
-        identity,
-        "--no-table",
-        "--limit",
-        "1000",
-        "--json",
-    ]);
+    let (code, out, err) = can.query(&["--pose", identity, "--no-table", "--limit", "1000"]);
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let answers = v["grasps"].as_array().unwrap();
@@ -382,5 +359,5 @@ fn a_bimanual_runs_answers_name_the_half_each_grasp_holds() {
         seen.insert(half);
     }
     assert_eq!(seen.len(), 2, "answers on both halves: {answers:?}");
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&can.dir);
 }
