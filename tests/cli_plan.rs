@@ -98,12 +98,10 @@ fn a_bimanual_plan_names_each_grasps_half_and_its_contacts_lie_on_it() {
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let grasps = v["grasps"].as_array().unwrap();
-    let mut sides = std::collections::BTreeSet::new();
+    let mut halves = std::collections::BTreeSet::new();
     for g in grasps {
-        // Left hands grasp the positive half, right hands the negative one (docs/conventions.md).
-        let (side, half) = (g["side"].as_str().unwrap(), g["half"].as_str().unwrap());
-        assert_eq!(half, if side == "left" { "positive" } else { "negative" }, "{side}");
-        sides.insert(side);
+        let half = cli::checked_half(g);
+        halves.insert(half);
         let sign = if half == "positive" { 1.0 } else { -1.0 };
         for c in g["contacts"].as_array().unwrap() {
             let p = nums(&c["point"]);
@@ -113,7 +111,7 @@ fn a_bimanual_plan_names_each_grasps_half_and_its_contacts_lie_on_it() {
             assert!(sign * s > -2e-4, "a {half} grasp's contact {s} m beyond the middle plane");
         }
     }
-    assert_eq!(sides.len(), 2, "grasps on both halves");
+    assert_eq!(halves.len(), 2, "grasps on both halves");
     // Without --bimanual there is no half.
     let (code, out, err) = run(&["plan", "--candidates", "24", "--json"]);
     assert_eq!(code, 0, "{err}");

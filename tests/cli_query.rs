@@ -17,10 +17,11 @@ mod motion;
 use cli::run;
 use motion::{floats, lowest};
 
-/// A fresh database in a temporary folder named after `tag` with the YCB soup can stored as
-/// `can`, and an empty scene file beside it.
+/// A fresh database in a temporary folder named after `tag` with the YCB soup can (`mesh`)
+/// stored as `can`, and an empty scene file beside it.
 struct CanDb {
     dir: std::path::PathBuf,
+    mesh: std::path::PathBuf,
     db: String,
     empty: String,
 }
@@ -35,7 +36,7 @@ impl CanDb {
         assert_eq!(run(&["db", "add", mesh.to_str().unwrap(), "--db", &db, "--name", "can"]).0, 0);
         let empty = dir.join("empty.json");
         std::fs::write(&empty, r#"{"obstacles": []}"#).unwrap();
-        CanDb { dir, db, empty: empty.to_str().unwrap().to_string() }
+        CanDb { dir, mesh, db, empty: empty.to_str().unwrap().to_string() }
     }
 
     /// `plan --db … --object can` with `args`; it must succeed.
@@ -182,8 +183,7 @@ fn a_resting_pose_puts_its_table_under_the_object_and_no_answer_goes_through_it(
 #[test]
 fn query_answers_from_the_database_and_rejects_bad_input() {
     let can = CanDb::new("");
-    let (dir, dbs, empty) = (&can.dir, can.db.as_str(), can.empty.as_str());
-    let mesh = semgrasp_testdata::require("objects/ycb_005_tomato_soup_can/textured.obj");
+    let (dir, dbs, empty, mesh) = (&can.dir, can.db.as_str(), can.empty.as_str(), &can.mesh);
     let lid = dir.join("lid.json");
     // The can's top at z ≈ 0.1 m (scanner frame): an "opening" primitive over it.
     std::fs::write(
@@ -353,10 +353,8 @@ fn a_bimanual_runs_answers_name_the_half_each_grasp_holds() {
     let answers = v["grasps"].as_array().unwrap();
     let mut seen = std::collections::BTreeSet::new();
     for g in answers {
-        let (side, half) = (g["side"].as_str().unwrap(), g["half"].as_str().unwrap());
-        // Left hands hold the positive half, right hands the negative one, as they were planned.
-        assert_eq!(half, if side == "left" { "positive" } else { "negative" }, "{side}");
-        seen.insert(half);
+        // As they were planned.
+        seen.insert(cli::checked_half(g));
     }
     assert_eq!(seen.len(), 2, "answers on both halves: {answers:?}");
     let _ = std::fs::remove_dir_all(&can.dir);

@@ -17,3 +17,12 @@ pub fn run(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The half of the middle plane (`positive`, `negative`) a bimanual grasp of `plan --json`, or
+/// an answer of `query --json`, says it holds, asserted to be its hand's: left hands hold the
+/// positive half, right hands the negative one (`docs/conventions.md`, "Bimanual").
+pub fn checked_half(g: &serde_json::Value) -> &str {
+    let (side, half) = (g["side"].as_str().unwrap(), g["half"].as_str().unwrap());
+    assert_eq!(half, if side == "left" { "positive" } else { "negative" }, "{side}");
+    half
+}
