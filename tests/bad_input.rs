@@ -173,6 +173,29 @@ fn bad_mass_and_density_arguments() {
     }
 }
 
+/// The grip's fractions (`--min-planned`, `--cone-margin`) outside their ranges are refused
+/// before any candidate runs, naming the option; 0 and 1 are a valid minimum.
+#[test]
+fn plan_refuses_grip_fractions_outside_their_ranges() {
+    for (opt, value) in [
+        ("--min-planned", "1.5"),
+        ("--min-planned", "-0.1"),
+        ("--min-planned", "nan"),
+        ("--cone-margin", "1"),
+    ] {
+        let (code, _, err) = semgrasp(&["plan", &format!("{opt}={value}"), "--candidates", "16"]);
+        assert_eq!(code, 1, "{opt} {value}: {err}");
+        assert!(
+            err.contains(opt) && err.to_lowercase().contains(&format!("not {value}")),
+            "{opt} {value}: {err}"
+        );
+    }
+    for value in ["0", "1"] {
+        let (code, _, err) = semgrasp(&["plan", "--min-planned", value, "--candidates", "16", "--json"]);
+        assert_eq!(code, 0, "--min-planned {value}: {err}");
+    }
+}
+
 /// Issue 23, row 3: the documented comma forms of vector options are accepted, and a wrong
 /// count or a non-finite number is an error naming the option.
 #[test]

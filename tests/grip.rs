@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 use semgrasp_core::grasp::analysis::torques::{LinkForce, joint_torques};
 use semgrasp_core::grasp::hand::builtin;
 use semgrasp_core::grasp::planner::{
-    CancelToken, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan,
+    CancelToken, Dedup, PlanHand, PlanObject, PlanOptions, PlanResult, Problem, Rank, plan,
 };
 use semgrasp_core::grasp::superquadric::DecomposeOptions;
 use semgrasp_core::semantics::{LoadOptions, ObjectModel};
@@ -26,20 +26,17 @@ fn run(name: &str, mass: f64, rank: Rank) -> (PlanHand, PlanResult) {
 }
 
 fn run_keeping(name: &str, mass: f64, rank: Rank, max_grasps: usize, chunk: usize) -> (PlanHand, PlanResult) {
+    run_with(name, mass, PlanOptions { max_grasps, chunk, rank, ..Default::default() })
+}
+
+/// 300 candidates of the SAH right on `name` at `mass`, seed 3, the rest of `options` as given.
+fn run_with(name: &str, mass: f64, options: PlanOptions) -> (PlanHand, PlanResult) {
     let path = semgrasp_testdata::require(&format!("objects/{name}/textured.obj"));
     let load = LoadOptions { decode_texture: false, mass: Some(mass), ..Default::default() };
     let m = ObjectModel::load(&path, &load).unwrap();
     let o = PlanObject::new(name, &m, &DecomposeOptions::default()).unwrap();
     let hand = PlanHand::new(builtin::load("sah_right", &Default::default()).unwrap()).unwrap();
-    let options = PlanOptions {
-        candidates: 300,
-        max_grasps,
-        chunk,
-        seed: 3,
-        mass: Some(mass),
-        rank,
-        ..Default::default()
-    };
+    let options = PlanOptions { candidates: 300, seed: 3, mass: Some(mass), ..options };
     let hands = std::slice::from_ref(&hand);
     let r =
         plan(&Problem { object: &o, hands, annotations: &[], options }, &CancelToken::new(), |_| {}).unwrap();
@@ -135,4 +132,32 @@ fn grasps_gripped_only_when_they_rank_in_keep_the_set_of_gripping_all() {
     // Every candidate is counted once: accepted (gripped or not) or rejected.
     let rejected: usize = few.stats.rejections.values().sum();
     assert_eq!(rejected + few.force_closure, few.candidates);
+}
+
+/// A grasp whose grip is planned for less than `min_planned` of the disturbance set is dropped
+/// (`disturbance_below_minimum`), and no other: with every accepted grasp kept (no cap, no
+/// near-duplicates), the kept set is exactly the one planned with no minimum, less the grasps
+/// planned below it, in the same order and with the same grips.
+#[test]
+fn grasps_planned_for_less_than_the_minimum_fraction_are_dropped_and_no_others() {
+    const MIN: f64 = 0.1;
+    let keep_all = |min_planned| PlanOptions {
+        min_planned,
+        max_grasps: 100_000,
+        dedup: Dedup { position: -1.0, angle: -1.0, dofs: -1.0 },
+        ..Default::default()
+    };
+    let (_, all) = run_with("ycb_006_mustard_bottle", MUSTARD_KG, keep_all(0.0));
+    let (_, some) = run_with("ycb_006_mustard_bottle", MUSTARD_KG, keep_all(MIN));
+    let expected: Vec<_> = all.grasps.iter().filter(|g| g.planned_disturbance >= MIN).collect();
+    let below = all.grasps.len() - expected.len();
+    assert!(below > 0 && !expected.is_empty(), "{below} of {} below {MIN}", all.grasps.len());
+    let ids =
+        |gs: &[&semgrasp_core::grasp::planner::PlannedGrasp]| gs.iter().map(|g| g.id).collect::<Vec<_>>();
+    assert_eq!(ids(&some.grasps.iter().collect::<Vec<_>>()), ids(&expected));
+    for (a, b) in some.grasps.iter().zip(&expected) {
+        assert_eq!(a.theta_ref, b.theta_ref);
+    }
+    assert_eq!(some.stats.rejections.get("disturbance_below_minimum").copied(), Some(below));
+    assert_eq!(all.stats.rejections.get("disturbance_below_minimum"), None);
 }

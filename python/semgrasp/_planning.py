@@ -78,7 +78,7 @@ class Plan:
 
 # The planner's options: `plan`'s keywords that `semgrasp plan` takes as options.
 PLANNER_OPTIONS = ("candidates", "max_grasps", "preshapes", "rolls", "standoff", "friction", "min_epsilon",
-                   "mass", "disturbance", "cone_margin", "rank", "gravity", "seed", "stable_planes", "bimanual",
+                   "mass", "disturbance", "cone_margin", "min_planned", "rank", "gravity", "seed", "stable_planes", "bimanual",
                    "middle_plane")
 
 
@@ -113,6 +113,7 @@ def plan(
     mass: Optional[float] = None,
     disturbance: Optional[float] = None,
     cone_margin: Optional[float] = None,
+    min_planned: Optional[float] = None,
     rank: Optional[str] = None,
     gravity: Optional[Sequence[float]] = None,
     seed: Optional[int] = None,
@@ -133,7 +134,7 @@ def plan(
     options = planner_options(
         candidates=candidates, max_grasps=max_grasps, preshapes=preshapes, rolls=rolls, standoff=standoff,
         friction=friction, min_epsilon=min_epsilon, mass=mass, disturbance=disturbance,
-        cone_margin=cone_margin, rank=rank, gravity=gravity, seed=seed, stable_planes=stable_planes,
+        cone_margin=cone_margin, min_planned=min_planned, rank=rank, gravity=gravity, seed=seed, stable_planes=stable_planes,
         bimanual=bimanual, middle_plane=middle_plane,
     )
     native_hand = hand._native if isinstance(hand, Hand) else os.fspath(hand)

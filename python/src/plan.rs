@@ -41,6 +41,8 @@ pub struct Options {
     pub disturbance: Option<f64>,
     /// `--cone-margin`.
     pub cone_margin: Option<f64>,
+    /// `--min-planned`.
+    pub min_planned: Option<f64>,
     /// `--rank`.
     pub rank: Option<String>,
     /// `--gravity`.
@@ -77,6 +79,7 @@ impl Options {
             mass: self.mass,
             disturbance: self.disturbance,
             cone_margin: self.cone_margin.unwrap_or(d.cone_margin),
+            min_planned: self.min_planned.unwrap_or(d.min_planned),
             rank,
             gravity: self.gravity.map_or(d.gravity, Into::into),
             seed: self.seed.unwrap_or(d.seed),

@@ -100,3 +100,14 @@ def test_bimanual_grasps_name_their_half_as_the_cli_does():
     assert {(g.side, g.half) for g in p.grasps} == {("left", "positive"), ("right", "negative")}
     for g in p.grasps:
         assert all(p.grasps[k].half != g.half for k in g.bimanual_pairs)
+
+
+def test_min_planned_is_the_cli_s_and_the_default_keeps_every_grip():
+    j = cli_json("plan", "--candidates", "150", "--seed", "7", "--min-planned", "0.1", "--json")
+    some = semgrasp.plan(semgrasp.Object.load(), "sah", candidates=150, seed=7, min_planned=0.1)
+    assert_same_plan(some, j)
+    assert some.stats["rejections"].get("disturbance_below_minimum", 0) > 0
+    assert some.grasps and all(g.planned_disturbance >= 0.1 for g in some.grasps)
+    every = semgrasp.plan(semgrasp.Object.load(), "sah", candidates=150, seed=7)
+    assert "disturbance_below_minimum" not in every.stats["rejections"]
+    assert any(g.planned_disturbance < 0.1 for g in every.grasps)

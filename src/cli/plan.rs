@@ -92,6 +92,10 @@ pub struct PlanArgs {
     /// The commanded forces stay inside friction cones narrowed by this fraction.
     #[arg(long, default_value_t = PlanOptions::default().cone_margin)]
     pub cone_margin: f64,
+    /// Grasps whose commanded forces are planned for less than this fraction of the
+    /// disturbance set are dropped (`disturbance_below_minimum`; 0 keeps every grip).
+    #[arg(long, default_value_t = PlanOptions::default().min_planned)]
+    pub min_planned: f64,
     /// What ranks the kept grasps: epsilon, or the disturbance resisted under θ_ref.
     #[arg(long, value_enum, default_value = "epsilon")]
     pub rank: RankArg,
@@ -200,6 +204,7 @@ fn options(args: &PlanArgs) -> anyhow::Result<PlanOptions> {
         mass: args.mass,
         disturbance: args.disturbance,
         cone_margin: args.cone_margin,
+        min_planned: args.min_planned,
         rank: match args.rank {
             RankArg::Epsilon => Rank::Epsilon,
             RankArg::Disturbance => Rank::Disturbance,

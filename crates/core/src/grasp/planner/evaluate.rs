@@ -40,6 +40,8 @@ pub mod reason {
     pub const TORQUE_LIMIT: &str = "torque_limit";
     /// No servo torques make contact forces that hold the weight inside the friction cones.
     pub const NO_GRIP: &str = "cannot_hold_weight";
+    /// The grip is planned for less than the minimum fraction of the disturbance set.
+    pub const LOW_DISTURBANCE: &str = "disturbance_below_minimum";
     /// The simulation refused the input.
     pub const SIM_ERROR: &str = "simulation_error";
     /// Skipped because the run was cancelled.
@@ -176,7 +178,8 @@ fn judge(
 }
 
 /// The grip of an accepted candidate, or why it has none ([`reason::TORQUE_LIMIT`],
-/// [`reason::NO_GRIP`]).
+/// [`reason::NO_GRIP`], and [`reason::LOW_DISTURBANCE`] for a grip planned for less than
+/// `min_planned` of the disturbance set).
 pub fn grip_of(
     problem: &Problem,
     cand: &Candidate,
@@ -185,8 +188,13 @@ pub fn grip_of(
 ) -> Result<Grip, &'static str> {
     let hand = &problem.hands[cand.run.hand].hand;
     let gravity = run_gravity(problem, cand.run);
-    grasp_grip(problem, hand, (&acc.sim, &acc.contacts), friction, &gravity).map_err(|e| match e {
-        GripError::TorqueLimit => reason::TORQUE_LIMIT,
-        GripError::Unbalanced => reason::NO_GRIP,
-    })
+    let grip =
+        grasp_grip(problem, hand, (&acc.sim, &acc.contacts), friction, &gravity).map_err(|e| match e {
+            GripError::TorqueLimit => reason::TORQUE_LIMIT,
+            GripError::Unbalanced => reason::NO_GRIP,
+        })?;
+    if grip.planned < problem.options.min_planned {
+        return Err(reason::LOW_DISTURBANCE);
+    }
+    Ok(grip)
 }

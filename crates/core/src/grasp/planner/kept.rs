@@ -2,8 +2,8 @@
 //!
 //! In: the accepted grasps so far ([`Accepts`]: selection entries, evaluations, some without a
 //! grip yet), the candidates, friction per hand. Out: the kept ids, best first, each with its
-//! grip; grasps whose grip is refused (`torque_limit`, `cannot_hold_weight`) are dropped from
-//! the accepted ones and counted as rejected.
+//! grip; grasps whose grip is refused (`torque_limit`, `cannot_hold_weight`,
+//! `disturbance_below_minimum`) are dropped from the accepted ones and counted as rejected.
 //!
 //! The set is the same as when every accepted grasp is gripped at once and the refused ones
 //! never enter it: the selection is greedy in rank order, so a grasp it passes over (a

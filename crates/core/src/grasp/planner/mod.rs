@@ -64,6 +64,9 @@ pub struct PlanOptions {
     pub disturbance: Option<f64>,
     /// The commanded contact forces stay inside cones of friction μ·(1 − margin).
     pub cone_margin: f64,
+    /// Grasps whose grip is planned for less than this fraction of the disturbance set are
+    /// dropped (`disturbance_below_minimum`); 0 (the default) keeps every grip.
+    pub min_planned: f64,
     /// What ranks the kept grasps.
     pub rank: Rank,
     /// Gravity (m/s², object frame).
@@ -98,6 +101,7 @@ impl Default for PlanOptions {
             mass: None,
             disturbance: None,
             cone_margin: 0.2,
+            min_planned: 0.0,
             rank: Rank::Epsilon,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             seed: 1,
@@ -359,8 +363,8 @@ pub struct PlanResult {
     /// Candidates evaluated.
     pub candidates: usize,
     /// Of them, force-closure grasps meeting every constraint (the grip's torque limits are
-    /// checked only for the grasps that rank into the kept set: [`kept`]; `torque_limit` and
-    /// `cannot_hold_weight` count those refused).
+    /// checked only for the grasps that rank into the kept set: [`kept`]; `torque_limit`,
+    /// `cannot_hold_weight` and `disturbance_below_minimum` count those refused).
     pub force_closure: usize,
     /// Wall time (s).
     pub seconds: f64,

@@ -64,6 +64,9 @@ fn check(problem: &Problem) -> Result<(), PlanError> {
     if !(o.cone_margin.is_finite() && (0.0..1.0).contains(&o.cone_margin)) {
         return bad(format!("--cone-margin must be at least 0 and below 1, not {}", o.cone_margin));
     }
+    if !(o.min_planned.is_finite() && (0.0..=1.0).contains(&o.min_planned)) {
+        return bad(format!("--min-planned must be a fraction from 0 to 1, not {}", o.min_planned));
+    }
     if let Some(i) = o.bimanual.filter(|i| *i > 2) {
         return bad(format!("middle plane {i} does not exist (0, 1 or 2)"));
     }
