@@ -2,7 +2,8 @@
 //! hands' sidecars) in the library, so a copied binary needs no checkout: writes
 //! `$OUT_DIR/assets.rs`, a slice of `(relative path, include_bytes!(…))`, sorted by path.
 //! With the `lmi` feature it also links the system OpenBLAS, which clarabel's PSD cone calls
-//! for BLAS and LAPACK.
+//! for BLAS and LAPACK: where pkg-config knows it (`openblas.pc`: a conda or Homebrew prefix on
+//! `PKG_CONFIG_PATH`, Debian's alternatives folder), from there, else by its bare name.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -20,7 +21,8 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    if std::env::var_os("CARGO_FEATURE_LMI").is_some() {
+    #[cfg(feature = "lmi")]
+    if pkg_config::Config::new().probe("openblas").is_err() {
         println!("cargo:rustc-link-lib=dylib=openblas");
     }
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
