@@ -152,9 +152,8 @@ fn grasps_planned_for_less_than_the_minimum_fraction_are_dropped_and_no_others()
     let expected: Vec<_> = all.grasps.iter().filter(|g| g.planned_disturbance >= MIN).collect();
     let below = all.grasps.len() - expected.len();
     assert!(below > 0 && !expected.is_empty(), "{below} of {} below {MIN}", all.grasps.len());
-    let ids =
-        |gs: &[&semgrasp_core::grasp::planner::PlannedGrasp]| gs.iter().map(|g| g.id).collect::<Vec<_>>();
-    assert_eq!(ids(&some.grasps.iter().collect::<Vec<_>>()), ids(&expected));
+    let kept: Vec<u64> = some.grasps.iter().map(|g| g.id).collect();
+    assert_eq!(kept, expected.iter().map(|g| g.id).collect::<Vec<_>>());
     for (a, b) in some.grasps.iter().zip(&expected) {
         assert_eq!(a.theta_ref, b.theta_ref);
     }

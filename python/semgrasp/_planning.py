@@ -78,8 +78,8 @@ class Plan:
 
 # The planner's options: `plan`'s keywords that `semgrasp plan` takes as options.
 PLANNER_OPTIONS = ("candidates", "max_grasps", "preshapes", "rolls", "standoff", "friction", "min_epsilon",
-                   "mass", "disturbance", "cone_margin", "min_planned", "rank", "gravity", "seed", "stable_planes", "bimanual",
-                   "middle_plane")
+                   "mass", "disturbance", "cone_margin", "min_planned", "rank", "gravity", "seed", "stable_planes",
+                   "bimanual", "middle_plane")
 
 
 def planner_options(**options: Any) -> Dict[str, Any]:
@@ -134,8 +134,8 @@ def plan(
     options = planner_options(
         candidates=candidates, max_grasps=max_grasps, preshapes=preshapes, rolls=rolls, standoff=standoff,
         friction=friction, min_epsilon=min_epsilon, mass=mass, disturbance=disturbance,
-        cone_margin=cone_margin, min_planned=min_planned, rank=rank, gravity=gravity, seed=seed, stable_planes=stable_planes,
-        bimanual=bimanual, middle_plane=middle_plane,
+        cone_margin=cone_margin, min_planned=min_planned, rank=rank, gravity=gravity, seed=seed,
+        stable_planes=stable_planes, bimanual=bimanual, middle_plane=middle_plane,
     )
     native_hand = hand._native if isinstance(hand, Hand) else os.fspath(hand)
     d = _native.plan(
